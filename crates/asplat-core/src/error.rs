@@ -1,0 +1,26 @@
+//! Errors of the method itself (degenerate input), independent of files.
+use thiserror::Error;
+
+/// What can go wrong when fitting a cloud.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum CoreError {
+    /// The cloud has fewer points than the neighbourhood needs.
+    #[error("{have} points, but the fit needs at least {need} (k = {k})")]
+    TooFewPoints {
+        /// points in the cloud
+        have: usize,
+        /// points needed
+        need: usize,
+        /// neighbourhood size asked for
+        k: usize,
+    },
+    /// Every point is at the same spot.
+    #[error("all {0} points lie at one spot: there is no surface to fit")]
+    SinglePoint(usize),
+    /// The points lie on one straight line.
+    #[error("all {0} points lie on one straight line: there is no surface to fit")]
+    Collinear(usize),
+    /// A parameter is out of its range.
+    #[error("invalid parameter: {0}")]
+    InvalidParameter(String),
+}

@@ -1,0 +1,474 @@
+//! The whole fit (paper §2.3): a point cloud in, a [`SplatSet`] out.
+//!
+//! Stages, each timed:
+//! 1. **neighbors**: one kd-tree over P, the k nearest neighbours of every
+//!    point, queried in parallel;
+//! 2. **fit**: the MLS plane and h at every point (parallel), consistent
+//!    orientation ([`crate::orient`]), and the polynomial of every point
+//!    that becomes a splat;
+//! 3. **select**: hole-free (quality s), LOP (count M) or all points.
+use crate::cloud::PointCloud;
+use crate::error::CoreError;
+use crate::frame::Frame;
+use crate::linalg::sym3_eigen;
+use crate::mls::{self, PolyFit};
+use crate::neighbors::{Neighbor, NeighborIndex};
+use crate::orient::orient_normals;
+use crate::poly::MAX_COEFFS;
+use crate::select::{lop_project, select_hole_free, HoleFreeConfig, LopConfig};
+use crate::splat::{Splat, SplatSet};
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Which points become splats.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Selection {
+    /// Hole-free selection with quality factor s (paper §2.3.2).
+    HoleFree {
+        /// Quality factor s.
+        quality: f64,
+    },
+    /// Exactly M splats placed by LOP (paper §2.3.3).
+    Count(usize),
+    /// Every point is a splat (the full MLS representation), R = h.
+    All,
+}
+
+/// Parameters of [`fit_cloud`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitConfig {
+    /// Polynomial degree 1–4.
+    pub degree: usize,
+    /// Neighbourhood size k.
+    pub k: usize,
+    /// Selection method.
+    pub selection: Selection,
+    /// Seed for the random choices (visiting order, LOP start).
+    pub seed: u64,
+    /// LOP parameters (used by [`Selection::Count`]).
+    pub lop: LopConfig,
+}
+
+/// Default neighbourhood size. With θ(d) = exp(−d²/h²) and h the mean
+/// projected distance of the neighbours, 24 neighbours give a degree-4 fit
+/// (15 coefficients) some redundancy while keeping the fit local.
+pub const DEFAULT_K: usize = 24;
+
+impl Default for FitConfig {
+    fn default() -> Self {
+        Self {
+            degree: 2,
+            k: DEFAULT_K,
+            selection: Selection::HoleFree { quality: 1.0 },
+            seed: 0,
+            lop: LopConfig::default(),
+        }
+    }
+}
+
+/// Seconds spent in each stage.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StageTimes {
+    /// kd-tree and k-nearest-neighbour queries.
+    pub neighbors: f64,
+    /// Planes, orientation, polynomials.
+    pub fit: f64,
+    /// Selection (hole-free greedy or LOP iterations).
+    pub select: f64,
+}
+
+/// What [`fit_cloud`] returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitOutput {
+    /// The splats.
+    pub splats: SplatSet,
+    /// Stage timings.
+    pub times: StageTimes,
+    /// Mean nearest-neighbour spacing of the input.
+    pub spacing: f64,
+    /// Points whose neighbourhood was degenerate (no plane).
+    pub degenerate: usize,
+    /// Splats whose degree fell back below the one asked for.
+    pub lowered_degree: usize,
+    /// LOP iterations (count selection only).
+    pub lop_iterations: Option<usize>,
+}
+
+/// Per-point plane fits, compact: normal, offset of o along n, h.
+pub struct PointFrames {
+    /// Oriented unit normals (zero where degenerate).
+    pub normals: Vec<Vec3>,
+    /// o = p − n · offset.
+    pub offsets: Vec<f32>,
+    /// Local feature size (0 where degenerate).
+    pub h: Vec<f32>,
+}
+
+impl PointFrames {
+    /// Frame and h of point i, if its neighbourhood was not degenerate.
+    pub fn get(&self, positions: &[Vec3], i: usize) -> Option<(Frame, f64)> {
+        let h = self.h[i];
+        if h <= 0.0 {
+            return None;
+        }
+        let n = self.normals[i].as_dvec3();
+        let o = positions[i].as_dvec3() - n * self.offsets[i] as f64;
+        Some((Frame::from_normal(o, n), h as f64))
+    }
+}
+
+/// Checks that the cloud can carry a surface at all.
+pub fn validate_cloud(positions: &[Vec3], k: usize) -> Result<(), CoreError> {
+    let n = positions.len();
+    if n < k + 1 || n < 3 {
+        return Err(CoreError::TooFewPoints {
+            have: n,
+            need: (k + 1).max(3),
+            k,
+        });
+    }
+    let (lo, hi) = crate::cloud::bbox(positions);
+    if (hi - lo).length() == 0.0 {
+        return Err(CoreError::SinglePoint(n));
+    }
+    let c = positions.iter().fold(DVec3::ZERO, |a, p| a + p.as_dvec3()) / n as f64;
+    let mut cov = [[0.0; 3]; 3];
+    for p in positions {
+        let d = (p.as_dvec3() - c).to_array();
+        for r in 0..3 {
+            for s in 0..3 {
+                cov[r][s] += d[r] * d[s];
+            }
+        }
+    }
+    let (vals, _) = sym3_eigen(cov);
+    if vals[1] <= 1e-12 * vals[2] {
+        return Err(CoreError::Collinear(n));
+    }
+    Ok(())
+}
+
+/// Progress reporting hook (the CLI draws bars with it).
+pub trait Progress: Sync {
+    /// A stage with `total` units of work starts.
+    fn start(&self, _stage: &str, _total: u64) {}
+    /// `n` more units are done.
+    fn inc(&self, _n: u64) {}
+}
+
+/// A [`Progress`] that reports nothing.
+pub struct NoProgress;
+impl Progress for NoProgress {}
+
+/// Fits `cloud` as configured.
+pub fn fit_cloud(
+    cloud: &PointCloud,
+    cfg: &FitConfig,
+    progress: &dyn Progress,
+) -> Result<FitOutput, CoreError> {
+    if !(1..=4).contains(&cfg.degree) {
+        return Err(CoreError::InvalidParameter(format!(
+            "degree {} (must be 1 to 4)",
+            cfg.degree
+        )));
+    }
+    if cfg.k < 3 {
+        return Err(CoreError::InvalidParameter(format!("k = {} (must be at least 3)", cfg.k)));
+    }
+    if let Selection::HoleFree { quality } = cfg.selection {
+        if !(quality > 0.0 && quality.is_finite()) {
+            return Err(CoreError::InvalidParameter(format!(
+                "quality {quality} (must be positive)"
+            )));
+        }
+    }
+    let pos = &cloud.positions;
+    validate_cloud(pos, cfg.k)?;
+    let n = pos.len();
+    let stride = cfg.k + 1;
+    let mut times = StageTimes::default();
+
+    // 1. neighbours
+    let t0 = Instant::now();
+    progress.start("neighbors", n as u64);
+    let index = NeighborIndex::new(pos);
+    let mut knn = vec![u32::MAX; n * stride];
+    const CHUNK: usize = 1024;
+    knn.par_chunks_mut(stride * CHUNK)
+        .enumerate()
+        .for_each_init(Vec::<Neighbor>::new, |buf, (c, block)| {
+            for (r, row) in block.chunks_mut(stride).enumerate() {
+                let i = c * CHUNK + r;
+                index.knn_into(pos[i], stride, buf);
+                for (slot, nb) in row.iter_mut().zip(buf.iter()) {
+                    *slot = nb.index;
+                }
+            }
+            progress.inc((block.len() / stride) as u64);
+        });
+    times.neighbors = t0.elapsed().as_secs_f64();
+
+    // 2a. planes and h at every point
+    let t1 = Instant::now();
+    progress.start("planes", n as u64);
+    let gather = |i: usize, buf: &mut Vec<DVec3>| {
+        buf.clear();
+        buf.extend(
+            knn[i * stride..(i + 1) * stride]
+                .iter()
+                .filter(|&&j| j != u32::MAX)
+                .map(|&j| pos[j as usize].as_dvec3()),
+        );
+    };
+    let planes: Vec<(DVec3, f64, f64)> = (0..n)
+        .into_par_iter()
+        .map_init(Vec::new, |buf, i| {
+            gather(i, buf);
+            let p = pos[i].as_dvec3();
+            match mls::fit_plane(p, buf) {
+                Some(pl) => (pl.frame.n, pl.frame.n.dot(p - pl.frame.origin), pl.h),
+                None => (DVec3::ZERO, 0.0, 0.0),
+            }
+        })
+        .collect();
+    let mut normals: Vec<DVec3> = planes.iter().map(|p| p.0).collect();
+    let mut offsets: Vec<f32> = planes.iter().map(|p| p.1 as f32).collect();
+    let hs: Vec<f32> = planes.iter().map(|p| p.2 as f32).collect();
+    drop(planes);
+    let degenerate = hs.iter().filter(|h| **h <= 0.0).count();
+    if degenerate == n {
+        return Err(CoreError::Collinear(n));
+    }
+    let positions64: Vec<DVec3> = pos.iter().map(|p| p.as_dvec3()).collect();
+    let reference: Option<Vec<DVec3>> = cloud
+        .normals
+        .as_ref()
+        .map(|ns| ns.iter().map(|v| v.as_dvec3()).collect());
+    let before: Vec<DVec3> = normals.clone();
+    orient_normals(&positions64, &mut normals, &knn, stride, reference.as_deref());
+    drop(positions64);
+    for i in 0..n {
+        if normals[i].dot(before[i]) < 0.0 {
+            offsets[i] = -offsets[i];
+        }
+    }
+    drop(before);
+    let frames = PointFrames {
+        normals: normals.iter().map(|v| v.as_vec3()).collect(),
+        offsets,
+        h: hs,
+    };
+    drop(normals);
+    let spacing = {
+        let (s, c) = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                knn[i * stride..(i + 1) * stride]
+                    .iter()
+                    .filter(|&&j| j != u32::MAX)
+                    .map(|&j| (pos[j as usize] - pos[i]).length() as f64)
+                    .find(|d| *d > 0.0)
+                    .map_or((0.0, 0usize), |d| (d, 1))
+            })
+            .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        if c > 0 {
+            s / c as f64
+        } else {
+            0.0
+        }
+    };
+    let fit_poly_at = |i: usize, frame: &Frame, h: f64, buf: &mut Vec<DVec3>| -> PolyFit {
+        gather(i, buf);
+        mls::fit_poly(frame, h, pos[i].as_dvec3(), buf, cfg.degree)
+    };
+    let color_at = |i: usize, h: f64| -> [u8; 3] {
+        let Some(cols) = cloud.colors.as_ref() else {
+            return [0; 3];
+        };
+        let p = pos[i];
+        let mut acc = [0.0f64; 3];
+        let mut ws = 0.0;
+        for &j in &knn[i * stride..(i + 1) * stride] {
+            if j == u32::MAX {
+                continue;
+            }
+            let w = mls::theta((pos[j as usize] - p).length_squared() as f64, h);
+            for (a, c) in acc.iter_mut().zip(cols[j as usize]) {
+                *a += w * c as f64;
+            }
+            ws += w;
+        }
+        acc.map(|a| (a / ws).round().clamp(0.0, 255.0) as u8)
+    };
+    let make = |frame: &Frame, h: f64, radius: f64, fit: &PolyFit, color: [u8; 3]| -> Splat {
+        let mut c = [0.0f32; MAX_COEFFS];
+        for (d, s) in c.iter_mut().zip(fit.coeffs.iter()) {
+            *d = *s as f32;
+        }
+        Splat {
+            origin: frame.origin.as_vec3(),
+            normal: frame.n.as_vec3(),
+            u: frame.u.as_vec3(),
+            radius: radius as f32,
+            h: h as f32,
+            coeffs: c,
+            color,
+        }
+    };
+    times.fit = t1.elapsed().as_secs_f64();
+
+    // 3. selection (and the polynomials of the chosen points)
+    let t2 = Instant::now();
+    let lowered;
+    let mut lop_iterations = None;
+    let splats: Vec<Splat> = match cfg.selection {
+        Selection::HoleFree { quality } => {
+            progress.start("select", 0);
+            let hf = HoleFreeConfig {
+                quality,
+                seed: cfg.seed,
+            };
+            let buf = std::cell::RefCell::new(Vec::new());
+            let chosen = select_hole_free(
+                pos,
+                &frames.normals,
+                &index,
+                &hf,
+                |i| frames.get(pos, i),
+                |i, f, h| fit_poly_at(i, f, h, &mut buf.borrow_mut()),
+            );
+            lowered = chosen.iter().filter(|s| s.poly.degree < cfg.degree).count();
+            chosen
+                .iter()
+                .map(|s| make(&s.frame, s.h, s.radius, &s.poly, color_at(s.index, s.h)))
+                .collect()
+        }
+        Selection::All => {
+            progress.start("fit", n as u64);
+            let out: Vec<Option<(Splat, bool)>> = (0..n)
+                .into_par_iter()
+                .map_init(Vec::new, |buf, i| {
+                    let (f, h) = frames.get(pos, i)?;
+                    let fit = fit_poly_at(i, &f, h, buf);
+                    Some((make(&f, h, h, &fit, color_at(i, h)), fit.degree < cfg.degree))
+                })
+                .collect();
+            lowered = out.iter().flatten().filter(|s| s.1).count();
+            out.into_iter().flatten().map(|s| s.0).collect()
+        }
+        Selection::Count(m) => {
+            if m == 0 {
+                return Err(CoreError::InvalidParameter("count 0".into()));
+            }
+            progress.start("lop", 0);
+            let lcfg = LopConfig {
+                seed: cfg.seed,
+                ..cfg.lop
+            };
+            let res = lop_project(pos, &index, m, spacing, &lcfg);
+            lop_iterations = Some(res.iterations);
+            let (s, low) = fit_lop_splats(cloud, &frames, &index, &res.points, cfg);
+            lowered = low;
+            s
+        }
+    };
+    times.select = t2.elapsed().as_secs_f64();
+    if splats.is_empty() {
+        return Err(CoreError::Collinear(n));
+    }
+    Ok(FitOutput {
+        splats: SplatSet {
+            degree: cfg.degree,
+            splats,
+            has_color: cloud.colors.is_some(),
+        },
+        times,
+        spacing,
+        degenerate,
+        lowered_degree: lowered,
+        lop_iterations,
+    })
+}
+
+/// Fits a splat at every LOP point d ∈ D against P ∪ D, with h from D
+/// (paper §2.3.3 steps 3–4): h_d is the mean projected distance of d's six
+/// nearest neighbours in D; the plane and polynomial use the points of P ∪ D
+/// within 2 h_d; R = h_d; the normal is oriented like that of the nearest
+/// point of P.
+fn fit_lop_splats(
+    cloud: &PointCloud,
+    frames: &PointFrames,
+    p_index: &NeighborIndex,
+    d: &[DVec3],
+    cfg: &FitConfig,
+) -> (Vec<Splat>, usize) {
+    const KD: usize = 6;
+    let pos = &cloud.positions;
+    let df: Vec<Vec3> = d.iter().map(|p| p.as_vec3()).collect();
+    let mut union = pos.clone();
+    union.extend_from_slice(&df);
+    let u_index = NeighborIndex::new(&union);
+    let d_index = NeighborIndex::new(&df);
+    let out: Vec<Option<(Splat, bool)>> = (0..d.len())
+        .into_par_iter()
+        .map_init(
+            || (Vec::<Neighbor>::new(), Vec::<DVec3>::new()),
+            |(nb, pts), i| {
+                let c = d[i];
+                d_index.knn_into(df[i], KD + 1, nb);
+                let dn: Vec<DVec3> = nb
+                    .iter()
+                    .filter(|x| x.index as usize != i)
+                    .map(|x| d[x.index as usize])
+                    .collect();
+                let h0 = dn.iter().map(|q| (*q - c).length()).sum::<f64>() / dn.len().max(1) as f64;
+                if !(h0 > 0.0) {
+                    return None;
+                }
+                u_index.within_into(df[i], (2.0 * h0) as f32, nb);
+                pts.clear();
+                pts.extend(nb.iter().map(|x| union[x.index as usize].as_dvec3()));
+                let plane = mls::fit_plane(c, pts)?;
+                let mut frame = plane.frame;
+                p_index.knn_into(df[i], 1, nb);
+                let near = nb.first()?.index as usize;
+                let ref_n = frames.normals[near].as_dvec3();
+                if frame.n.dot(ref_n) < 0.0 {
+                    frame = Frame::from_normal(frame.origin, -frame.n);
+                }
+                let h = dn
+                    .iter()
+                    .map(|q| {
+                        let l = frame.to_local(*q);
+                        (l.x * l.x + l.y * l.y).sqrt()
+                    })
+                    .sum::<f64>()
+                    / dn.len() as f64;
+                let fit = mls::fit_poly(&frame, h, c, pts, cfg.degree);
+                let color = match cloud.colors.as_ref() {
+                    Some(cols) => cols[near],
+                    None => [0; 3],
+                };
+                let mut cs = [0.0f32; MAX_COEFFS];
+                for (a, b) in cs.iter_mut().zip(fit.coeffs) {
+                    *a = b as f32;
+                }
+                Some((
+                    Splat {
+                        origin: frame.origin.as_vec3(),
+                        normal: frame.n.as_vec3(),
+                        u: frame.u.as_vec3(),
+                        radius: h as f32,
+                        h: h as f32,
+                        coeffs: cs,
+                        color,
+                    },
+                    fit.degree < cfg.degree,
+                ))
+            },
+        )
+        .collect();
+    let lowered = out.iter().flatten().filter(|s| s.1).count();
+    (out.into_iter().flatten().map(|s| s.0).collect(), lowered)
+}

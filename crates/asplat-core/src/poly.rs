@@ -1,0 +1,172 @@
+//! Bivariate polynomials g(u, v) of degree 1–4 (paper §2.2, eq. 1).
+//!
+//! **Coefficient order** (also the order of `c0 … c{K−1}` in the splat file):
+//! by total degree, then by falling power of u:
+//! `1, u, v, u², uv, v², u³, u²v, uv², v³, u⁴, u³v, u²v², uv³, v⁴`.
+//! K = (m + 1)(m + 2) / 2 = 3, 6, 10, 15 for m = 1…4.
+
+/// Highest supported degree.
+pub const MAX_DEGREE: usize = 4;
+/// Coefficients of a degree-4 polynomial, the most any splat stores.
+pub const MAX_COEFFS: usize = 15;
+
+/// Number of coefficients of a bivariate polynomial of degree `m`.
+#[inline]
+pub const fn num_coeffs(m: usize) -> usize {
+    (m + 1) * (m + 2) / 2
+}
+
+/// The degree whose coefficient count is `k`, if any (1 ↦ 0, 3 ↦ 1, …).
+pub fn degree_of_count(k: usize) -> Option<usize> {
+    (0..=MAX_DEGREE).find(|&m| num_coeffs(m) == k)
+}
+
+/// Exponents (a, b) of the i-th monomial u^a v^b in the order above.
+pub const fn exponents(i: usize) -> (usize, usize) {
+    let mut d = 0;
+    let mut start = 0;
+    while start + d + 1 <= i {
+        start += d + 1;
+        d += 1;
+    }
+    let j = i - start;
+    (d - j, j)
+}
+
+/// Fills `out[..num_coeffs(m)]` with the monomials of (u, v) up to degree m.
+#[inline]
+pub fn monomials(m: usize, u: f64, v: f64, out: &mut [f64; MAX_COEFFS]) {
+    out[0] = 1.0;
+    let mut prev = 0; // start of the previous degree's block
+    let mut cur = 1;
+    for d in 1..=m {
+        // degree-d block: u * (each of degree d−1), then v * last of degree d−1
+        for j in 0..d {
+            out[cur + j] = out[prev + j] * u;
+        }
+        out[cur + d] = out[prev + d - 1] * v;
+        prev = cur;
+        cur += d + 1;
+    }
+}
+
+/// Evaluates g(u, v) for coefficients `c` of degree `m`.
+#[inline]
+pub fn eval(m: usize, c: &[f64], u: f64, v: f64) -> f64 {
+    let mut mono = [0.0; MAX_COEFFS];
+    monomials(m, u, v, &mut mono);
+    (0..num_coeffs(m)).map(|i| c[i] * mono[i]).sum()
+}
+
+/// Evaluates g and its gradient (g, ∂g/∂u, ∂g/∂v).
+#[inline]
+pub fn eval_grad(m: usize, c: &[f64], u: f64, v: f64) -> (f64, f64, f64) {
+    let mut mono = [0.0; MAX_COEFFS];
+    // monomials up to m−1 serve the derivatives
+    monomials(m, u, v, &mut mono);
+    let mut g = 0.0;
+    let mut gu = 0.0;
+    let mut gv = 0.0;
+    for (i, ci) in c.iter().enumerate().take(num_coeffs(m)) {
+        g += ci * mono[i];
+        let (a, b) = exponents(i);
+        if a > 0 {
+            gu += ci * a as f64 * mono[index(a - 1, b)];
+        }
+        if b > 0 {
+            gv += ci * b as f64 * mono[index(a, b - 1)];
+        }
+    }
+    (g, gu, gv)
+}
+
+/// Index of the monomial u^a v^b.
+#[inline]
+pub const fn index(a: usize, b: usize) -> usize {
+    let d = a + b;
+    num_coeffs(d) - (d + 1) + b
+}
+
+/// Rescales coefficients fitted in a frame scaled by `h` (u' = u/h,
+/// g' = g/h) back to unscaled units: c_ab = c'_ab · h^(1 − a − b).
+pub fn unscale(m: usize, c_scaled: &[f64], h: f64, out: &mut [f64]) {
+    for i in 0..num_coeffs(m) {
+        let (a, b) = exponents(i);
+        out[i] = c_scaled[i] * h.powi(1 - (a + b) as i32);
+    }
+}
+
+/// An upper bound of |g| over the disc u² + v² ≤ r² (sum of |c_ab| r^(a+b)).
+pub fn abs_bound(m: usize, c: &[f64], r: f64) -> f64 {
+    (0..num_coeffs(m))
+        .map(|i| {
+            let (a, b) = exponents(i);
+            c[i].abs() * r.powi((a + b) as i32)
+        })
+        .sum()
+}
+
+/// An upper bound of |∇g| over the disc of radius r.
+pub fn grad_bound(m: usize, c: &[f64], r: f64) -> f64 {
+    (0..num_coeffs(m))
+        .map(|i| {
+            let (a, b) = exponents(i);
+            let d = a + b;
+            if d == 0 {
+                0.0
+            } else {
+                c[i].abs() * d as f64 * r.powi(d as i32 - 1)
+            }
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn order_is_documented_one() {
+        let want = [
+            (0, 0),
+            (1, 0),
+            (0, 1),
+            (2, 0),
+            (1, 1),
+            (0, 2),
+            (3, 0),
+            (2, 1),
+            (1, 2),
+            (0, 3),
+            (4, 0),
+            (3, 1),
+            (2, 2),
+            (1, 3),
+            (0, 4),
+        ];
+        for (i, w) in want.iter().enumerate() {
+            assert_eq!(exponents(i), *w);
+            assert_eq!(index(w.0, w.1), i);
+        }
+        assert_eq!([1, 2, 3, 4].map(num_coeffs), [3, 6, 10, 15]);
+        assert_eq!(degree_of_count(10), Some(3));
+        assert_eq!(degree_of_count(7), None);
+    }
+
+    #[test]
+    fn monomials_and_gradient_match_direct_formula() {
+        let (u, v) = (0.37, -1.3);
+        let mut mono = [0.0; MAX_COEFFS];
+        monomials(4, u, v, &mut mono);
+        for (i, m) in mono.iter().enumerate() {
+            let (a, b) = exponents(i);
+            assert!((m - u.powi(a as i32) * v.powi(b as i32)).abs() < 1e-14);
+        }
+        let c: Vec<f64> = (0..15).map(|i| (i as f64 * 0.7).sin()).collect();
+        let (g, gu, gv) = eval_grad(4, &c, u, v);
+        let e = 1e-6;
+        assert!((g - eval(4, &c, u, v)).abs() < 1e-14);
+        assert!((gu - (eval(4, &c, u + e, v) - eval(4, &c, u - e, v)) / (2.0 * e)).abs() < 1e-8);
+        assert!((gv - (eval(4, &c, u, v + e) - eval(4, &c, u, v - e)) / (2.0 * e)).abs() < 1e-8);
+    }
+}

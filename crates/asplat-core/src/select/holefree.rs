@@ -1,0 +1,128 @@
+//! Hole-free selection with quality factor s (paper §2.3.2).
+//!
+//! Repeat until P is empty: take a point p_i at random (a permutation of P
+//! drawn from `seed`, so the result is deterministic), fit its splat, and
+//! discard every point that the splat represents. **Radius rule:**
+//! R_i = s · h_i, the splat's disc radius and the discard radius alike, so
+//! at s = 1 the splat radius equals the local feature size (paper: "at
+//! s = 1, the radius of splat is equal to the local feature size").
+//!
+//! **Discard test.** The paper discards points "inside a circle of radius
+//! s·h_i in p_i's parametric domain". Projected distance alone would let a
+//! splat on one side of a thin sheet (a bunny ear, a plate) discard the
+//! points of the other side, leaving a hole there. A point p_j is discarded
+//! only if all three hold:
+//! 1. its projection lies in the disc: u_j² + v_j² ≤ R_i²;
+//! 2. it lies near the patch: first-order distance to w = g(u, v) at most
+//!    τ_i = max(3 · rms_i, R_i / 4), rms_i the fit's weighted residual
+//!    (so noise is tolerated, a second sheet is not);
+//! 3. its oriented normal agrees with the patch normal there: cos ≥ 0.5
+//!    (the two sides of a sheet face opposite ways).
+//!
+//! Every point of P therefore either becomes a splat or lies within the
+//! disc (and near the patch) of a selected one: the representation is hole
+//! free with respect to P by construction.
+use crate::mls::{patch_distance, PolyFit};
+use crate::neighbors::{Neighbor, NeighborIndex};
+use crate::poly;
+use crate::Frame;
+use glam::{DVec3, Vec3};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+
+/// Parameters of the hole-free selection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoleFreeConfig {
+    /// Quality factor s (> 0): splat radius s · h.
+    pub quality: f64,
+    /// Seed of the random visiting order.
+    pub seed: u64,
+}
+
+impl Default for HoleFreeConfig {
+    fn default() -> Self {
+        Self {
+            quality: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+/// A selected point with its fitted patch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Selected {
+    /// Index of the point in P.
+    pub index: usize,
+    /// Its oriented frame.
+    pub frame: Frame,
+    /// Its local feature size.
+    pub h: f64,
+    /// Its polynomial.
+    pub poly: PolyFit,
+    /// Disc radius R = s · h.
+    pub radius: f64,
+}
+
+/// Runs the greedy selection. `frame_of(i)` gives point i's oriented frame
+/// and h (None where its neighbourhood was degenerate: such a point is never
+/// selected but may be covered); `fit_of(i, frame, h)` fits its polynomial.
+pub fn select_hole_free(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    index: &NeighborIndex,
+    cfg: &HoleFreeConfig,
+    frame_of: impl Fn(usize) -> Option<(Frame, f64)>,
+    fit_of: impl Fn(usize, &Frame, f64) -> PolyFit,
+) -> Vec<Selected> {
+    let n = positions.len();
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(cfg.seed);
+    order.shuffle(&mut rng);
+    let mut covered = vec![false; n];
+    let mut out = Vec::new();
+    let mut cand: Vec<Neighbor> = Vec::new();
+    for &i in &order {
+        let i = i as usize;
+        if covered[i] {
+            continue;
+        }
+        let Some((frame, h)) = frame_of(i) else {
+            continue;
+        };
+        let fit = fit_of(i, &frame, h);
+        let r = cfg.quality * h;
+        let tau = (3.0 * fit.rms).max(r / 4.0);
+        let bound = poly::abs_bound(fit.degree, &fit.coeffs, r);
+        let rq = (r * r + (bound + tau) * (bound + tau)).sqrt().min(2.0 * r);
+        covered[i] = true;
+        index.within_into(positions[i], rq as f32, &mut cand);
+        for nb in &cand {
+            let j = nb.index as usize;
+            if covered[j] {
+                continue;
+            }
+            let l = frame.to_local(positions[j].as_dvec3());
+            if l.x * l.x + l.y * l.y > r * r {
+                continue;
+            }
+            if patch_distance(fit.degree, &fit.coeffs, l) > tau {
+                continue;
+            }
+            let (_, gu, gv) = poly::eval_grad(fit.degree, &fit.coeffs, l.x, l.y);
+            let np = (frame.n - frame.u * gu - frame.v * gv).normalize();
+            let nj: DVec3 = normals[j].as_dvec3();
+            if nj.length_squared() > 0.0 && np.dot(nj) < 0.5 * nj.length() {
+                continue;
+            }
+            covered[j] = true;
+        }
+        out.push(Selected {
+            index: i,
+            frame,
+            h,
+            poly: fit,
+            radius: r,
+        });
+    }
+    out
+}

@@ -1,0 +1,125 @@
+//! Procedural shapes for the demo and the tests, with analytic normals.
+use crate::cloud::PointCloud;
+use glam::{DVec3, Vec3};
+
+/// A tiny deterministic generator (SplitMix64) for jitter, so shapes are
+/// identical on every platform.
+#[derive(Debug, Clone)]
+pub struct SplitMix(u64);
+
+impl SplitMix {
+    /// Seeded generator.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+    /// Uniform in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `n` directions of a Fibonacci lattice on the unit sphere, jittered by
+/// `jitter` (a fraction of the lattice spacing).
+pub fn fibonacci_sphere(n: usize, jitter: f64, seed: u64) -> Vec<DVec3> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let mut rng = SplitMix::new(seed);
+    let spacing = (4.0 * std::f64::consts::PI / n as f64).sqrt();
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as f64;
+            let d = DVec3::new(r * phi.cos(), z, r * phi.sin());
+            let t = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5);
+            (d + t * (jitter * spacing)).normalize()
+        })
+        .collect()
+}
+
+/// A sphere of radius `radius` sampled with `n` points, with normals.
+pub fn sphere(n: usize, radius: f64, seed: u64) -> PointCloud {
+    let dirs = fibonacci_sphere(n, 0.3, seed);
+    PointCloud {
+        positions: dirs.iter().map(|d| (*d * radius).as_vec3()).collect(),
+        normals: Some(dirs.iter().map(|d| d.as_vec3()).collect()),
+        colors: None,
+        faces: Vec::new(),
+    }
+}
+
+/// Radius of the "blob": a sphere with bumps at three scales.
+pub fn blob_radius(d: DVec3) -> f64 {
+    let (x, y, z) = (d.x, d.y, d.z);
+    1.0 + 0.18 * (3.0 * x).sin() * (2.0 * y).cos()
+        + 0.06 * (7.0 * y + 1.0).sin() * (6.0 * z).cos()
+        + 0.015 * (17.0 * z).sin() * (15.0 * x + 0.5).cos()
+}
+
+/// A star-shaped blob with detail at several scales, `n` points, with
+/// normals (numerical gradient of the radial function) and colours by
+/// height.
+pub fn blob(n: usize, seed: u64) -> PointCloud {
+    let dirs = fibonacci_sphere(n, 0.3, seed);
+    let f = |p: DVec3| p.length() - blob_radius(p.normalize());
+    let mut pos = Vec::with_capacity(n);
+    let mut nrm = Vec::with_capacity(n);
+    let mut col = Vec::with_capacity(n);
+    for d in dirs {
+        let p = d * blob_radius(d);
+        let e = 1e-6;
+        let g = DVec3::new(
+            f(p + DVec3::X * e) - f(p - DVec3::X * e),
+            f(p + DVec3::Y * e) - f(p - DVec3::Y * e),
+            f(p + DVec3::Z * e) - f(p - DVec3::Z * e),
+        )
+        .normalize();
+        pos.push(p.as_vec3());
+        nrm.push(g.as_vec3());
+        let t = ((p.y + 1.2) / 2.4).clamp(0.0, 1.0);
+        col.push([(60.0 + 180.0 * t) as u8, (120.0 + 60.0 * (1.0 - t)) as u8, (200.0 - 140.0 * t) as u8]);
+    }
+    PointCloud {
+        positions: pos,
+        normals: Some(nrm),
+        colors: Some(col),
+        faces: Vec::new(),
+    }
+}
+
+/// A thin closed sheet: the ellipsoid with semi-axes (a, b, c), c ≪ a, b,
+/// sampled with `n` points (no normals given).
+pub fn thin_ellipsoid(n: usize, a: f64, b: f64, c: f64, seed: u64) -> (PointCloud, Vec<Vec3>) {
+    // sample the sphere, map to the ellipsoid; area distortion is mild at
+    // the top and bottom, which is where the test looks
+    let dirs = fibonacci_sphere(n, 0.2, seed);
+    let pos: Vec<Vec3> = dirs
+        .iter()
+        .map(|d| DVec3::new(d.x * a, d.y * b, d.z * c).as_vec3())
+        .collect();
+    let nrm: Vec<Vec3> = dirs
+        .iter()
+        .map(|d| DVec3::new(d.x / a, d.y / b, d.z / c).normalize().as_vec3())
+        .collect();
+    (PointCloud::from_positions(pos), nrm)
+}
+
+/// A jittered grid of `side × side` points on the height field z = f(x, y)
+/// over [−1, 1]².
+pub fn height_field(side: usize, f: impl Fn(f64, f64) -> f64, seed: u64) -> PointCloud {
+    let mut rng = SplitMix::new(seed);
+    let step = 2.0 / (side - 1) as f64;
+    let mut pos = Vec::with_capacity(side * side);
+    for i in 0..side {
+        for j in 0..side {
+            let x = -1.0 + step * (i as f64 + 0.3 * (rng.next_f64() - 0.5));
+            let y = -1.0 + step * (j as f64 + 0.3 * (rng.next_f64() - 0.5));
+            pos.push(Vec3::new(x as f32, y as f32, f(x, y) as f32));
+        }
+    }
+    PointCloud::from_positions(pos)
+}

@@ -1,1 +1,47 @@
-fn main() {}
+//! `asplat`: fit algebraic splats to point clouds, inspect and benchmark.
+//!
+//! A thin program over the library crates: parse the command line (clap),
+//! validate it into the libraries' config structs, dispatch, and turn any
+//! error into one line on stderr with a non-zero exit.
+mod commands;
+mod input;
+mod progress;
+mod report;
+
+use clap::{Parser, Subcommand};
+
+/// Algebraic splats: curved surface patches fitted to point clouds.
+#[derive(Parser, Debug)]
+#[command(name = "asplat", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Fit algebraic splats to a point cloud and write a splat file.
+    Fit(commands::fit::FitArgs),
+    /// Describe a point cloud, mesh or splat file.
+    Info(commands::info::InfoArgs),
+    /// Fit built-in procedural models (no input file needed) and summarise.
+    Demo(commands::demo::DemoArgs),
+    /// Run the benchmarks on the shared models and synthetic clouds.
+    Bench(commands::bench::BenchArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let res = match cli.command {
+        Command::Fit(a) => commands::fit::run(a),
+        Command::Info(a) => commands::info::run(a),
+        Command::Demo(a) => commands::demo::run(a),
+        Command::Bench(a) => commands::bench::run(a),
+    };
+    if let Err(e) = res {
+        // one line: the context chain joined
+        let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+        eprintln!("asplat: error: {}", msg.join(": "));
+        std::process::exit(1);
+    }
+}

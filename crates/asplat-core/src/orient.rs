@@ -13,9 +13,14 @@ use glam::DVec3;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
+/// Neighbours per point used for the spanning tree (Hoppe et al. use a
+/// k = 8 Riemannian graph; more edges only slow the tree down).
+pub const GRAPH_DEGREE: usize = 8;
+
 /// Orients `normals` in place. `graph` holds `stride` neighbour indices per
-/// point (u32::MAX marks none); `positions` the points; `reference` optional
-/// file normals (zero = unknown). Returns the number of normals flipped.
+/// point (u32::MAX marks none), of which the first [`GRAPH_DEGREE`] are
+/// used; `positions` the points; `reference` optional file normals (zero =
+/// unknown). Returns the number of normals flipped.
 pub fn orient_normals(
     positions: &[DVec3],
     normals: &mut [DVec3],
@@ -23,6 +28,7 @@ pub fn orient_normals(
     stride: usize,
     reference: Option<&[DVec3]>,
 ) -> usize {
+    let used = stride.min(GRAPH_DEGREE + 1);
     let n = positions.len();
     let mut flips = 0;
     let mut fixed = vec![false; n];
@@ -61,7 +67,7 @@ pub fn orient_normals(
     let mut grow = |seed: usize, visited: &mut Vec<bool>, normals: &mut [DVec3], flips: &mut usize| {
         visited[seed] = true;
         let push = |i: usize, heap: &mut BinaryHeap<(Reverse<u32>, u32, u32)>, normals: &[DVec3], visited: &[bool]| {
-            for &j in &graph[i * stride..(i + 1) * stride] {
+            for &j in &graph[i * stride..i * stride + used] {
                 if j != u32::MAX && !visited[j as usize] {
                     heap.push((Reverse(cost(normals[i], normals[j as usize])), j, i as u32));
                 }

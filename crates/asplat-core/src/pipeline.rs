@@ -40,8 +40,12 @@ pub enum Selection {
 pub struct FitConfig {
     /// Polynomial degree 1–4.
     pub degree: usize,
-    /// Neighbourhood size k.
+    /// Neighbourhood size k of each splat's MLS fit (defines h and the
+    /// polynomial's support).
     pub k: usize,
+    /// Neighbourhood size of the per-point normals used for orientation and
+    /// for the normal-agreement test of the selection.
+    pub k_normal: usize,
     /// Selection method.
     pub selection: Selection,
     /// Seed for the random choices (visiting order, LOP start).
@@ -50,16 +54,28 @@ pub struct FitConfig {
     pub lop: LopConfig,
 }
 
-/// Default neighbourhood size. With θ(d) = exp(−d²/h²) and h the mean
-/// projected distance of the neighbours, 24 neighbours give a degree-4 fit
-/// (15 coefficients) some redundancy while keeping the fit local.
-pub const DEFAULT_K: usize = 24;
+/// Default neighbourhood size of a splat's fit.
+///
+/// k fixes h (the mean projected distance of the k neighbours), and h fixes
+/// how many input points one splat stands for: with R = s·h the hole-free
+/// selection keeps about 3.5/k–4.5/k of the points at s = 1 on any model,
+/// whatever its resolution or units (measured: 19 % at k = 16, 12 % at 32,
+/// 6.3 % at 64, 4.3 % at 100 on the bunny, the same within a few tenths on
+/// the other models). The paper reports 2.7–6.1 % kept at s = 1, i.e. one
+/// splat for 16–37 input points; k = 100 is that operating point. Use a
+/// smaller k (or s < 1) for more, smaller, more local splats.
+pub const DEFAULT_K: usize = 100;
+
+/// Default neighbourhood size of the per-point normals (as PCL, CGAL and
+/// Open3D use for normal estimation).
+pub const DEFAULT_K_NORMAL: usize = 16;
 
 impl Default for FitConfig {
     fn default() -> Self {
         Self {
             degree: 2,
             k: DEFAULT_K,
+            k_normal: DEFAULT_K_NORMAL,
             selection: Selection::HoleFree { quality: 1.0 },
             seed: 0,
             lop: LopConfig::default(),
@@ -183,10 +199,14 @@ pub fn fit_cloud(
             )));
         }
     }
+    if cfg.k_normal < 3 {
+        return Err(CoreError::InvalidParameter(format!("k_normal = {} (must be at least 3)", cfg.k_normal)));
+    }
     let pos = &cloud.positions;
-    validate_cloud(pos, cfg.k)?;
+    validate_cloud(pos, cfg.k.min(cfg.k_normal).max(3))?;
     let n = pos.len();
-    let stride = cfg.k + 1;
+    let k_fit = cfg.k.min(n - 1);
+    let stride = cfg.k_normal.min(n - 1) + 1;
     let mut times = StageTimes::default();
 
     // 1. neighbours
@@ -278,28 +298,57 @@ pub fn fit_cloud(
             0.0
         }
     };
-    let fit_poly_at = |i: usize, frame: &Frame, h: f64, buf: &mut Vec<DVec3>| -> PolyFit {
-        gather(i, buf);
-        mls::fit_poly(frame, h, pos[i].as_dvec3(), buf, cfg.degree)
-    };
-    let color_at = |i: usize, h: f64| -> [u8; 3] {
-        let Some(cols) = cloud.colors.as_ref() else {
-            return [0; 3];
-        };
-        let p = pos[i];
-        let mut acc = [0.0f64; 3];
-        let mut ws = 0.0;
-        for &j in &knn[i * stride..(i + 1) * stride] {
-            if j == u32::MAX {
-                continue;
-            }
-            let w = mls::theta((pos[j as usize] - p).length_squared() as f64, h);
-            for (a, c) in acc.iter_mut().zip(cols[j as usize]) {
-                *a += w * c as f64;
-            }
-            ws += w;
+    // The splat at point i (paper §2.3.1): its own k-neighbourhood gives
+    // the plane, h and the polynomial; the frame is turned to agree with the
+    // oriented per-point normal.
+    let splat_nbrs = |i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>| {
+        if k_fit + 1 <= stride {
+            buf.clear();
+            buf.extend(
+                knn[i * stride..i * stride + k_fit + 1]
+                    .iter()
+                    .filter(|&&j| j != u32::MAX)
+                    .map(|&j| pos[j as usize].as_dvec3()),
+            );
+            nb.clear();
+            nb.extend(knn[i * stride..i * stride + k_fit + 1].iter().filter(|&&j| j != u32::MAX).map(|&j| Neighbor {
+                index: j,
+                dist2: 0.0,
+            }));
+        } else {
+            index.knn_into(pos[i], k_fit + 1, nb);
+            buf.clear();
+            buf.extend(nb.iter().map(|x| pos[x.index as usize].as_dvec3()));
         }
-        acc.map(|a| (a / ws).round().clamp(0.0, 255.0) as u8)
+    };
+    let splat_of = |i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>| -> Option<(Frame, f64, PolyFit, [u8; 3])> {
+        splat_nbrs(i, nb, buf);
+        let p = pos[i].as_dvec3();
+        let plane = mls::fit_plane(p, buf)?;
+        let mut frame = plane.frame;
+        let ni = frames.normals[i].as_dvec3();
+        if ni.length_squared() > 0.0 && frame.n.dot(ni) < 0.0 {
+            frame = Frame::from_normal(frame.origin, -frame.n);
+        }
+        let h = plane.h;
+        let fit = mls::fit_poly(&frame, h, p, buf, cfg.degree);
+        // colour: Gaussian-weighted mean of the neighbours' colours
+        let color = match cloud.colors.as_ref() {
+            None => [0; 3],
+            Some(cols) => {
+                let mut acc = [0.0f64; 3];
+                let mut ws = 0.0;
+                for (x, q) in nb.iter().zip(buf.iter()) {
+                    let w = mls::theta((*q - p).length_squared(), h);
+                    for (a, c) in acc.iter_mut().zip(cols[x.index as usize]) {
+                        *a += w * c as f64;
+                    }
+                    ws += w;
+                }
+                acc.map(|a| (a / ws).round().clamp(0.0, 255.0) as u8)
+            }
+        };
+        Some((frame, h, fit, color))
     };
     let make = |frame: &Frame, h: f64, radius: f64, fit: &PolyFit, color: [u8; 3]| -> Splat {
         let mut c = [0.0f32; MAX_COEFFS];
@@ -329,30 +378,32 @@ pub fn fit_cloud(
                 quality,
                 seed: cfg.seed,
             };
-            let buf = std::cell::RefCell::new(Vec::new());
-            let chosen = select_hole_free(
-                pos,
-                &frames.normals,
-                &index,
-                &hf,
-                |i| frames.get(pos, i),
-                |i, f, h| fit_poly_at(i, f, h, &mut buf.borrow_mut()),
-            );
+            let (mut nb, mut buf) = (Vec::new(), Vec::new());
+            let mut colors = Vec::new();
+            let chosen = select_hole_free(pos, &frames.normals, &index, &hf, |i| {
+                let (f, h, fit, c) = splat_of(i, &mut nb, &mut buf)?;
+                colors.push(c);
+                Some((f, h, fit))
+            });
             lowered = chosen.iter().filter(|s| s.poly.degree < cfg.degree).count();
             chosen
                 .iter()
-                .map(|s| make(&s.frame, s.h, s.radius, &s.poly, color_at(s.index, s.h)))
+                .zip(colors)
+                .map(|(s, c)| make(&s.frame, s.h, s.radius, &s.poly, c))
                 .collect()
         }
         Selection::All => {
             progress.start("fit", n as u64);
             let out: Vec<Option<(Splat, bool)>> = (0..n)
                 .into_par_iter()
-                .map_init(Vec::new, |buf, i| {
-                    let (f, h) = frames.get(pos, i)?;
-                    let fit = fit_poly_at(i, &f, h, buf);
-                    Some((make(&f, h, h, &fit, color_at(i, h)), fit.degree < cfg.degree))
-                })
+                .map_init(
+                    || (Vec::new(), Vec::new()),
+                    |(nb, buf), i| {
+                        let (f, h, fit, c) = splat_of(i, nb, buf)?;
+                        progress.inc(1);
+                        Some((make(&f, h, h, &fit, c), fit.degree < cfg.degree))
+                    },
+                )
                 .collect();
             lowered = out.iter().flatten().filter(|s| s.1).count();
             out.into_iter().flatten().map(|s| s.0).collect()

@@ -1,1 +1,132 @@
-//! placeholder
+//! # asplat-io: files in and out
+//!
+//! * [`read_cloud`]: point clouds and meshes from PLY (ascii, binary LE/BE),
+//!   OBJ, XYZ, G3D IFS, or any of those inside a `.zip`;
+//! * [`splatfile`]: the algebraic splat file (binary PLY), read and written;
+//! * [`read_any`]: either kind, told apart by content.
+//!
+//! Errors ([`IoError`]) always name the file and what is wrong. Writers go
+//! through a temporary file and a rename, so no partial output is left.
+#![warn(missing_docs)]
+
+pub mod atomic;
+pub mod error;
+pub mod ply;
+pub mod points;
+pub mod splatfile;
+
+pub use error::{IoError, Result};
+pub use splatfile::{read_splats, write_splats};
+
+use asplat_core::{PointCloud, SplatSet};
+use std::io::{BufRead, BufReader, Cursor, Read};
+use std::path::Path;
+
+/// What a file held.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Loaded {
+    /// A point cloud or mesh.
+    Points(PointCloud),
+    /// An algebraic splat set.
+    Splats(SplatSet),
+}
+
+/// Input formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// PLY
+    Ply,
+    /// OBJ
+    Obj,
+    /// XYZ text
+    Xyz,
+    /// G3D IFS
+    Ifs,
+    /// ZIP archive holding one of the others
+    Zip,
+}
+
+fn kind_of(name: &str, head: &[u8]) -> Option<Kind> {
+    let ext = name.rsplit_once('.').map(|x| x.1.to_ascii_lowercase()).unwrap_or_default();
+    match ext.as_str() {
+        "ply" => Some(Kind::Ply),
+        "obj" => Some(Kind::Obj),
+        "xyz" | "xyzn" | "xyzrgb" | "pts" | "txt" => Some(Kind::Xyz),
+        "ifs" => Some(Kind::Ifs),
+        "zip" => Some(Kind::Zip),
+        _ if head.starts_with(b"ply") => Some(Kind::Ply),
+        _ if head.starts_with(b"PK\x03\x04") => Some(Kind::Zip),
+        _ if head.len() >= 7 && &head[4..7] == b"IFS" => Some(Kind::Ifs),
+        _ => None,
+    }
+}
+
+fn read_kind<R: BufRead>(r: &mut R, path: &Path, kind: Kind) -> Result<Loaded> {
+    match kind {
+        Kind::Ply => {
+            let hdr = ply::read_header(r, path)?;
+            if splatfile::is_splat_header(&hdr) {
+                Ok(Loaded::Splats(splatfile::read_splats_body(r, path, &hdr)?))
+            } else {
+                Ok(Loaded::Points(points::read_ply_cloud_body(r, path, &hdr)?))
+            }
+        }
+        Kind::Obj => Ok(Loaded::Points(points::read_obj(r, path)?)),
+        Kind::Xyz => Ok(Loaded::Points(points::read_xyz(r, path)?)),
+        Kind::Ifs => Ok(Loaded::Points(points::read_ifs(r, path)?)),
+        Kind::Zip => Err(IoError::format(path, "nested zip archives are not supported")),
+    }
+}
+
+/// Reads a point cloud or a splat file, whichever `path` holds.
+pub fn read_any(path: &Path) -> Result<Loaded> {
+    let f = std::fs::File::open(path).map_err(|e| IoError::os(path, e))?;
+    if f.metadata().map(|m| m.is_dir()).unwrap_or(false) {
+        return Err(IoError::format(path, "is a directory, not a file"));
+    }
+    let mut r = BufReader::with_capacity(1 << 20, f);
+    let head = r.fill_buf().map_err(|e| IoError::os(path, e))?.to_vec();
+    if head.is_empty() {
+        return Err(IoError::format(path, "file is empty"));
+    }
+    let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let kind = kind_of(&name, &head).ok_or_else(|| {
+        IoError::format(path, "unknown format (expected .ply, .obj, .xyz, .ifs, or a .zip of one)")
+    })?;
+    if kind != Kind::Zip {
+        return read_kind(&mut r, path, kind);
+    }
+    let mut zip = zip::ZipArchive::new(r).map_err(|e| IoError::format(path, format!("bad zip archive: {e}")))?;
+    for i in 0..zip.len() {
+        let mut entry = zip.by_index(i).map_err(|e| IoError::format(path, format!("bad zip entry: {e}")))?;
+        let ename = entry.name().to_string();
+        if entry.is_dir() {
+            continue;
+        }
+        let Some(k) = kind_of(&ename, b"").filter(|k| *k != Kind::Zip) else {
+            continue;
+        };
+        let mut bytes = Vec::with_capacity(entry.size() as usize);
+        entry
+            .read_to_end(&mut bytes)
+            .map_err(|e| IoError::format(path, format!("zip entry {ename}: {e}")))?;
+        let inner = path.join(&ename);
+        return read_kind(&mut Cursor::new(bytes), &inner, k);
+    }
+    Err(IoError::format(path, "zip archive holds no .ply, .obj, .xyz or .ifs file"))
+}
+
+/// Reads a point cloud (or mesh); a splat file is refused with a clear error.
+/// Points with NaN or infinite coordinates are dropped; the count is returned.
+pub fn read_cloud(path: &Path) -> Result<(PointCloud, usize)> {
+    match read_any(path)? {
+        Loaded::Points(mut c) => {
+            let dropped = c.drop_non_finite();
+            if c.is_empty() {
+                return Err(IoError::format(path, "file holds no finite points"));
+            }
+            Ok((c, dropped))
+        }
+        Loaded::Splats(_) => Err(IoError::format(path, "is a splat file, not a point cloud")),
+    }
+}

@@ -63,16 +63,20 @@ pub struct Selected {
     pub radius: f64,
 }
 
-/// Runs the greedy selection. `frame_of(i)` gives point i's oriented frame
-/// and h (None where its neighbourhood was degenerate: such a point is never
-/// selected but may be covered); `fit_of(i, frame, h)` fits its polynomial.
+/// Runs the greedy selection. `splat_of(i)` fits point i's splat: its
+/// oriented frame, h and polynomial (None where its neighbourhood is
+/// degenerate: such a point is never selected but may be covered).
+///
+/// The tests of a discarded point are made with a margin of 10⁻⁵ (disc
+/// radius and cylinder height), so that they still hold after the splat is
+/// rounded to f32 for storage: the coverage check of [`crate::metrics`]
+/// then finds every input point covered.
 pub fn select_hole_free(
     positions: &[Vec3],
     normals: &[Vec3],
     index: &NeighborIndex,
     cfg: &HoleFreeConfig,
-    frame_of: impl Fn(usize) -> Option<(Frame, f64)>,
-    fit_of: impl Fn(usize, &Frame, f64) -> PolyFit,
+    mut splat_of: impl FnMut(usize) -> Option<(Frame, f64, PolyFit)>,
 ) -> Vec<Selected> {
     let n = positions.len();
     let mut order: Vec<u32> = (0..n as u32).collect();
@@ -86,11 +90,11 @@ pub fn select_hole_free(
         if covered[i] {
             continue;
         }
-        let Some((frame, h)) = frame_of(i) else {
+        let Some((frame, h, fit)) = splat_of(i) else {
             continue;
         };
-        let fit = fit_of(i, &frame, h);
         let r = cfg.quality * h;
+        let r_in = r * (1.0 - 1e-5);
         let tau = (3.0 * fit.rms).max(r / 4.0);
         let bound = poly::abs_bound(fit.degree, &fit.coeffs, r);
         let rq = (r * r + (bound + tau) * (bound + tau)).sqrt().min(2.0 * r);
@@ -102,7 +106,7 @@ pub fn select_hole_free(
                 continue;
             }
             let l = frame.to_local(positions[j].as_dvec3());
-            if l.x * l.x + l.y * l.y > r * r {
+            if l.x * l.x + l.y * l.y > r_in * r_in || l.z.abs() > r_in {
                 continue;
             }
             if patch_distance(fit.degree, &fit.coeffs, l) > tau {

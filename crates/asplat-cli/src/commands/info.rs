@@ -1,0 +1,66 @@
+//! `asplat info`: what a file holds.
+use crate::input;
+use anyhow::Result;
+use asplat_io::Loaded;
+use serde_json::json;
+
+/// Arguments of `asplat info`.
+#[derive(clap::Args, Debug)]
+pub struct InfoArgs {
+    /// A point cloud, mesh or splat file (or synth:NAME[:N]).
+    pub file: String,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `asplat info`.
+pub fn run(a: InfoArgs) -> Result<()> {
+    let i = input::load(&a.file)?;
+    let v = match &i.loaded {
+        Loaded::Points(c) => {
+            let (lo, hi) = c.bbox();
+            json!({
+                "file": a.file,
+                "kind": "points",
+                "count": c.len(),
+                "faces": c.faces.len(),
+                "has_normals": c.normals.is_some(),
+                "has_colors": c.colors.is_some(),
+                "dropped_non_finite": i.dropped,
+                "bbox_min": lo.to_array(),
+                "bbox_max": hi.to_array(),
+                "diagonal": (hi - lo).length(),
+                "bytes": i.bytes,
+            })
+        }
+        Loaded::Splats(s) => {
+            let (lo, hi) = s.bbox();
+            let mean_r = s.splats.iter().map(|x| x.radius as f64).sum::<f64>() / s.len().max(1) as f64;
+            json!({
+                "file": a.file,
+                "kind": "splats",
+                "count": s.len(),
+                "degree": s.degree,
+                "coefficients": s.coeff_count(),
+                "has_colors": s.has_color,
+                "mean_radius": mean_r,
+                "bbox_min": lo.to_array(),
+                "bbox_max": hi.to_array(),
+                "diagonal": (hi - lo).length(),
+                "bytes": i.bytes,
+            })
+        }
+    };
+    if a.json {
+        println!("{}", serde_json::to_string(&v)?);
+    } else {
+        println!("{}: {} {}", a.file, v["count"], v["kind"].as_str().unwrap_or(""));
+        for (k, val) in v.as_object().unwrap() {
+            if k != "file" {
+                println!("  {k}: {val}");
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,5 @@
+//! One module per subcommand.
+pub mod bench;
+pub mod demo;
+pub mod fit;
+pub mod info;

@@ -1,0 +1,63 @@
+//! Input specifications: a file path, or `synth:NAME[:N]` for a built-in
+//! procedural model (sphere, blob, thin), so every command can run without
+//! an input file.
+use anyhow::{bail, Context, Result};
+use asplat_core::{synth, PointCloud};
+use asplat_io::Loaded;
+use std::path::Path;
+
+/// A loaded input and what reading it cost.
+pub struct Input {
+    /// The content.
+    pub loaded: Loaded,
+    /// Points dropped for NaN / infinite coordinates.
+    pub dropped: usize,
+    /// Bytes of the file (0 for synthetic inputs).
+    pub bytes: u64,
+}
+
+/// Parses `synth:NAME[:N]`.
+pub fn synthetic(spec: &str) -> Option<Result<PointCloud>> {
+    let rest = spec.strip_prefix("synth:")?;
+    let (name, n) = match rest.split_once(':') {
+        Some((a, b)) => (a, b.parse::<usize>().ok()),
+        None => (rest, None),
+    };
+    Some(match name {
+        "sphere" => Ok(synth::sphere(n.unwrap_or(3200), 1.0, 1)),
+        "blob" => Ok(synth::blob(n.unwrap_or(60_000), 2)),
+        "thin" => Ok(synth::thin_ellipsoid(n.unwrap_or(20_000), 1.0, 0.6, 0.02, 3).0),
+        _ => Err(anyhow::anyhow!("{spec}: unknown synthetic model (sphere, blob, thin)")),
+    })
+}
+
+/// Loads any input.
+pub fn load(spec: &str) -> Result<Input> {
+    if let Some(c) = synthetic(spec) {
+        return Ok(Input {
+            loaded: Loaded::Points(c?),
+            dropped: 0,
+            bytes: 0,
+        });
+    }
+    let path = Path::new(spec);
+    let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    let mut loaded = asplat_io::read_any(path)?;
+    let mut dropped = 0;
+    if let Loaded::Points(c) = &mut loaded {
+        dropped = c.drop_non_finite();
+        if c.is_empty() {
+            bail!("{spec}: file holds no finite points");
+        }
+    }
+    Ok(Input { loaded, dropped, bytes })
+}
+
+/// Loads a point cloud, refusing splat files.
+pub fn load_cloud(spec: &str) -> Result<(PointCloud, usize, u64)> {
+    let i = load(spec)?;
+    match i.loaded {
+        Loaded::Points(c) => Ok((c, i.dropped, i.bytes)),
+        Loaded::Splats(_) => Err(anyhow::anyhow!("{spec}: is a splat file, not a point cloud")).context("fit"),
+    }
+}

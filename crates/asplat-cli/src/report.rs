@@ -1,0 +1,34 @@
+//! Small helpers for reports: peak memory, output-path checks.
+use anyhow::{bail, Result};
+use std::path::Path;
+
+/// Peak resident set size of this process (VmHWM), if the OS tells.
+pub fn peak_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Fails early, before any work, if `path` cannot be written: its folder
+/// must exist and take a new file, and `path` must not be a folder.
+pub fn check_writable(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        bail!("{}: is a directory", path.display());
+    }
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        bail!("{}: cannot write: folder {} does not exist", path.display(), dir.display());
+    }
+    let probe = dir.join(format!(".asplat-probe-{}", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => bail!("{}: cannot write: {e}", path.display()),
+    }
+}

@@ -1,0 +1,203 @@
+//! The algebraic splat file: a binary little-endian PLY with one element
+//! `splat`, so any PLY reader opens it and viewers show the centres as
+//! oriented points.
+//!
+//! ```text
+//! ply
+//! format binary_little_endian 1.0
+//! comment asplat splat file version 1
+//! comment asplat degree 2
+//! comment asplat coefficients c0..c5 multiply 1 u v u^2 uv v^2 ...
+//! element splat N
+//! property float x | y | z          origin o
+//! property float nx | ny | nz       normal n
+//! property float ux | uy | uz       tangent u (v = n x u)
+//! property float radius             disc radius R
+//! property float h                  local feature size
+//! property float c0 ... c{K-1}      g(u,v) coefficients, K = 3, 6, 10, 15
+//! property uchar red | green | blue (only when the input had colours)
+//! end_header
+//! ```
+//! The patch is n = g(u, v) in the frame (o, u, v, n), for u² + v² ≤ R², in
+//! model units; coefficient order as in [`asplat_core::poly`].
+use crate::atomic::write_atomic;
+use crate::error::{IoError, Result};
+use crate::ply::{self, BodyReader, Header};
+use asplat_core::poly::{exponents, num_coeffs, MAX_COEFFS};
+use asplat_core::{Splat, SplatSet};
+use glam::Vec3;
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+/// Format version written in the header.
+pub const VERSION: u32 = 1;
+
+fn monomial_name(i: usize) -> String {
+    let (a, b) = exponents(i);
+    let part = |s: &str, e: usize| match e {
+        0 => String::new(),
+        1 => s.to_string(),
+        e => format!("{s}^{e}"),
+    };
+    let s = format!("{}{}", part("u", a), part("v", b));
+    if s.is_empty() {
+        "1".into()
+    } else {
+        s
+    }
+}
+
+/// Writes `set` to `path` atomically (temporary file, then rename).
+pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
+    let k = set.coeff_count();
+    write_atomic(path, |w| {
+        let mut hdr = String::new();
+        hdr.push_str("ply\nformat binary_little_endian 1.0\n");
+        hdr.push_str(&format!("comment asplat splat file version {VERSION}\n"));
+        hdr.push_str(&format!("comment asplat degree {}\n", set.degree));
+        let names: Vec<String> = (0..k).map(monomial_name).collect();
+        hdr.push_str(&format!("comment asplat coefficients c0..c{} multiply {}\n", k - 1, names.join(" ")));
+        hdr.push_str("comment asplat patch: n = g(u,v) in frame (o; u, v = n x u, n), u^2+v^2 <= radius^2\n");
+        hdr.push_str(&format!("element splat {}\n", set.len()));
+        for p in ["x", "y", "z", "nx", "ny", "nz", "ux", "uy", "uz", "radius", "h"] {
+            hdr.push_str(&format!("property float {p}\n"));
+        }
+        for i in 0..k {
+            hdr.push_str(&format!("property float c{i}\n"));
+        }
+        if set.has_color {
+            hdr.push_str("property uchar red\nproperty uchar green\nproperty uchar blue\n");
+        }
+        hdr.push_str("end_header\n");
+        w.write_all(hdr.as_bytes())?;
+        let mut rec = Vec::with_capacity(4 * (11 + k) + 3);
+        for s in &set.splats {
+            rec.clear();
+            for v in s.origin.to_array().iter().chain(&s.normal.to_array()).chain(&s.u.to_array()) {
+                rec.extend_from_slice(&v.to_le_bytes());
+            }
+            rec.extend_from_slice(&s.radius.to_le_bytes());
+            rec.extend_from_slice(&s.h.to_le_bytes());
+            for c in &s.coeffs[..k] {
+                rec.extend_from_slice(&c.to_le_bytes());
+            }
+            if set.has_color {
+                rec.extend_from_slice(&s.color);
+            }
+            w.write_all(&rec)?;
+        }
+        Ok(())
+    })
+}
+
+/// True when a PLY header describes a splat file.
+pub fn is_splat_header(h: &Header) -> bool {
+    h.elements.iter().any(|e| e.name == "splat")
+}
+
+/// Reads and validates a splat file body after its header.
+pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Result<SplatSet> {
+    let el = hdr
+        .elements
+        .iter()
+        .find(|e| e.name == "splat")
+        .ok_or_else(|| IoError::format(path, "no 'splat' element: not an asplat splat file"))?;
+    let idx = |n: &str| {
+        el.scalar_index(n)
+            .ok_or_else(|| IoError::format(path, format!("splat element lacks property '{n}'")))
+    };
+    let base: Vec<usize> = ["x", "y", "z", "nx", "ny", "nz", "ux", "uy", "uz", "radius", "h"]
+        .iter()
+        .map(|n| idx(n))
+        .collect::<Result<_>>()?;
+    let mut k = 0;
+    while el.scalar_index(&format!("c{k}")).is_some() {
+        k += 1;
+    }
+    let degree = asplat_core::poly::degree_of_count(k)
+        .filter(|d| *d >= 1)
+        .ok_or_else(|| IoError::format(path, format!("{k} coefficients c0..: must be 3, 6, 10 or 15 (degree 1-4)")))?;
+    if let Some(d) = hdr
+        .comments
+        .iter()
+        .find_map(|c| c.strip_prefix("asplat degree ").and_then(|d| d.trim().parse::<usize>().ok()))
+    {
+        if d != degree {
+            return Err(IoError::format(path, format!("header says degree {d} but has {k} coefficients (degree {degree} needs {})", num_coeffs(d))));
+        }
+    }
+    let ci: Vec<usize> = (0..k).map(|i| idx(&format!("c{i}"))).collect::<Result<_>>()?;
+    let col = ["red", "green", "blue"].map(|n| el.scalar_index(n));
+    let has_color = col.iter().all(|c| c.is_some());
+    let mut splats = Vec::with_capacity(el.count);
+    let mut body = BodyReader::new(r, path, hdr.format);
+    let mut err: Option<IoError> = None;
+    for e in &hdr.elements {
+        if e.name != "splat" {
+            body.read_element(e, |_, _, _| Ok(()))?;
+            continue;
+        }
+        body.read_element(e, |rec, s, _| {
+            let v = |i: usize| s[base[i]] as f32;
+            let mut coeffs = [0.0f32; MAX_COEFFS];
+            for (c, &i) in coeffs.iter_mut().zip(&ci) {
+                *c = s[i] as f32;
+            }
+            let sp = Splat {
+                origin: Vec3::new(v(0), v(1), v(2)),
+                normal: Vec3::new(v(3), v(4), v(5)),
+                u: Vec3::new(v(6), v(7), v(8)),
+                radius: v(9),
+                h: v(10),
+                coeffs,
+                color: if has_color { col.map(|c| s[c.unwrap()].clamp(0.0, 255.0) as u8) } else { [0; 3] },
+            };
+            if err.is_none() {
+                if let Some(m) = validate(&sp, k) {
+                    err = Some(IoError::format(path, format!("splat {rec}: {m}")));
+                }
+            }
+            splats.push(sp);
+            Ok(())
+        })?;
+    }
+    body.expect_end()?;
+    if let Some(e) = err {
+        return Err(e);
+    }
+    Ok(SplatSet {
+        degree,
+        splats,
+        has_color,
+    })
+}
+
+fn validate(s: &Splat, k: usize) -> Option<String> {
+    let finite = s.origin.is_finite()
+        && s.normal.is_finite()
+        && s.u.is_finite()
+        && s.radius.is_finite()
+        && s.h.is_finite()
+        && s.coeffs[..k].iter().all(|c| c.is_finite());
+    if !finite {
+        return Some("non-finite number".into());
+    }
+    if (s.normal.length() - 1.0).abs() > 1e-3 || (s.u.length() - 1.0).abs() > 1e-3 {
+        return Some("axes n and u must be unit length".into());
+    }
+    if s.normal.dot(s.u).abs() > 1e-3 {
+        return Some("axes n and u are not orthogonal".into());
+    }
+    if !(s.radius > 0.0) || !(s.h > 0.0) {
+        return Some("radius and h must be positive".into());
+    }
+    None
+}
+
+/// Reads a splat file.
+pub fn read_splats(path: &Path) -> Result<SplatSet> {
+    let f = std::fs::File::open(path).map_err(|e| IoError::os(path, e))?;
+    let mut r = std::io::BufReader::with_capacity(1 << 20, f);
+    let hdr = ply::read_header(&mut r, path)?;
+    read_splats_body(&mut r, path, &hdr)
+}

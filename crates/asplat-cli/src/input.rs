@@ -26,7 +26,7 @@ pub fn synthetic(spec: &str) -> Option<Result<PointCloud>> {
     Some(match name {
         "sphere" => Ok(synth::sphere(n.unwrap_or(3200), 1.0, 1)),
         "blob" => Ok(synth::blob(n.unwrap_or(60_000), 2)),
-        "thin" => Ok(synth::thin_ellipsoid(n.unwrap_or(20_000), 1.0, 0.6, 0.02, 3).0),
+        "thin" => Ok(synth::thin_plate(n.map_or(0.012, |s| 1.0 / s as f64), 0.018, 3).0),
         _ => Err(anyhow::anyhow!("{spec}: unknown synthetic model (sphere, blob, thin)")),
     })
 }

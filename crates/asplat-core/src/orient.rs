@@ -7,7 +7,11 @@
 //! * Without: Hoppe et al. (1992) propagation over a minimum spanning tree
 //!   of the k-nearest-neighbour graph with edge cost 1 − |n_i · n_j|, so the
 //!   orientation travels across flat regions first and crosses creases
-//!   last. Each connected component is seeded at its extreme point along the
+//!   last. Hoppe's cost alone happily crosses a thin sheet (the two sides
+//!   have parallel normals), which orients both sides alike; we add
+//!   2 · max(|d̂ · n_i|, |d̂ · n_j|), d̂ the edge direction, which is near
+//!   zero along a surface and near one across a sheet, so such edges are
+//!   taken only when nothing else connects. Each connected component is seeded at its extreme point along the
 //!   axis of largest extent, whose normal is turned outward (to +axis).
 use glam::DVec3;
 use std::cmp::Reverse;
@@ -63,13 +67,18 @@ pub fn orient_normals(
     order.sort_by(|&a, &b| positions[b as usize][axis].total_cmp(&positions[a as usize][axis]));
     let mut visited = vec![false; n];
     let mut heap: BinaryHeap<(Reverse<u32>, u32, u32)> = BinaryHeap::new();
-    let cost = |a: DVec3, b: DVec3| -> u32 { ((1.0 - a.dot(b).abs()).max(0.0) as f32).to_bits() };
+    let cost = |i: usize, j: usize, normals: &[DVec3]| -> u32 {
+        let (a, b) = (normals[i], normals[j]);
+        let d = (positions[j] - positions[i]).normalize_or_zero();
+        let across = d.dot(a).abs().max(d.dot(b).abs());
+        (((1.0 - a.dot(b).abs()).max(0.0) + 2.0 * across) as f32).to_bits()
+    };
     let mut grow = |seed: usize, visited: &mut Vec<bool>, normals: &mut [DVec3], flips: &mut usize| {
         visited[seed] = true;
         let push = |i: usize, heap: &mut BinaryHeap<(Reverse<u32>, u32, u32)>, normals: &[DVec3], visited: &[bool]| {
             for &j in &graph[i * stride..i * stride + used] {
                 if j != u32::MAX && !visited[j as usize] {
-                    heap.push((Reverse(cost(normals[i], normals[j as usize])), j, i as u32));
+                    heap.push((Reverse(cost(i, j as usize, normals)), j, i as u32));
                 }
             }
         };

@@ -301,15 +301,11 @@ pub fn fit_cloud(
     // The splat at point i (paper §2.3.1): its own k-neighbourhood gives
     // the plane, h and the polynomial; the frame is turned to agree with the
     // oriented per-point normal.
+    // Neighbours whose oriented normal faces away from point i's are left
+    // out of its fit: on a sheet thinner than the neighbourhood (an ear, a
+    // plate) they belong to the other side.
     let splat_nbrs = |i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>| {
         if k_fit + 1 <= stride {
-            buf.clear();
-            buf.extend(
-                knn[i * stride..i * stride + k_fit + 1]
-                    .iter()
-                    .filter(|&&j| j != u32::MAX)
-                    .map(|&j| pos[j as usize].as_dvec3()),
-            );
             nb.clear();
             nb.extend(knn[i * stride..i * stride + k_fit + 1].iter().filter(|&&j| j != u32::MAX).map(|&j| Neighbor {
                 index: j,
@@ -317,9 +313,11 @@ pub fn fit_cloud(
             }));
         } else {
             index.knn_into(pos[i], k_fit + 1, nb);
-            buf.clear();
-            buf.extend(nb.iter().map(|x| pos[x.index as usize].as_dvec3()));
         }
+        let ni = frames.normals[i];
+        nb.retain(|x| frames.normals[x.index as usize].dot(ni) >= 0.0);
+        buf.clear();
+        buf.extend(nb.iter().map(|x| pos[x.index as usize].as_dvec3()));
     };
     let splat_of = |i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>| -> Option<(Frame, f64, PolyFit, [u8; 3])> {
         splat_nbrs(i, nb, buf);

@@ -91,20 +91,38 @@ pub fn blob(n: usize, seed: u64) -> PointCloud {
     }
 }
 
-/// A thin closed sheet: the ellipsoid with semi-axes (a, b, c), c ≪ a, b,
-/// sampled with `n` points (no normals given).
-pub fn thin_ellipsoid(n: usize, a: f64, b: f64, c: f64, seed: u64) -> (PointCloud, Vec<Vec3>) {
-    // sample the sphere, map to the ellipsoid; area distortion is mild at
-    // the top and bottom, which is where the test looks
-    let dirs = fibonacci_sphere(n, 0.2, seed);
-    let pos: Vec<Vec3> = dirs
-        .iter()
-        .map(|d| DVec3::new(d.x * a, d.y * b, d.z * c).as_vec3())
-        .collect();
-    let nrm: Vec<Vec3> = dirs
-        .iter()
-        .map(|d| DVec3::new(d.x / a, d.y / b, d.z / c).normalize().as_vec3())
-        .collect();
+/// A thin closed plate: the points at distance `c` from the flat unit disc
+/// in the z = 0 plane (flat top and bottom faces 2c apart, a half-round
+/// rim), sampled at spacing `spacing` with jitter; returns the cloud and the
+/// true outward normals. No normals are put in the cloud.
+pub fn thin_plate(spacing: f64, c: f64, seed: u64) -> (PointCloud, Vec<Vec3>) {
+    let mut rng = SplitMix::new(seed);
+    let mut pos = Vec::new();
+    let mut nrm = Vec::new();
+    let steps = (2.0 / spacing).ceil() as i64;
+    for side in [1.0, -1.0] {
+        for i in -steps..=steps {
+            for j in -steps..=steps {
+                let x = (i as f64 + 0.3 * (rng.next_f64() - 0.5)) * spacing;
+                let y = (j as f64 + 0.3 * (rng.next_f64() - 0.5)) * spacing;
+                if x * x + y * y <= 1.0 {
+                    pos.push(Vec3::new(x as f32, y as f32, (side * c) as f32));
+                    nrm.push(Vec3::new(0.0, 0.0, side as f32));
+                }
+            }
+        }
+    }
+    let n_phi = (std::f64::consts::TAU / spacing).ceil() as usize;
+    let n_psi = (std::f64::consts::PI * c / spacing).ceil().max(2.0) as usize;
+    for a in 0..n_phi {
+        let phi = (a as f64 + 0.3 * (rng.next_f64() - 0.5)) / n_phi as f64 * std::f64::consts::TAU;
+        for b in 1..n_psi {
+            let psi = -std::f64::consts::FRAC_PI_2 + b as f64 / n_psi as f64 * std::f64::consts::PI;
+            let r = 1.0 + c * psi.cos();
+            pos.push(Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, (c * psi.sin()) as f32));
+            nrm.push(Vec3::new((psi.cos() * phi.cos()) as f32, (psi.cos() * phi.sin()) as f32, psi.sin() as f32));
+        }
+    }
     (PointCloud::from_positions(pos), nrm)
 }
 

@@ -1,0 +1,261 @@
+//! Readers and the splat file against hand-made files.
+use asplat_core::{Splat, SplatSet};
+use asplat_io::{read_any, read_cloud, read_splats, write_splats, Loaded};
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("asplat-io-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn write(name: &str, bytes: &[u8]) -> PathBuf {
+    let p = tmp(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+fn err_of(p: &Path) -> String {
+    match read_any(p) {
+        Ok(_) => panic!("{} should fail", p.display()),
+        Err(e) => e.to_string(),
+    }
+}
+
+const PTS: [[f32; 3]; 4] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.5], [1.0, 1.0, -0.25]];
+
+/// Binary PLY with property order z, conf, x, nx.., y, colours, in LE or BE.
+fn binary_ply(big: bool) -> Vec<u8> {
+    let fmt = if big { "binary_big_endian" } else { "binary_little_endian" };
+    let mut out = format!(
+        "ply\nformat {fmt} 1.0\ncomment made by a test\nelement vertex 4\nproperty double z\nproperty float confidence\nproperty float x\nproperty float nx\nproperty float ny\nproperty float nz\nproperty float y\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nelement range_grid 2\nproperty list uchar int vertex_indices\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n"
+    )
+    .into_bytes();
+    let f32b = |v: f32| if big { v.to_be_bytes() } else { v.to_le_bytes() };
+    for (i, p) in PTS.iter().enumerate() {
+        let z = p[2] as f64;
+        out.extend(if big { z.to_be_bytes() } else { z.to_le_bytes() });
+        out.extend(f32b(0.5));
+        out.extend(f32b(p[0]));
+        // non-unit normal (0, 0, 3); the last one zero
+        let nz = if i == 3 { 0.0 } else { 3.0 };
+        out.extend(f32b(0.0));
+        out.extend(f32b(0.0));
+        out.extend(f32b(nz));
+        out.extend(f32b(p[1]));
+        out.extend([10 * i as u8, 20, 30]);
+    }
+    // range_grid: one list of 1 item, one empty
+    out.push(1);
+    out.extend(if big { 7i32.to_be_bytes() } else { 7i32.to_le_bytes() });
+    out.push(0);
+    // one quad face
+    out.push(4);
+    for i in [0u32, 1, 3, 2] {
+        out.extend(if big { i.to_be_bytes() } else { i.to_le_bytes() });
+    }
+    out
+}
+
+fn check_cloud(c: &asplat_core::PointCloud) {
+    assert_eq!(c.len(), 4);
+    for (p, q) in c.positions.iter().zip(PTS) {
+        assert_eq!(p.to_array(), q);
+    }
+    let n = c.normals.as_ref().expect("normals");
+    assert_eq!(n[0], Vec3::Z);
+    assert_eq!(n[3], Vec3::ZERO, "zero normal stays unknown");
+    assert_eq!(c.colors.as_ref().unwrap()[2], [20, 20, 30]);
+    assert_eq!(c.faces, vec![[0, 1, 3], [0, 3, 2]]);
+}
+
+#[test]
+fn binary_ply_both_endians_any_order_extra_elements() {
+    for big in [false, true] {
+        let p = write(&format!("b{big}.ply"), &binary_ply(big));
+        let (c, dropped) = read_cloud(&p).unwrap();
+        assert_eq!(dropped, 0);
+        check_cloud(&c);
+    }
+}
+
+#[test]
+fn ascii_ply_with_tristrips_float_colours_and_nan() {
+    let text = "ply\r\nformat ascii 1.0\r\nelement vertex 5\r\nproperty float x\r\nproperty float y\r\nproperty float z\r\nproperty float red\r\nproperty float green\r\nproperty float blue\r\nelement tristrips 1\r\nproperty list int int vertex_indices\r\nend_header\r\n\
+0 0 0 1 0 0\r\n1 0 0 0 1 0\r\n0 1 0.5 0 0 1\r\n1 1 -0.25 0.5 0.5 0.5\r\nnan 0 0 0 0 0\r\n6 0 1 2 3 -1 3\r\n";
+    let p = write("a.ply", text.as_bytes());
+    let (c, dropped) = read_cloud(&p).unwrap();
+    assert_eq!(dropped, 1);
+    assert_eq!(c.len(), 4);
+    assert_eq!(c.colors.as_ref().unwrap()[0], [255, 0, 0]);
+    assert_eq!(c.colors.as_ref().unwrap()[3], [128, 128, 128]);
+    // strip 0 1 2 3: (0,1,2), (2,1,3); the lone 3 makes none
+    assert_eq!(c.faces, vec![[0, 1, 2], [2, 1, 3]]);
+}
+
+#[test]
+fn obj_and_xyz() {
+    let obj = "# test\nv 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0.5 0 0 1\nv 1 1 -0.25 1 1 1\nvn 0 0 2\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nf 1/1/1 2/2/2 4/4/4 3/3/3\n";
+    let (c, _) = read_cloud(&write("m.obj", obj.as_bytes())).unwrap();
+    assert_eq!(c.len(), 4);
+    assert_eq!(c.faces.len(), 2);
+    assert_eq!(c.normals.as_ref().unwrap()[0], Vec3::Z);
+    assert_eq!(c.colors.as_ref().unwrap()[3], [255, 255, 255]);
+    let xyz = "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0.5 0 0 1\n";
+    let (c, _) = read_cloud(&write("p.xyz", xyz.as_bytes())).unwrap();
+    assert_eq!(c.len(), 3);
+    assert!(c.normals.is_some());
+    let xyzc = "0 0 0 255 0 0\n1 0 0 0 128 0\n0 1 0.5 0 0 9\n";
+    let (c, _) = read_cloud(&write("c.xyz", xyzc.as_bytes())).unwrap();
+    assert!(c.normals.is_none());
+    assert_eq!(c.colors.as_ref().unwrap()[1], [0, 128, 0]);
+}
+
+#[test]
+fn malformed_files_name_the_file_and_the_problem() {
+    let full = binary_ply(false);
+    let cut = write("cut.ply", &full[..full.len() - 30]);
+    let e = err_of(&cut);
+    assert!(e.contains("cut.ply") && e.contains("truncated"), "{e}");
+
+    let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1 1\n";
+    let e = err_of(&write("short.ply", text.as_bytes()));
+    assert!(e.contains("short.ply") && e.contains("ends early"), "{e}");
+
+    let text = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1 1\n";
+    let e = err_of(&write("long.ply", text.as_bytes()));
+    assert!(e.contains("more data than the header declares"), "{e}");
+
+    let e = err_of(&write("empty.ply", b""));
+    assert!(e.contains("empty"), "{e}");
+    let e = err_of(&write("what.dat", b"hello world"));
+    assert!(e.contains("unknown format"), "{e}");
+    let e = err_of(&tmp("does-not-exist.ply"));
+    assert!(e.contains("does-not-exist.ply"), "{e}");
+    let e = err_of(&write("noend.ply", b"ply\nformat ascii 1.0\nelement vertex 1\n"));
+    assert!(e.contains("end_header"), "{e}");
+    let e = err_of(&write("bad.obj", b"v 0 0 x\n"));
+    assert!(e.contains("line 1") && e.contains("'x'"), "{e}");
+    let e = err_of(&write("bad.xyz", b"0 0 0\n1 1\n"));
+    assert!(e.contains("line 2"), "{e}");
+    let text = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n3 0 1 2\n";
+    let e = err_of(&write("face.ply", text.as_bytes()));
+    assert!(e.contains("refers to vertex"), "{e}");
+}
+
+fn sample_set(degree: usize, color: bool) -> SplatSet {
+    let k = asplat_core::poly::num_coeffs(degree);
+    let splats = (0..50)
+        .map(|i| {
+            let t = i as f32 * 0.37;
+            let n = Vec3::new(t.sin(), t.cos(), 0.3).normalize();
+            let u = n.any_orthonormal_vector();
+            let mut coeffs = [0.0f32; 15];
+            for (j, c) in coeffs.iter_mut().enumerate().take(k) {
+                *c = (j as f32 + t).sin() * 10f32.powi(j as i32 % 4);
+            }
+            Splat {
+                origin: Vec3::new(t, -t * 0.5, 1.0 / (1.0 + t)),
+                normal: n,
+                u,
+                radius: 0.01 + t * 1e-3,
+                h: 0.008 + t * 1e-3,
+                coeffs,
+                color: [i as u8, 2 * i as u8, 255 - i as u8],
+            }
+        })
+        .collect();
+    SplatSet {
+        degree,
+        splats,
+        has_color: color,
+    }
+}
+
+#[test]
+fn splat_file_round_trip_is_exact() {
+    for degree in 1..=4 {
+        for color in [false, true] {
+            let mut set = sample_set(degree, color);
+            if !color {
+                for s in &mut set.splats {
+                    s.color = [0; 3];
+                }
+            }
+            let p = tmp(&format!("s{degree}{color}.ply"));
+            write_splats(&p, &set).unwrap();
+            let back = read_splats(&p).unwrap();
+            assert_eq!(back, set);
+            match read_any(&p).unwrap() {
+                Loaded::Splats(s) => assert_eq!(s.degree, degree),
+                Loaded::Points(_) => panic!("splat file read as points"),
+            }
+            assert!(read_cloud(&p).unwrap_err().to_string().contains("splat file"));
+        }
+    }
+}
+
+#[test]
+fn splat_file_validation() {
+    let mut set = sample_set(2, false);
+    set.splats[3].normal = Vec3::new(0.0, 0.0, 2.0);
+    let p = tmp("badn.ply");
+    write_splats(&p, &set).unwrap();
+    let e = read_splats(&p).unwrap_err().to_string();
+    assert!(e.contains("splat 3") && e.contains("unit"), "{e}");
+
+    let mut set = sample_set(2, false);
+    set.splats[1].coeffs[2] = f32::NAN;
+    let p = tmp("badc.ply");
+    write_splats(&p, &set).unwrap();
+    assert!(read_splats(&p).unwrap_err().to_string().contains("non-finite"));
+
+    // degree comment that disagrees with the coefficient count
+    let set = sample_set(2, false);
+    let p = tmp("badd.ply");
+    write_splats(&p, &set).unwrap();
+    let bytes = std::fs::read(&p).unwrap();
+    let s = String::from_utf8_lossy(&bytes).replacen("asplat degree 2", "asplat degree 3", 1);
+    let mut fixed = s.as_bytes()[..s.find("end_header").unwrap()].to_vec();
+    let body_at = bytes.windows(11).position(|w| w == b"end_header\n").unwrap();
+    fixed.extend_from_slice(&bytes[body_at..]);
+    std::fs::write(&p, fixed).unwrap();
+    assert!(read_splats(&p).unwrap_err().to_string().contains("degree 3"));
+}
+
+#[test]
+fn failed_write_leaves_no_file() {
+    let set = sample_set(2, false);
+    let p = tmp("no-such-dir").join("out.ply");
+    assert!(write_splats(&p, &set).is_err());
+    assert!(!p.exists());
+}
+
+#[test]
+fn shared_models_read_with_the_documented_counts() {
+    let dir = std::env::var("ASPLAT_DATA").unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
+    let dir = Path::new(&dir);
+    if !dir.join("bunny.ply").exists() {
+        eprintln!("SKIPPED: shared data not found at {} (set ASPLAT_DATA)", dir.display());
+        return;
+    }
+    // (file, vertices, faces) from shared/data/README.md
+    for (f, nv, nf) in [
+        ("bunny.ply", 35_947, 69_451),
+        ("igea.ply", 134_345, 268_686),
+        ("horse.zip", 48_485, 96_966),
+        ("dragon_res3.ply", 22_998, 47_794),
+        ("armadillo.obj", 49_990, 99_976),
+        ("armadillo_low.xyz", 12_267, 0),
+        ("angel.ifs", 9_849, 19_720),
+    ] {
+        let (c, dropped) = read_cloud(&dir.join(f)).unwrap();
+        assert_eq!((c.len(), dropped), (nv, 0), "{f}");
+        assert_eq!(c.faces.len(), nf, "{f}");
+        if f.starts_with("horse") || f.starts_with("dragon") || f.ends_with(".xyz") {
+            let n = c.normals.as_ref().expect(f);
+            assert!(n.iter().all(|v| v.length() == 0.0 || (v.length() - 1.0).abs() < 1e-5));
+        }
+    }
+}

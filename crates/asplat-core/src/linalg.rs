@@ -108,6 +108,54 @@ pub fn sym3_eigen(m: [[f64; 3]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
     (vals, vecs)
 }
 
+/// The eigenvector of the smallest eigenvalue of a symmetric 3 × 3 matrix
+/// (the normal of a covariance), with the eigenvalues ascending.
+///
+/// Closed form: the eigenvalues by the trigonometric solution of the
+/// characteristic cubic (Smith 1961), the eigenvector as the longest cross
+/// product of two rows of A − λI. Falls back to [`sym3_eigen`] when that
+/// cross product is too short to trust (λ nearly repeated).
+pub fn sym3_smallest(m: [[f64; 3]; 3]) -> ([f64; 3], [f64; 3]) {
+    let p1 = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
+    let q = (m[0][0] + m[1][1] + m[2][2]) / 3.0;
+    let p2 = (m[0][0] - q).powi(2) + (m[1][1] - q).powi(2) + (m[2][2] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    if !(p > 1e-300) || !p.is_finite() {
+        let (v, e) = sym3_eigen(m);
+        return (v, e[0]);
+    }
+    let mut b = m;
+    for (i, row) in b.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = (*x - if i == j { q } else { 0.0 }) / p;
+        }
+    }
+    let det_b = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1]) - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0])
+        + b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
+    let r = (det_b / 2.0).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    let l_max = q + 2.0 * p * phi.cos();
+    let l_min = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+    let l_mid = 3.0 * q - l_max - l_min;
+    let a = [
+        [m[0][0] - l_min, m[0][1], m[0][2]],
+        [m[1][0], m[1][1] - l_min, m[1][2]],
+        [m[2][0], m[2][1], m[2][2] - l_min],
+    ];
+    let cross = |u: [f64; 3], v: [f64; 3]| [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let cands = [cross(a[0], a[1]), cross(a[0], a[2]), cross(a[1], a[2])];
+    let norms = cands.map(|c| c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    let (bi, bn) = norms.iter().enumerate().fold((0, 0.0), |acc, (i, &n)| if n > acc.1 { (i, n) } else { acc });
+    let scale = (l_max - l_min).abs().max(1e-300);
+    if bn <= 1e-12 * scale * scale * scale * scale {
+        let (v, e) = sym3_eigen(m);
+        return (v, e[0]);
+    }
+    let inv = 1.0 / bn.sqrt();
+    let c = cands[bi];
+    ([l_min, l_mid, l_max], [c[0] * inv, c[1] * inv, c[2] * inv])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,6 +194,33 @@ mod tests {
         a[1][1] = 1.0;
         let mut b = [0.0; MAX_COEFFS];
         assert!(!cholesky_solve(&mut a, &mut b, 2, 1e-12));
+    }
+
+    #[test]
+    fn closed_form_smallest_matches_jacobi() {
+        let mut s = 7u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..2000 {
+            // covariance of a flattened random cloud, like a neighbourhood
+            let mut m = [[0.0; 3]; 3];
+            let flat = rnd().abs() * 0.1;
+            for _ in 0..20 {
+                let p = [rnd(), rnd(), rnd() * flat];
+                for r in 0..3 {
+                    for c in 0..3 {
+                        m[r][c] += p[r] * p[c];
+                    }
+                }
+            }
+            let (v1, e1) = sym3_eigen(m);
+            let (v2, e2) = sym3_smallest(m);
+            assert!((v1[0] - v2[0]).abs() < 1e-9 * v1[2]);
+            let dot: f64 = (0..3).map(|i| e1[0][i] * e2[i]).sum();
+            assert!(dot.abs() > 1.0 - 1e-8, "{dot}");
+        }
     }
 
     #[test]

@@ -23,7 +23,7 @@
 //! array is zero-padded to the splat set's degree, so the splat is still
 //! exact for what it fitted.
 use crate::frame::Frame;
-use crate::linalg::{cholesky_solve, sym3_eigen};
+use crate::linalg::{cholesky_solve, sym3_smallest};
 use crate::poly::{self, num_coeffs, MAX_COEFFS};
 use glam::DVec3;
 
@@ -110,12 +110,12 @@ pub fn fit_plane(center: DVec3, nbrs: &[DVec3]) -> Option<PlaneFit> {
     cov[1][0] = cov[0][1];
     cov[2][0] = cov[0][2];
     cov[2][1] = cov[1][2];
-    let (vals, vecs) = sym3_eigen(cov);
+    let (vals, normal) = sym3_smallest(cov);
     // collinear (or single-spot) neighbourhood: the plane is not defined
     if !(vals[1] > 1e-10 * vals[2]) || !vals[2].is_finite() {
         return None;
     }
-    let n = DVec3::from_array(vecs[0]).normalize();
+    let n = DVec3::from_array(normal).normalize();
     let origin = center - n * n.dot(center - c);
     let frame = Frame::from_normal(origin, n);
     let mut hs = 0.0;

@@ -7,6 +7,7 @@
 //! there), so duplicate and collinear points are fine.
 use glam::Vec3;
 use kiddo::immutable::float::kdtree::ImmutableKdTree;
+use rayon::prelude::*;
 use kiddo::SquaredEuclidean;
 use std::num::NonZero;
 
@@ -81,6 +82,170 @@ impl NeighborIndex {
     }
 }
 
+/// The k nearest neighbours of **every** point (itself included, nearest
+/// first, ties by index), as a flat `n × k` array of indices.
+///
+/// This bulk query is the fit's largest single cost, so it has its own
+/// implementation rather than n kd-tree queries: the points are bucketed
+/// into a uniform grid whose cell is about the k-th neighbour distance
+/// (measured with the kd-tree on a sample); all queries of a cell share one
+/// candidate list, the points of the 27 cells around it, held as
+/// struct-of-arrays so the distance loop vectorises; the k best are picked
+/// by selection. A query whose k-th distance could lie beyond the block
+/// (sparse spots, outliers) asks the kd-tree instead, so the result is exact. Measured on
+/// the bunny (k = 17) it is several times faster than kiddo's `nearest_n`,
+/// whose sorted result vector dominates at this k; kiddo stays the index
+/// for every other query, and the tests check this against it.
+pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
+    let n = points.len();
+    let k = k.min(n);
+    let mut out = vec![u32::MAX; n * k];
+    if n == 0 || k == 0 {
+        return out;
+    }
+    let (lo, hi) = crate::cloud::bbox(points);
+    let ext = hi - lo;
+    // cell size: a little over the 90th percentile of the k-th neighbour
+    // distance over a sample, so that the first 27 cells nearly always
+    // settle the query
+    let mut sample_r: Vec<f32> = (0..256.min(n))
+        .map(|s| {
+            let i = (s as u64 * 2_654_435_761 % n as u64) as usize;
+            let mut buf = Vec::new();
+            index.knn_into(points[i], k, &mut buf);
+            buf.last().map_or(0.0, |x| x.dist2.sqrt())
+        })
+        .collect();
+    sample_r.sort_by(f32::total_cmp);
+    let mut cell = (1.1 * sample_r[sample_r.len() * 9 / 10]).max(ext.max_element() * 1e-6).max(f32::MIN_POSITIVE);
+    // keep the grid at most 2 cells a point
+    let dims = |c: f32| (ext / c).floor().as_uvec3() + 1;
+    loop {
+        let d = dims(cell);
+        if (d.x as u64) * (d.y as u64) * (d.z as u64) <= 2 * n as u64 + 64 {
+            break;
+        }
+        cell *= 1.25;
+    }
+    let d = dims(cell);
+    let inv = 1.0 / cell;
+    let cell_of = |p: Vec3| -> [u32; 3] {
+        let c = ((p - lo) * inv).floor().as_uvec3().min(d - 1);
+        [c.x, c.y, c.z]
+    };
+    let lin = |c: [u32; 3]| (c[2] as usize * d.y as usize + c[1] as usize) * d.x as usize + c[0] as usize;
+    let ncells = d.x as usize * d.y as usize * d.z as usize;
+    let mut start = vec![0u32; ncells + 1];
+    let ids: Vec<u32> = points.iter().map(|p| lin(cell_of(*p)) as u32).collect();
+    for &c in &ids {
+        start[c as usize + 1] += 1;
+    }
+    for c in 0..ncells {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut order = vec![0u32; n];
+    for (i, &c) in ids.iter().enumerate() {
+        order[fill[c as usize] as usize] = i as u32;
+        fill[c as usize] += 1;
+    }
+    drop(fill);
+    drop(ids);
+    let sorted: Vec<Vec3> = order.iter().map(|&i| points[i as usize]).collect();
+    let nonempty: Vec<u32> = (0..ncells as u32).filter(|&c| start[c as usize + 1] > start[c as usize]).collect();
+
+    struct Rows(*mut u32);
+    // SAFETY: each query writes only its own row `i*k..(i+1)*k`, and every
+    // point index i occurs once in `order`, so no two tasks write the same
+    // element; `out` outlives the parallel loop.
+    unsafe impl Sync for Rows {}
+    unsafe impl Send for Rows {}
+    let rows = Rows(out.as_mut_ptr());
+    let rows = &rows;
+    let (dx, dy) = (d.x as usize, d.y as usize);
+    nonempty.par_chunks(256).for_each(|cells| {
+        let (mut cx, mut cy, mut cz, mut ci) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut d2 = Vec::new();
+        let mut best: Vec<(f32, u32)> = Vec::new();
+        let mut fallback = Vec::new();
+        for &cell_id in cells {
+            let c = cell_id as usize;
+            let (x, y, z) = (c % dx, (c / dx) % dy, c / (dx * dy));
+            // the candidates of every query in this cell: its 27-cell block
+            cx.clear();
+            cy.clear();
+            cz.clear();
+            ci.clear();
+            for zz in z.saturating_sub(1)..=(z + 1).min(d.z as usize - 1) {
+                for yy in y.saturating_sub(1)..=(y + 1).min(dy - 1) {
+                    let row0 = (zz * dy + yy) * dx;
+                    let (a, b) = (
+                        start[row0 + x.saturating_sub(1)] as usize,
+                        start[row0 + (x + 1).min(dx - 1) + 1] as usize,
+                    );
+                    for s in a..b {
+                        let p = sorted[s];
+                        cx.push(p.x);
+                        cy.push(p.y);
+                        cz.push(p.z);
+                        ci.push(order[s]);
+                    }
+                }
+            }
+            // the block's walls (cells outside the grid hold no points)
+            let block_lo = lo + Vec3::new(x as f32 - 1.0, y as f32 - 1.0, z as f32 - 1.0) * cell;
+            let block_hi = block_lo + Vec3::splat(3.0 * cell);
+            let wall_lo = Vec3::new(
+                if x == 0 { f32::NEG_INFINITY } else { block_lo.x },
+                if y == 0 { f32::NEG_INFINITY } else { block_lo.y },
+                if z == 0 { f32::NEG_INFINITY } else { block_lo.z },
+            );
+            let wall_hi = Vec3::new(
+                if x + 1 >= dx { f32::INFINITY } else { block_hi.x },
+                if y + 1 >= dy { f32::INFINITY } else { block_hi.y },
+                if z + 1 >= d.z as usize { f32::INFINITY } else { block_hi.z },
+            );
+            for s in start[c] as usize..start[c + 1] as usize {
+                let qi = order[s] as usize;
+                let q = sorted[s];
+                // SAFETY: see `Rows`.
+                let row = unsafe { std::slice::from_raw_parts_mut(rows.0.add(qi * k), k) };
+                let margin = (q - wall_lo).min(wall_hi - q).min_element();
+                let mut done = false;
+                if ci.len() >= k {
+                    d2.clear();
+                    d2.extend((0..ci.len()).map(|j| {
+                        let (ax, ay, az) = (cx[j] - q.x, cy[j] - q.y, cz[j] - q.z);
+                        ax * ax + ay * ay + az * az
+                    }));
+                    best.clear();
+                    best.extend(d2.iter().copied().zip(ci.iter().copied()));
+                    let cmp = |a: &(f32, u32), b: &(f32, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+                    if best.len() > k {
+                        best.select_nth_unstable_by(k - 1, cmp);
+                        best.truncate(k);
+                    }
+                    if best.iter().map(|e| e.0).fold(0.0f32, f32::max) <= margin * margin {
+                        best.sort_unstable_by(cmp);
+                        for (slot, e) in row.iter_mut().zip(&best) {
+                            *slot = e.1;
+                        }
+                        done = true;
+                    }
+                }
+                if !done {
+                    // the k-th neighbour may lie beyond the block: ask the tree
+                    index.knn_into(q, k, &mut fallback);
+                    for (slot, e) in row.iter_mut().zip(&fallback) {
+                        *slot = e.index;
+                    }
+                }
+            }
+        }
+    });
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -112,6 +277,40 @@ mod tests {
             idx.within_into(q, 0.1, &mut out);
             let want = pts.iter().filter(|p| (**p - q).length_squared() <= 0.01).count();
             assert_eq!(out.len(), want);
+        }
+    }
+
+    #[test]
+    fn all_knn_matches_kd_tree() {
+        let mut s = 99u64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        // a surface-like cloud (a wavy sheet), a few far outliers, duplicates
+        let mut pts: Vec<Vec3> = (0..5000)
+            .map(|_| {
+                let (x, y) = (rnd(), rnd());
+                Vec3::new(x, y, 0.1 * (6.0 * x).sin())
+            })
+            .collect();
+        pts.push(Vec3::new(50.0, 0.0, 0.0));
+        pts.push(Vec3::new(-20.0, 9.0, 3.0));
+        for i in 0..30 {
+            pts.push(pts[i]);
+        }
+        let idx = NeighborIndex::new(&pts);
+        for k in [1, 8, 17, 40] {
+            let all = all_knn(&pts, &idx, k);
+            let mut buf = Vec::new();
+            for i in 0..pts.len() {
+                idx.knn_into(pts[i], k, &mut buf);
+                let want: Vec<f32> = buf.iter().map(|n| n.dist2).collect();
+                let got: Vec<f32> = all[i * k..(i + 1) * k].iter().map(|&j| (pts[j as usize] - pts[i]).length_squared()).collect();
+                assert_eq!(got, want, "point {i}, k {k}");
+            }
         }
     }
 

@@ -11,11 +11,11 @@
 //!   have parallel normals), which orients both sides alike; we add
 //!   2 · max(|d̂ · n_i|, |d̂ · n_j|), d̂ the edge direction, which is near
 //!   zero along a surface and near one across a sheet, so such edges are
-//!   taken only when nothing else connects. Each connected component is seeded at its extreme point along the
+//!   taken only when nothing else connects. The tree is built with
+//!   Kruskal's algorithm (edges sorted in parallel, union-find). Each connected component is seeded at its extreme point along the
 //!   axis of largest extent, whose normal is turned outward (to +axis).
 use glam::DVec3;
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use rayon::prelude::*;
 
 /// Neighbours per point used for the spanning tree (Hoppe et al. use a
 /// k = 8 Riemannian graph; more edges only slow the tree down).
@@ -50,7 +50,63 @@ pub fn orient_normals(
             return flips;
         }
     }
-    // seeds: file-normal points first (already right), then extreme points
+    // Hoppe's cost plus the across-the-sheet term; f32 bits of a
+    // non-negative number order like the number
+    let cost = |i: usize, j: usize, normals: &[DVec3]| -> u32 {
+        let (a, b) = (normals[i], normals[j]);
+        let d = (positions[j] - positions[i]).normalize_or_zero();
+        let across = d.dot(a).abs().max(d.dot(b).abs());
+        (((1.0 - a.dot(b).abs()).max(0.0) + 2.0 * across) as f32).to_bits()
+    };
+    // the spanning forest: Kruskal over the graph's edges sorted by cost
+    let mut edges: Vec<(u32, u32, u32)> = (0..n)
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            let nb = &graph[i * stride..i * stride + used];
+            let normals = &*normals;
+            nb.iter()
+                .filter(move |&&j| j != u32::MAX && (j as usize) != i)
+                .map(move |&j| (cost(i, j as usize, normals), i as u32, j))
+        })
+        .collect();
+    edges.par_sort_unstable();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let p = parent[parent[x as usize] as usize];
+            parent[x as usize] = p;
+            x = p;
+        }
+        x
+    }
+    let mut deg = vec![0u32; n + 1];
+    let mut tree: Vec<(u32, u32)> = Vec::with_capacity(n);
+    for &(_, a, b) in &edges {
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        if ra != rb {
+            parent[ra as usize] = rb;
+            tree.push((a, b));
+            deg[a as usize + 1] += 1;
+            deg[b as usize + 1] += 1;
+        }
+    }
+    drop(edges);
+    drop(parent);
+    for i in 0..n {
+        deg[i + 1] += deg[i];
+    }
+    let mut adj = vec![0u32; deg[n] as usize];
+    let mut fill = deg.clone();
+    for &(a, b) in &tree {
+        adj[fill[a as usize] as usize] = b;
+        fill[a as usize] += 1;
+        adj[fill[b as usize] as usize] = a;
+        fill[b as usize] += 1;
+    }
+    drop(fill);
+    drop(tree);
+    // roots: points with a file normal first, then each remaining
+    // component's extreme point along the axis of largest extent
     let (lo, hi) = positions.iter().fold(
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(l, h), p| (l.min(*p), h.max(*p)),
@@ -64,54 +120,36 @@ pub fn orient_normals(
         2
     };
     let mut order: Vec<u32> = (0..n as u32).collect();
-    order.sort_by(|&a, &b| positions[b as usize][axis].total_cmp(&positions[a as usize][axis]));
+    order.par_sort_unstable_by(|&a, &b| positions[b as usize][axis].total_cmp(&positions[a as usize][axis]).then(a.cmp(&b)));
+    let roots = (0..n as u32).filter(|&i| fixed[i as usize]).chain(order);
     let mut visited = vec![false; n];
-    let mut heap: BinaryHeap<(Reverse<u32>, u32, u32)> = BinaryHeap::new();
-    let cost = |i: usize, j: usize, normals: &[DVec3]| -> u32 {
-        let (a, b) = (normals[i], normals[j]);
-        let d = (positions[j] - positions[i]).normalize_or_zero();
-        let across = d.dot(a).abs().max(d.dot(b).abs());
-        (((1.0 - a.dot(b).abs()).max(0.0) + 2.0 * across) as f32).to_bits()
-    };
-    let mut grow = |seed: usize, visited: &mut Vec<bool>, normals: &mut [DVec3], flips: &mut usize| {
-        visited[seed] = true;
-        let push = |i: usize, heap: &mut BinaryHeap<(Reverse<u32>, u32, u32)>, normals: &[DVec3], visited: &[bool]| {
-            for &j in &graph[i * stride..i * stride + used] {
-                if j != u32::MAX && !visited[j as usize] {
-                    heap.push((Reverse(cost(i, j as usize, normals)), j, i as u32));
-                }
-            }
-        };
-        push(seed, &mut heap, normals, visited);
-        while let Some((_, j, from)) = heap.pop() {
-            let j = j as usize;
-            if visited[j] {
-                continue;
-            }
-            visited[j] = true;
-            if !fixed[j] && normals[j].dot(normals[from as usize]) < 0.0 {
-                normals[j] = -normals[j];
-                *flips += 1;
-            }
-            push(j, &mut heap, normals, visited);
-        }
-    };
-    // components that touch a file normal grow from those first
-    for i in 0..n {
-        if fixed[i] && !visited[i] {
-            grow(i, &mut visited, normals, &mut flips);
-        }
-    }
-    for &s in &order {
-        let s = s as usize;
-        if visited[s] {
+    let mut stack: Vec<u32> = Vec::new();
+    for r in roots {
+        let r = r as usize;
+        if visited[r] {
             continue;
         }
-        if normals[s][axis] < 0.0 {
-            normals[s] = -normals[s];
+        if !fixed[r] && normals[r][axis] < 0.0 {
+            normals[r] = -normals[r];
             flips += 1;
         }
-        grow(s, &mut visited, normals, &mut flips);
+        visited[r] = true;
+        stack.push(r as u32);
+        while let Some(i) = stack.pop() {
+            let i = i as usize;
+            for &j in &adj[deg[i] as usize..deg[i + 1] as usize] {
+                let j = j as usize;
+                if visited[j] {
+                    continue;
+                }
+                visited[j] = true;
+                if !fixed[j] && normals[j].dot(normals[i]) < 0.0 {
+                    normals[j] = -normals[j];
+                    flips += 1;
+                }
+                stack.push(j as u32);
+            }
+        }
     }
     flips
 }

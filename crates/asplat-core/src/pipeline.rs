@@ -213,20 +213,8 @@ pub fn fit_cloud(
     let t0 = Instant::now();
     progress.start("neighbors", n as u64);
     let index = NeighborIndex::new(pos);
-    let mut knn = vec![u32::MAX; n * stride];
-    const CHUNK: usize = 1024;
-    knn.par_chunks_mut(stride * CHUNK)
-        .enumerate()
-        .for_each_init(Vec::<Neighbor>::new, |buf, (c, block)| {
-            for (r, row) in block.chunks_mut(stride).enumerate() {
-                let i = c * CHUNK + r;
-                index.knn_into(pos[i], stride, buf);
-                for (slot, nb) in row.iter_mut().zip(buf.iter()) {
-                    *slot = nb.index;
-                }
-            }
-            progress.inc((block.len() / stride) as u64);
-        });
+    let knn = crate::neighbors::all_knn(pos, &index, stride);
+    progress.inc(n as u64);
     times.neighbors = t0.elapsed().as_secs_f64();
 
     // 2a. planes and h at every point

@@ -27,7 +27,9 @@ pub fn synthetic(spec: &str) -> Option<Result<PointCloud>> {
         "sphere" => Ok(synth::sphere(n.unwrap_or(3200), 1.0, 1)),
         "blob" => Ok(synth::blob(n.unwrap_or(60_000), 2)),
         "thin" => Ok(synth::thin_plate(n.map_or(0.012, |s| 1.0 / s as f64), 0.018, 3).0),
-        _ => Err(anyhow::anyhow!("{spec}: unknown synthetic model (sphere, blob, thin)")),
+        _ => Err(anyhow::anyhow!(
+            "{spec}: unknown synthetic model (sphere, blob, thin)"
+        )),
     })
 }
 
@@ -50,7 +52,11 @@ pub fn load(spec: &str) -> Result<Input> {
             bail!("{spec}: file holds no finite points");
         }
     }
-    Ok(Input { loaded, dropped, bytes })
+    Ok(Input {
+        loaded,
+        dropped,
+        bytes,
+    })
 }
 
 /// Loads a point cloud, refusing splat files.
@@ -58,6 +64,9 @@ pub fn load_cloud(spec: &str) -> Result<(PointCloud, usize, u64)> {
     let i = load(spec)?;
     match i.loaded {
         Loaded::Points(c) => Ok((c, i.dropped, i.bytes)),
-        Loaded::Splats(_) => Err(anyhow::anyhow!("{spec}: is a splat file, not a point cloud")).context("fit"),
+        Loaded::Splats(_) => Err(anyhow::anyhow!(
+            "{spec}: is a splat file, not a point cloud"
+        ))
+        .context("fit"),
     }
 }

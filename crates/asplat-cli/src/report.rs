@@ -21,7 +21,11 @@ pub fn check_writable(path: &Path) -> Result<()> {
         _ => std::path::PathBuf::from("."),
     };
     if !dir.is_dir() {
-        bail!("{}: cannot write: folder {} does not exist", path.display(), dir.display());
+        bail!(
+            "{}: cannot write: folder {} does not exist",
+            path.display(),
+            dir.display()
+        );
     }
     let probe = dir.join(format!(".asplat-probe-{}", std::process::id()));
     match std::fs::File::create(&probe) {

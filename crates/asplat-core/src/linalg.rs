@@ -130,7 +130,8 @@ pub fn sym3_smallest(m: [[f64; 3]; 3]) -> ([f64; 3], [f64; 3]) {
             *x = (*x - if i == j { q } else { 0.0 }) / p;
         }
     }
-    let det_b = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1]) - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0])
+    let det_b = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1])
+        - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0])
         + b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
     let r = (det_b / 2.0).clamp(-1.0, 1.0);
     let phi = r.acos() / 3.0;
@@ -142,10 +143,19 @@ pub fn sym3_smallest(m: [[f64; 3]; 3]) -> ([f64; 3], [f64; 3]) {
         [m[1][0], m[1][1] - l_min, m[1][2]],
         [m[2][0], m[2][1], m[2][2] - l_min],
     ];
-    let cross = |u: [f64; 3], v: [f64; 3]| [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let cross = |u: [f64; 3], v: [f64; 3]| {
+        [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ]
+    };
     let cands = [cross(a[0], a[1]), cross(a[0], a[2]), cross(a[1], a[2])];
     let norms = cands.map(|c| c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-    let (bi, bn) = norms.iter().enumerate().fold((0, 0.0), |acc, (i, &n)| if n > acc.1 { (i, n) } else { acc });
+    let (bi, bn) = norms.iter().enumerate().fold(
+        (0, 0.0),
+        |acc, (i, &n)| if n > acc.1 { (i, n) } else { acc },
+    );
     let scale = (l_max - l_min).abs().max(1e-300);
     if bn <= 1e-12 * scale * scale * scale * scale {
         let (v, e) = sym3_eigen(m);
@@ -200,7 +210,9 @@ mod tests {
     fn closed_form_smallest_matches_jacobi() {
         let mut s = 7u64;
         let mut rnd = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         for _ in 0..2000 {

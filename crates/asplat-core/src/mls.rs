@@ -60,7 +60,38 @@ impl PolyFit {
 /// Gaussian weight θ(d) = exp(−d²/h²) from a squared distance.
 #[inline]
 pub fn theta(d2: f64, h: f64) -> f64 {
-    (-d2 / (h * h)).exp()
+    exp_neg(-d2 / (h * h))
+}
+
+/// e^x for x ≤ 0, to about 1e-9 relative: 2^i · e^(f ln 2) with a degree-10
+/// Taylor polynomial on f ∈ [0, 1). Unlike libm's `exp` it inlines and
+/// vectorises in the weight loops, where it is the largest single cost.
+#[inline]
+pub fn exp_neg(x: f64) -> f64 {
+    if !(x > -700.0) {
+        return 0.0;
+    }
+    let t = x * std::f64::consts::LOG2_E;
+    // floor without a libm call (baseline x86-64 has no roundsd)
+    let ti = t as i64;
+    let i = (ti - (t < ti as f64) as i64) as f64;
+    let y = (t - i) * std::f64::consts::LN_2;
+    let mut p = 1.0 / 3_628_800.0;
+    for c in [
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ] {
+        p = p * y + c;
+    }
+    p * f64::from_bits(((i as i64 + 1023) as u64) << 52)
 }
 
 /// Step 1–2: plane and h_i at `center` from its neighbours (which may
@@ -155,7 +186,7 @@ pub fn fit_poly(
     };
     for (slot, p) in pts.iter_mut().zip(nbrs) {
         let l = frame.to_local(*p) * inv_h;
-        let w = theta((*p - weight_center).length_squared() * inv_h * inv_h, 1.0);
+        let w = exp_neg(-(*p - weight_center).length_squared() * inv_h * inv_h);
         *slot = (l.x, l.y, l.z, w);
     }
     let mut m = degree.min(poly::MAX_DEGREE);
@@ -191,7 +222,11 @@ pub fn fit_poly(
                 }
                 let mut coeffs = [0.0f64; MAX_COEFFS];
                 poly::unscale(m, &b, h, &mut coeffs);
-                let rms = if wsum > 0.0 { (r2 / wsum).sqrt() * h } else { 0.0 };
+                let rms = if wsum > 0.0 {
+                    (r2 / wsum).sqrt() * h
+                } else {
+                    0.0
+                };
                 return PolyFit {
                     degree: m,
                     coeffs,
@@ -209,6 +244,27 @@ pub fn fit_poly(
         }
         m -= 1;
     }
+}
+
+/// e^x for x ≤ 0 in f32, to about 1e-6 relative (degree-6 polynomial for
+/// 2^f); for the vectorised weight loops of LOP.
+#[inline]
+pub fn exp_neg_f32(x: f32) -> f32 {
+    let x = x.max(-87.0);
+    // nearest integer n of t by the 1.5·2²³ trick, so f ∈ [−½, ½]: only
+    // float adds and bit casts, which vectorise (a saturating `as i32`
+    // does not)
+    let t = x * std::f32::consts::LOG2_E;
+    let k = t + 12_582_912.0;
+    let n = k.to_bits() as i32 - 0x4B40_0000;
+    let f = t - (k - 12_582_912.0);
+    // 2^f on [−½, ½]: Taylor of e^(f ln 2), degree 6
+    let y = f * std::f32::consts::LN_2;
+    let p = 1.0
+        + y * (1.0
+            + y * (0.5
+                + y * (1.0 / 6.0 + y * (1.0 / 24.0 + y * (1.0 / 120.0 + y * (1.0 / 720.0))))));
+    p * f32::from_bits(((n + 127) as u32) << 23)
 }
 
 /// Plane, h and polynomial at `center` in one call.
@@ -257,7 +313,9 @@ mod tests {
     fn polynomial_of_degree_m_is_recovered_exactly() {
         for m in 1..=4usize {
             let k = num_coeffs(m);
-            let truth: Vec<f64> = (0..k).map(|i| 0.3 * ((i as f64) * 1.7 + 0.4).sin()).collect();
+            let truth: Vec<f64> = (0..k)
+                .map(|i| 0.3 * ((i as f64) * 1.7 + 0.4).sin())
+                .collect();
             let step = 0.01;
             let pts = grid(4, step, |x, y| poly::eval(m, &truth, x, y));
             let frame = Frame::from_normal(DVec3::ZERO, DVec3::Z);
@@ -280,10 +338,29 @@ mod tests {
             for i in 0..k {
                 let (a, b) = exponents(i);
                 let scale = 0.03f64.powi(1 - (a + b) as i32); // coefficient's natural size
-                let rel = (fit.coeffs[i] - truth[i]).abs() / (truth[i].abs().max(1e-3 * scale.abs()));
+                let rel =
+                    (fit.coeffs[i] - truth[i]).abs() / (truth[i].abs().max(1e-3 * scale.abs()));
                 assert!(rel < 1e-9, "m={m} c{i}: {} vs {}", fit.coeffs[i], truth[i]);
             }
         }
+    }
+
+    #[test]
+    fn fast_exp_matches_libm() {
+        let mut x = 0.0f64;
+        while x > -720.0 {
+            let (a, b) = (exp_neg(x), x.exp());
+            assert!((a - b).abs() <= 2e-9 * b + 1e-300, "x = {x}: {a} vs {b}");
+            x -= 0.0137;
+        }
+        assert_eq!(exp_neg(f64::NEG_INFINITY), 0.0);
+        let mut x = 0.0f32;
+        while x > -80.0 {
+            let (a, b) = (exp_neg_f32(x), x.exp());
+            assert!((a - b).abs() <= 1e-5 * b, "x = {x}: {a} vs {b}");
+            x -= 0.0137;
+        }
+        assert_eq!(exp_neg(f64::NAN), 0.0);
     }
 
     #[test]
@@ -348,7 +425,10 @@ mod tests {
                 hs.push(h);
             }
             let slope = (errs[0] / errs[3]).ln() / (hs[0] / hs[3]).ln();
-            assert!(slope > m as f64 + 1.0 - 0.3, "degree {m}: slope {slope}, errors {errs:?}");
+            assert!(
+                slope > m as f64 + 1.0 - 0.3,
+                "degree {m}: slope {slope}, errors {errs:?}"
+            );
         }
     }
 }

@@ -7,8 +7,8 @@
 //! there), so duplicate and collinear points are fine.
 use glam::Vec3;
 use kiddo::immutable::float::kdtree::ImmutableKdTree;
-use rayon::prelude::*;
 use kiddo::SquaredEuclidean;
+use rayon::prelude::*;
 use std::num::NonZero;
 
 /// Bucket size of the tree leaves.
@@ -117,7 +117,9 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
         })
         .collect();
     sample_r.sort_by(f32::total_cmp);
-    let mut cell = (1.1 * sample_r[sample_r.len() * 9 / 10]).max(ext.max_element() * 1e-6).max(f32::MIN_POSITIVE);
+    let mut cell = (1.1 * sample_r[sample_r.len() * 9 / 10])
+        .max(ext.max_element() * 1e-6)
+        .max(f32::MIN_POSITIVE);
     // keep the grid at most 2 cells a point
     let dims = |c: f32| (ext / c).floor().as_uvec3() + 1;
     loop {
@@ -133,7 +135,8 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
         let c = ((p - lo) * inv).floor().as_uvec3().min(d - 1);
         [c.x, c.y, c.z]
     };
-    let lin = |c: [u32; 3]| (c[2] as usize * d.y as usize + c[1] as usize) * d.x as usize + c[0] as usize;
+    let lin =
+        |c: [u32; 3]| (c[2] as usize * d.y as usize + c[1] as usize) * d.x as usize + c[0] as usize;
     let ncells = d.x as usize * d.y as usize * d.z as usize;
     let mut start = vec![0u32; ncells + 1];
     let ids: Vec<u32> = points.iter().map(|p| lin(cell_of(*p)) as u32).collect();
@@ -152,7 +155,9 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
     drop(fill);
     drop(ids);
     let sorted: Vec<Vec3> = order.iter().map(|&i| points[i as usize]).collect();
-    let nonempty: Vec<u32> = (0..ncells as u32).filter(|&c| start[c as usize + 1] > start[c as usize]).collect();
+    let nonempty: Vec<u32> = (0..ncells as u32)
+        .filter(|&c| start[c as usize + 1] > start[c as usize])
+        .collect();
 
     struct Rows(*mut u32);
     // SAFETY: each query writes only its own row `i*k..(i+1)*k`, and every
@@ -196,14 +201,38 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
             let block_lo = lo + Vec3::new(x as f32 - 1.0, y as f32 - 1.0, z as f32 - 1.0) * cell;
             let block_hi = block_lo + Vec3::splat(3.0 * cell);
             let wall_lo = Vec3::new(
-                if x == 0 { f32::NEG_INFINITY } else { block_lo.x },
-                if y == 0 { f32::NEG_INFINITY } else { block_lo.y },
-                if z == 0 { f32::NEG_INFINITY } else { block_lo.z },
+                if x == 0 {
+                    f32::NEG_INFINITY
+                } else {
+                    block_lo.x
+                },
+                if y == 0 {
+                    f32::NEG_INFINITY
+                } else {
+                    block_lo.y
+                },
+                if z == 0 {
+                    f32::NEG_INFINITY
+                } else {
+                    block_lo.z
+                },
             );
             let wall_hi = Vec3::new(
-                if x + 1 >= dx { f32::INFINITY } else { block_hi.x },
-                if y + 1 >= dy { f32::INFINITY } else { block_hi.y },
-                if z + 1 >= d.z as usize { f32::INFINITY } else { block_hi.z },
+                if x + 1 >= dx {
+                    f32::INFINITY
+                } else {
+                    block_hi.x
+                },
+                if y + 1 >= dy {
+                    f32::INFINITY
+                } else {
+                    block_hi.y
+                },
+                if z + 1 >= d.z as usize {
+                    f32::INFINITY
+                } else {
+                    block_hi.z
+                },
             );
             for s in start[c] as usize..start[c + 1] as usize {
                 let qi = order[s] as usize;
@@ -220,7 +249,8 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
                     }));
                     best.clear();
                     best.extend(d2.iter().copied().zip(ci.iter().copied()));
-                    let cmp = |a: &(f32, u32), b: &(f32, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+                    let cmp =
+                        |a: &(f32, u32), b: &(f32, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
                     if best.len() > k {
                         best.select_nth_unstable_by(k - 1, cmp);
                         best.truncate(k);
@@ -275,7 +305,10 @@ mod tests {
             let got: Vec<f32> = out.iter().map(|n| n.dist2).collect();
             assert_eq!(got, brute_knn(&pts, q, 16));
             idx.within_into(q, 0.1, &mut out);
-            let want = pts.iter().filter(|p| (**p - q).length_squared() <= 0.01).count();
+            let want = pts
+                .iter()
+                .filter(|p| (**p - q).length_squared() <= 0.01)
+                .count();
             assert_eq!(out.len(), want);
         }
     }
@@ -308,7 +341,10 @@ mod tests {
             for i in 0..pts.len() {
                 idx.knn_into(pts[i], k, &mut buf);
                 let want: Vec<f32> = buf.iter().map(|n| n.dist2).collect();
-                let got: Vec<f32> = all[i * k..(i + 1) * k].iter().map(|&j| (pts[j as usize] - pts[i]).length_squared()).collect();
+                let got: Vec<f32> = all[i * k..(i + 1) * k]
+                    .iter()
+                    .map(|&j| (pts[j as usize] - pts[i]).length_squared())
+                    .collect();
                 assert_eq!(got, want, "point {i}, k {k}");
             }
         }

@@ -59,14 +59,24 @@ pub fn orient_normals(
         (((1.0 - a.dot(b).abs()).max(0.0) + 2.0 * across) as f32).to_bits()
     };
     // the spanning forest: Kruskal over the graph's edges sorted by cost
-    let mut edges: Vec<(u32, u32, u32)> = (0..n)
+    // each undirected edge once: (i, j) from i's list, unless j < i lists i
+    // too (then it came from j's); sorted as one u64 key, cost then index
+    let lists = |i: usize| &graph[i * stride..i * stride + used];
+    let mut edges: Vec<u64> = (0..n)
         .into_par_iter()
         .flat_map_iter(|i| {
-            let nb = &graph[i * stride..i * stride + used];
             let normals = &*normals;
-            nb.iter()
-                .filter(move |&&j| j != u32::MAX && (j as usize) != i)
-                .map(move |&j| (cost(i, j as usize, normals), i as u32, j))
+            lists(i)
+                .iter()
+                .enumerate()
+                .filter(move |&(_, &j)| {
+                    j != u32::MAX
+                        && (j as usize) != i
+                        && ((j as usize) > i || !lists(j as usize).contains(&(i as u32)))
+                })
+                .map(move |(s, &j)| {
+                    ((cost(i, j as usize, normals) as u64) << 32) | (i * used + s) as u64
+                })
         })
         .collect();
     edges.par_sort_unstable();
@@ -81,7 +91,9 @@ pub fn orient_normals(
     }
     let mut deg = vec![0u32; n + 1];
     let mut tree: Vec<(u32, u32)> = Vec::with_capacity(n);
-    for &(_, a, b) in &edges {
+    for &e in &edges {
+        let slot = (e & 0xFFFF_FFFF) as usize;
+        let (a, b) = ((slot / used) as u32, lists(slot / used)[slot % used]);
         let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
         if ra != rb {
             parent[ra as usize] = rb;
@@ -120,7 +132,11 @@ pub fn orient_normals(
         2
     };
     let mut order: Vec<u32> = (0..n as u32).collect();
-    order.par_sort_unstable_by(|&a, &b| positions[b as usize][axis].total_cmp(&positions[a as usize][axis]).then(a.cmp(&b)));
+    order.par_sort_unstable_by(|&a, &b| {
+        positions[b as usize][axis]
+            .total_cmp(&positions[a as usize][axis])
+            .then(a.cmp(&b))
+    });
     let roots = (0..n as u32).filter(|&i| fixed[i as usize]).chain(order);
     let mut visited = vec![false; n];
     let mut stack: Vec<u32> = Vec::new();

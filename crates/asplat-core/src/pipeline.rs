@@ -109,6 +109,8 @@ pub struct FitOutput {
     pub lowered_degree: usize,
     /// LOP iterations (count selection only).
     pub lop_iterations: Option<usize>,
+    /// The LOP points D before the splat fit (count selection only).
+    pub lop_points: Option<Vec<Vec3>>,
 }
 
 /// Per-point plane fits, compact: normal, offset of o along n, h.
@@ -190,7 +192,10 @@ pub fn fit_cloud(
         )));
     }
     if cfg.k < 3 {
-        return Err(CoreError::InvalidParameter(format!("k = {} (must be at least 3)", cfg.k)));
+        return Err(CoreError::InvalidParameter(format!(
+            "k = {} (must be at least 3)",
+            cfg.k
+        )));
     }
     if let Selection::HoleFree { quality } = cfg.selection {
         if !(quality > 0.0 && quality.is_finite()) {
@@ -200,7 +205,10 @@ pub fn fit_cloud(
         }
     }
     if cfg.k_normal < 3 {
-        return Err(CoreError::InvalidParameter(format!("k_normal = {} (must be at least 3)", cfg.k_normal)));
+        return Err(CoreError::InvalidParameter(format!(
+            "k_normal = {} (must be at least 3)",
+            cfg.k_normal
+        )));
     }
     let pos = &cloud.positions;
     validate_cloud(pos, cfg.k.min(cfg.k_normal).max(3))?;
@@ -254,7 +262,13 @@ pub fn fit_cloud(
         .as_ref()
         .map(|ns| ns.iter().map(|v| v.as_dvec3()).collect());
     let before: Vec<DVec3> = normals.clone();
-    orient_normals(&positions64, &mut normals, &knn, stride, reference.as_deref());
+    orient_normals(
+        &positions64,
+        &mut normals,
+        &knn,
+        stride,
+        reference.as_deref(),
+    );
     drop(positions64);
     for i in 0..n {
         if normals[i].dot(before[i]) < 0.0 {
@@ -293,12 +307,17 @@ pub fn fit_cloud(
     // out of its fit: on a sheet thinner than the neighbourhood (an ear, a
     // plate) they belong to the other side.
     let splat_nbrs = |i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>| {
-        if k_fit + 1 <= stride {
+        if k_fit < stride {
             nb.clear();
-            nb.extend(knn[i * stride..i * stride + k_fit + 1].iter().filter(|&&j| j != u32::MAX).map(|&j| Neighbor {
-                index: j,
-                dist2: 0.0,
-            }));
+            nb.extend(
+                knn[i * stride..i * stride + k_fit + 1]
+                    .iter()
+                    .filter(|&&j| j != u32::MAX)
+                    .map(|&j| Neighbor {
+                        index: j,
+                        dist2: 0.0,
+                    }),
+            );
         } else {
             index.knn_into(pos[i], k_fit + 1, nb);
         }
@@ -307,7 +326,10 @@ pub fn fit_cloud(
         buf.clear();
         buf.extend(nb.iter().map(|x| pos[x.index as usize].as_dvec3()));
     };
-    let splat_of = |i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>| -> Option<(Frame, f64, PolyFit, [u8; 3])> {
+    let splat_of = |i: usize,
+                    nb: &mut Vec<Neighbor>,
+                    buf: &mut Vec<DVec3>|
+     -> Option<(Frame, f64, PolyFit, [u8; 3])> {
         splat_nbrs(i, nb, buf);
         let p = pos[i].as_dvec3();
         let plane = mls::fit_plane(p, buf)?;
@@ -357,6 +379,7 @@ pub fn fit_cloud(
     let t2 = Instant::now();
     let lowered;
     let mut lop_iterations = None;
+    let mut lop_points = None;
     let splats: Vec<Splat> = match cfg.selection {
         Selection::HoleFree { quality } => {
             progress.start("select", 0);
@@ -405,6 +428,7 @@ pub fn fit_cloud(
             };
             let res = lop_project(pos, &index, m, spacing, &lcfg);
             lop_iterations = Some(res.iterations);
+            lop_points = Some(res.points.iter().map(|p| p.as_vec3()).collect());
             let (s, low) = fit_lop_splats(cloud, &frames, &index, &res.points, cfg);
             lowered = low;
             s
@@ -425,6 +449,7 @@ pub fn fit_cloud(
         degenerate,
         lowered_degree: lowered,
         lop_iterations,
+        lop_points,
     })
 }
 

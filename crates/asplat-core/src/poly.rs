@@ -25,7 +25,7 @@ pub fn degree_of_count(k: usize) -> Option<usize> {
 pub const fn exponents(i: usize) -> (usize, usize) {
     let mut d = 0;
     let mut start = 0;
-    while start + d + 1 <= i {
+    while start + d < i {
         start += d + 1;
         d += 1;
     }

@@ -52,7 +52,8 @@ impl Splat {
     /// World position of the patch point above (u, v).
     pub fn surface_point(&self, degree: usize, u: f64, v: f64) -> DVec3 {
         let c = self.coeffs_f64();
-        self.frame().to_world(DVec3::new(u, v, poly::eval(degree, &c, u, v)))
+        self.frame()
+            .to_world(DVec3::new(u, v, poly::eval(degree, &c, u, v)))
     }
 }
 

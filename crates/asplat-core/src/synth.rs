@@ -35,7 +35,11 @@ pub fn fibonacci_sphere(n: usize, jitter: f64, seed: u64) -> Vec<DVec3> {
             let r = (1.0 - z * z).sqrt();
             let phi = golden * i as f64;
             let d = DVec3::new(r * phi.cos(), z, r * phi.sin());
-            let t = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, rng.next_f64() - 0.5);
+            let t = DVec3::new(
+                rng.next_f64() - 0.5,
+                rng.next_f64() - 0.5,
+                rng.next_f64() - 0.5,
+            );
             (d + t * (jitter * spacing)).normalize()
         })
         .collect()
@@ -81,7 +85,11 @@ pub fn blob(n: usize, seed: u64) -> PointCloud {
         pos.push(p.as_vec3());
         nrm.push(g.as_vec3());
         let t = ((p.y + 1.2) / 2.4).clamp(0.0, 1.0);
-        col.push([(60.0 + 180.0 * t) as u8, (120.0 + 60.0 * (1.0 - t)) as u8, (200.0 - 140.0 * t) as u8]);
+        col.push([
+            (60.0 + 180.0 * t) as u8,
+            (120.0 + 60.0 * (1.0 - t)) as u8,
+            (200.0 - 140.0 * t) as u8,
+        ]);
     }
     PointCloud {
         positions: pos,
@@ -119,8 +127,16 @@ pub fn thin_plate(spacing: f64, c: f64, seed: u64) -> (PointCloud, Vec<Vec3>) {
         for b in 1..n_psi {
             let psi = -std::f64::consts::FRAC_PI_2 + b as f64 / n_psi as f64 * std::f64::consts::PI;
             let r = 1.0 + c * psi.cos();
-            pos.push(Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, (c * psi.sin()) as f32));
-            nrm.push(Vec3::new((psi.cos() * phi.cos()) as f32, (psi.cos() * phi.sin()) as f32, psi.sin() as f32));
+            pos.push(Vec3::new(
+                (r * phi.cos()) as f32,
+                (r * phi.sin()) as f32,
+                (c * psi.sin()) as f32,
+            ));
+            nrm.push(Vec3::new(
+                (psi.cos() * phi.cos()) as f32,
+                (psi.cos() * phi.sin()) as f32,
+                psi.sin() as f32,
+            ));
         }
     }
     (PointCloud::from_positions(pos), nrm)

@@ -20,13 +20,21 @@ fn sphere_splats_have_radial_normals_and_lie_on_it() {
         let out = fit(&cloud, degree, Selection::HoleFree { quality: 1.0 });
         for s in &out.splats.splats {
             let radial = s.origin.normalize();
-            assert!(s.normal.dot(radial) > 0.999, "normal not radial/outward: {}", s.normal.dot(radial));
+            assert!(
+                s.normal.dot(radial) > 0.999,
+                "normal not radial/outward: {}",
+                s.normal.dot(radial)
+            );
             // the patch at its centre lies on the sphere
             let c = s.surface_point(degree, 0.0, 0.0);
             // a plane through a curved neighbourhood sits inside it by about
             // the sag of the neighbourhood; curved patches do not
             let tol = if degree == 1 { 0.05 } else { 1e-3 };
-            assert!((c.length() - 2.0).abs() < tol, "degree {degree}: |c| = {}", c.length());
+            assert!(
+                (c.length() - 2.0).abs() < tol,
+                "degree {degree}: |c| = {}",
+                c.length()
+            );
         }
         let e = evaluate(&cloud.positions, &out.splats);
         assert_eq!(e.uncovered, 0);
@@ -41,7 +49,11 @@ fn hole_free_covers_every_point_and_count_falls_with_s() {
         let out = fit(&cloud, 2, Selection::HoleFree { quality: s });
         let e = evaluate(&cloud.positions, &out.splats);
         assert_eq!(e.uncovered, 0, "s = {s}: {} points uncovered", e.uncovered);
-        assert!(out.splats.len() < last, "s = {s}: {} splats, not fewer than {last}", out.splats.len());
+        assert!(
+            out.splats.len() < last,
+            "s = {s}: {} splats, not fewer than {last}",
+            out.splats.len()
+        );
         last = out.splats.len();
     }
 }
@@ -64,7 +76,13 @@ fn selection_is_deterministic_for_a_seed() {
 fn higher_degree_fits_curved_shape_better() {
     let cloud = synth::blob(30_000, 4);
     let errs: Vec<f64> = (1..=3)
-        .map(|d| evaluate(&cloud.positions, &fit(&cloud, d, Selection::HoleFree { quality: 1.0 }).splats).rms)
+        .map(|d| {
+            evaluate(
+                &cloud.positions,
+                &fit(&cloud, d, Selection::HoleFree { quality: 1.0 }).splats,
+            )
+            .rms
+        })
         .collect();
     assert!(errs[1] < 0.5 * errs[0] && errs[2] < errs[1], "{errs:?}");
 }
@@ -77,20 +95,46 @@ fn thin_sheet_keeps_both_sides() {
     let (cloud, truth) = synth::thin_plate(0.012, 0.018, 3);
     for quality in [1.0, 2.0] {
         let out = fit(&cloud, 2, Selection::HoleFree { quality });
-        let mean_r = out.splats.splats.iter().map(|s| s.radius).sum::<f32>() / out.splats.len() as f32;
+        let mean_r =
+            out.splats.splats.iter().map(|s| s.radius).sum::<f32>() / out.splats.len() as f32;
         if quality == 2.0 {
-            assert!(mean_r > 0.036, "test needs splats wider than the plate, got R = {mean_r}");
+            assert!(
+                mean_r > 0.036,
+                "test needs splats wider than the plate, got R = {mean_r}"
+            );
         }
-        let up = out.splats.splats.iter().filter(|s| s.normal.z > 0.9).count();
-        let down = out.splats.splats.iter().filter(|s| s.normal.z < -0.9).count();
+        let up = out
+            .splats
+            .splats
+            .iter()
+            .filter(|s| s.normal.z > 0.9)
+            .count();
+        let down = out
+            .splats
+            .splats
+            .iter()
+            .filter(|s| s.normal.z < -0.9)
+            .count();
         assert!(up > 50 && down > 50, "s {quality}: up {up}, down {down}");
-        assert!((up as f64 / down as f64 - 1.0).abs() < 0.25, "s {quality}: up {up}, down {down}");
+        assert!(
+            (up as f64 / down as f64 - 1.0).abs() < 0.25,
+            "s {quality}: up {up}, down {down}"
+        );
         // every point is represented by a splat on its own side
         let e = evaluate(&cloud.positions, &out.splats);
         assert_eq!(e.uncovered, 0);
-        let flat: Vec<Vec3> = cloud.positions.iter().copied().filter(|p| p.x * p.x + p.y * p.y < 0.8).collect();
+        let flat: Vec<Vec3> = cloud
+            .positions
+            .iter()
+            .copied()
+            .filter(|p| p.x * p.x + p.y * p.y < 0.8)
+            .collect();
         let e_flat = evaluate(&flat, &out.splats);
-        assert!(e_flat.max < 0.002, "s {quality}: max error on the faces {} (plate 0.036 thick)", e_flat.max);
+        assert!(
+            e_flat.max < 0.002,
+            "s {quality}: max error on the faces {} (plate 0.036 thick)",
+            e_flat.max
+        );
     }
     // per-point orientation came out outward without file normals: check
     // the splats of the --all representation against the true normals
@@ -102,7 +146,11 @@ fn thin_sheet_keeps_both_sides() {
         .zip(&truth)
         .filter(|(s, t)| s.normal.dot(**t) > 0.0)
         .count();
-    assert!(agree as f64 > 0.99 * cloud.len() as f64, "{agree} of {} oriented outward", cloud.len());
+    assert!(
+        agree as f64 > 0.99 * cloud.len() as f64,
+        "{agree} of {} oriented outward",
+        cloud.len()
+    );
 }
 
 #[test]
@@ -132,14 +180,22 @@ fn lop_gives_exactly_m_points_on_the_surface_spread_evenly() {
         let mean = d.iter().sum::<f64>() / d.len() as f64;
         (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / d.len() as f64).sqrt() / mean
     };
-    let lop: Vec<DVec3> = out.splats.splats.iter().map(|s| s.origin.as_dvec3()).collect();
+    let lop: Vec<DVec3> = out
+        .splats
+        .splats
+        .iter()
+        .map(|s| s.origin.as_dvec3())
+        .collect();
     let mut rng = synth::SplitMix::new(5);
     let mut idx: Vec<usize> = (0..cloud.len()).collect();
     for i in (1..idx.len()).rev() {
         let j = (rng.next_f64() * (i + 1) as f64) as usize;
         idx.swap(i, j);
     }
-    let random: Vec<DVec3> = idx[..m].iter().map(|&i| cloud.positions[i].as_dvec3()).collect();
+    let random: Vec<DVec3> = idx[..m]
+        .iter()
+        .map(|&i| cloud.positions[i].as_dvec3())
+        .collect();
     let (a, b) = (cv(&lop), cv(&random));
     assert!(a < 0.5 * b, "LOP nn-distance CV {a} vs random {b}");
     let e = evaluate(&cloud.positions, &out.splats);
@@ -159,7 +215,11 @@ fn all_keeps_every_point_and_plane_is_exact() {
 
 #[test]
 fn degenerate_clouds_are_errors_not_panics() {
-    let line = PointCloud::from_positions((0..500).map(|i| Vec3::new(i as f32, 2.0 * i as f32, 0.0)).collect());
+    let line = PointCloud::from_positions(
+        (0..500)
+            .map(|i| Vec3::new(i as f32, 2.0 * i as f32, 0.0))
+            .collect(),
+    );
     let e = fit_cloud(&line, &FitConfig::default(), &NoProgress).unwrap_err();
     assert!(e.to_string().contains("line"), "{e}");
     let spot = PointCloud::from_positions(vec![Vec3::ONE; 500]);

@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 
 /// Writes `path` through `body`; on any error the temporary file is removed
 /// and `path` is left as it was.
-pub fn write_atomic(path: &Path, body: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>) -> Result<()> {
+pub fn write_atomic(
+    path: &Path,
+    body: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<()> {
     let tmp = temp_name(path);
     let res = (|| {
         let f = File::create(&tmp)?;
@@ -31,6 +34,9 @@ pub fn write_atomic(path: &Path, body: impl FnOnce(&mut BufWriter<File>) -> std:
 }
 
 fn temp_name(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }

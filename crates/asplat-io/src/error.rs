@@ -35,7 +35,10 @@ impl IoError {
     /// An OS error for `path`; an unexpected end of file reads as truncation.
     pub fn os(path: &Path, source: std::io::Error) -> Self {
         if source.kind() == std::io::ErrorKind::UnexpectedEof {
-            return Self::format(path, "file is truncated (ends before the data the header declares)");
+            return Self::format(
+                path,
+                "file is truncated (ends before the data the header declares)",
+            );
         }
         IoError::Os {
             path: path.to_path_buf(),

@@ -47,7 +47,10 @@ pub enum Kind {
 }
 
 fn kind_of(name: &str, head: &[u8]) -> Option<Kind> {
-    let ext = name.rsplit_once('.').map(|x| x.1.to_ascii_lowercase()).unwrap_or_default();
+    let ext = name
+        .rsplit_once('.')
+        .map(|x| x.1.to_ascii_lowercase())
+        .unwrap_or_default();
     match ext.as_str() {
         "ply" => Some(Kind::Ply),
         "obj" => Some(Kind::Obj),
@@ -74,7 +77,10 @@ fn read_kind<R: BufRead>(r: &mut R, path: &Path, kind: Kind) -> Result<Loaded> {
         Kind::Obj => Ok(Loaded::Points(points::read_obj(r, path)?)),
         Kind::Xyz => Ok(Loaded::Points(points::read_xyz(r, path)?)),
         Kind::Ifs => Ok(Loaded::Points(points::read_ifs(r, path)?)),
-        Kind::Zip => Err(IoError::format(path, "nested zip archives are not supported")),
+        Kind::Zip => Err(IoError::format(
+            path,
+            "nested zip archives are not supported",
+        )),
     }
 }
 
@@ -89,16 +95,25 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
     if head.is_empty() {
         return Err(IoError::format(path, "file is empty"));
     }
-    let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let kind = kind_of(&name, &head).ok_or_else(|| {
-        IoError::format(path, "unknown format (expected .ply, .obj, .xyz, .ifs, or a .zip of one)")
+        IoError::format(
+            path,
+            "unknown format (expected .ply, .obj, .xyz, .ifs, or a .zip of one)",
+        )
     })?;
     if kind != Kind::Zip {
         return read_kind(&mut r, path, kind);
     }
-    let mut zip = zip::ZipArchive::new(r).map_err(|e| IoError::format(path, format!("bad zip archive: {e}")))?;
+    let mut zip = zip::ZipArchive::new(r)
+        .map_err(|e| IoError::format(path, format!("bad zip archive: {e}")))?;
     for i in 0..zip.len() {
-        let mut entry = zip.by_index(i).map_err(|e| IoError::format(path, format!("bad zip entry: {e}")))?;
+        let mut entry = zip
+            .by_index(i)
+            .map_err(|e| IoError::format(path, format!("bad zip entry: {e}")))?;
         let ename = entry.name().to_string();
         if entry.is_dir() {
             continue;
@@ -113,7 +128,10 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
         let inner = path.join(&ename);
         return read_kind(&mut Cursor::new(bytes), &inner, k);
     }
-    Err(IoError::format(path, "zip archive holds no .ply, .obj, .xyz or .ifs file"))
+    Err(IoError::format(
+        path,
+        "zip archive holds no .ply, .obj, .xyz or .ifs file",
+    ))
 }
 
 /// Reads a point cloud (or mesh); a splat file is refused with a clear error.

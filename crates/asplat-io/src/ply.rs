@@ -65,7 +65,11 @@ impl Scalar {
         macro_rules! get {
             ($t:ty, $n:expr) => {{
                 let a: [u8; $n] = b[..$n].try_into().unwrap();
-                (if big { <$t>::from_be_bytes(a) } else { <$t>::from_le_bytes(a) }) as f64
+                (if big {
+                    <$t>::from_be_bytes(a)
+                } else {
+                    <$t>::from_le_bytes(a)
+                }) as f64
             }};
         }
         match self {
@@ -167,21 +171,32 @@ pub fn read_header<R: BufRead>(r: &mut R, path: &Path) -> Result<Header> {
     let mut lineno = 0usize;
     let next_line = |r: &mut R, line: &mut Vec<u8>| -> Result<Option<String>> {
         line.clear();
-        let n = r.read_until(b'\n', line).map_err(|e| IoError::os(path, e))?;
+        let n = r
+            .read_until(b'\n', line)
+            .map_err(|e| IoError::os(path, e))?;
         if n == 0 {
             return Ok(None);
         }
         if line.len() > 4096 {
             return Err(IoError::format(path, "PLY header line too long"));
         }
-        Ok(Some(String::from_utf8_lossy(line).trim_end_matches(['\n', '\r']).to_string()))
+        Ok(Some(
+            String::from_utf8_lossy(line)
+                .trim_end_matches(['\n', '\r'])
+                .to_string(),
+        ))
     };
     let first = next_line(r, &mut line)?;
     lineno += 1;
     match first.as_deref() {
         None => return Err(IoError::format(path, "file is empty")),
         Some(l) if l.trim() == "ply" => {}
-        Some(_) => return Err(IoError::format(path, "not a PLY file (first line is not 'ply')")),
+        Some(_) => {
+            return Err(IoError::format(
+                path,
+                "not a PLY file (first line is not 'ply')",
+            ))
+        }
     }
     let mut format = None;
     let mut elements: Vec<Element> = Vec::new();
@@ -223,7 +238,8 @@ pub fn read_header<R: BufRead>(r: &mut R, path: &Path) -> Result<Header> {
                     return Err(bad("property before any element"));
                 };
                 let prop = if toks.get(1) == Some(&"list") {
-                    let (Some(c), Some(i), Some(n)) = (toks.get(2), toks.get(3), toks.get(4)) else {
+                    let (Some(c), Some(i), Some(n)) = (toks.get(2), toks.get(3), toks.get(4))
+                    else {
                         return Err(bad("list property needs count type, item type and name"));
                     };
                     let count = Scalar::parse(c).ok_or_else(|| bad("unknown type"))?;
@@ -289,13 +305,18 @@ impl<'a, R: BufRead> BodyReader<'a, R> {
             let trimmed = rest.trim_start();
             if !trimmed.is_empty() {
                 let start = self.line.len() - trimmed.len();
-                let end = trimmed.find(|c: char| c.is_ascii_whitespace()).map_or(self.line.len(), |e| start + e);
+                let end = trimmed
+                    .find(|c: char| c.is_ascii_whitespace())
+                    .map_or(self.line.len(), |e| start + e);
                 self.pos = end;
                 return Ok(Some(&self.line[start..end]));
             }
             self.line.clear();
             self.pos = 0;
-            let n = self.r.read_line(&mut self.line).map_err(|e| IoError::os(self.path, e))?;
+            let n = self
+                .r
+                .read_line(&mut self.line)
+                .map_err(|e| IoError::os(self.path, e))?;
             self.lineno += 1;
             if n == 0 {
                 return Ok(None);
@@ -307,9 +328,15 @@ impl<'a, R: BufRead> BodyReader<'a, R> {
         let lineno = self.lineno;
         let path = self.path;
         match self.token()? {
-            None => Err(IoError::format(path, format!("data ends early: {}", what()))),
+            None => Err(IoError::format(
+                path,
+                format!("data ends early: {}", what()),
+            )),
             Some(t) => t.parse::<f64>().map_err(|_| {
-                IoError::format(path, format!("body line {lineno}: '{t}' is not a number ({})", what()))
+                IoError::format(
+                    path,
+                    format!("body line {lineno}: '{t}' is not a number ({})", what()),
+                )
             }),
         }
     }
@@ -320,7 +347,11 @@ impl<'a, R: BufRead> BodyReader<'a, R> {
         el: &Element,
         mut f: impl FnMut(usize, &[f64], &[Vec<f64>]) -> Result<()>,
     ) -> Result<()> {
-        let n_scalar = el.props.iter().filter(|p| matches!(p, Property::Scalar { .. })).count();
+        let n_scalar = el
+            .props
+            .iter()
+            .filter(|p| matches!(p, Property::Scalar { .. }))
+            .count();
         let n_list = el.props.len() - n_scalar;
         let mut scalars = vec![0.0f64; n_scalar];
         let mut lists: Vec<Vec<f64>> = vec![Vec::new(); n_list];
@@ -338,7 +369,10 @@ impl<'a, R: BufRead> BodyReader<'a, R> {
                             Property::List { .. } => {
                                 let c = self.ascii_value(&what(rec))?;
                                 if !(c >= 0.0 && c.fract() == 0.0) {
-                                    return Err(IoError::format(self.path, format!("bad list count {c} in {}", what(rec)())));
+                                    return Err(IoError::format(
+                                        self.path,
+                                        format!("bad list count {c} in {}", what(rec)()),
+                                    ));
                                 }
                                 let l = &mut lists[li];
                                 l.clear();
@@ -390,19 +424,37 @@ impl<'a, R: BufRead> BodyReader<'a, R> {
                         for p in &el.props {
                             match p {
                                 Property::Scalar { ty, .. } => {
-                                    read_exact_or(self.r, &mut b[..ty.size()], self.path, &what(rec)())?;
+                                    read_exact_or(
+                                        self.r,
+                                        &mut b[..ty.size()],
+                                        self.path,
+                                        &what(rec)(),
+                                    )?;
                                     scalars[si] = ty.decode(&b, big);
                                     si += 1;
                                 }
                                 Property::List { count, item, .. } => {
-                                    read_exact_or(self.r, &mut b[..count.size()], self.path, &what(rec)())?;
+                                    read_exact_or(
+                                        self.r,
+                                        &mut b[..count.size()],
+                                        self.path,
+                                        &what(rec)(),
+                                    )?;
                                     let c = count.decode(&b, big);
                                     if c < 0.0 {
-                                        return Err(IoError::format(self.path, format!("negative list count in {}", what(rec)())));
+                                        return Err(IoError::format(
+                                            self.path,
+                                            format!("negative list count in {}", what(rec)()),
+                                        ));
                                     }
                                     lists[li].clear();
                                     for _ in 0..c as usize {
-                                        read_exact_or(self.r, &mut b[..item.size()], self.path, &what(rec)())?;
+                                        read_exact_or(
+                                            self.r,
+                                            &mut b[..item.size()],
+                                            self.path,
+                                            &what(rec)(),
+                                        )?;
                                         lists[li].push(item.decode(&b, big));
                                     }
                                     li += 1;
@@ -431,9 +483,15 @@ impl<'a, R: BufRead> BodyReader<'a, R> {
             }
             _ => {
                 let mut extra = [0u8; 1];
-                let n = self.r.read(&mut extra).map_err(|e| IoError::os(self.path, e))?;
+                let n = self
+                    .r
+                    .read(&mut extra)
+                    .map_err(|e| IoError::os(self.path, e))?;
                 if n > 0 {
-                    return Err(IoError::format(self.path, "more data than the header declares (bytes after the last element)"));
+                    return Err(IoError::format(
+                        self.path,
+                        "more data than the header declares (bytes after the last element)",
+                    ));
                 }
             }
         }

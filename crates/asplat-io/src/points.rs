@@ -47,7 +47,11 @@ pub fn read_ply_cloud<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> 
 }
 
 /// The body part of [`read_ply_cloud`], for a header already read.
-pub fn read_ply_cloud_body<R: BufRead>(r: &mut R, path: &Path, hdr: &ply::Header) -> Result<PointCloud> {
+pub fn read_ply_cloud_body<R: BufRead>(
+    r: &mut R,
+    path: &Path,
+    hdr: &ply::Header,
+) -> Result<PointCloud> {
     let Some(vi) = hdr.elements.iter().position(|e| e.name == "vertex") else {
         return Err(IoError::format(path, "PLY file has no 'vertex' element"));
     };
@@ -80,7 +84,9 @@ pub fn read_ply_cloud_body<R: BufRead>(r: &mut R, path: &Path, hdr: &ply::Header
     for el in &hdr.elements {
         if el.name == "vertex" {
             body.read_element(el, |_, s, _| {
-                cloud.positions.push(Vec3::new(s[ix] as f32, s[iy] as f32, s[iz] as f32));
+                cloud
+                    .positions
+                    .push(Vec3::new(s[ix] as f32, s[iy] as f32, s[iz] as f32));
                 if has_n {
                     normals.push(Vec3::new(
                         s[nrm[0].unwrap().0] as f32,
@@ -107,7 +113,12 @@ pub fn read_ply_cloud_body<R: BufRead>(r: &mut R, path: &Path, hdr: &ply::Header
             body.read_element(el, |rec, _, lists| {
                 let Some(li) = li else { return Ok(()) };
                 let idx = &lists[li];
-                let bad = |v: f64| IoError::format(path, format!("{} {rec} refers to vertex {v} (file has {nv})", el.name));
+                let bad = |v: f64| {
+                    IoError::format(
+                        path,
+                        format!("{} {rec} refers to vertex {v} (file has {nv})", el.name),
+                    )
+                };
                 let check = |v: f64| -> Result<u32> {
                     if v >= 0.0 && (v as usize) < nv {
                         Ok(v as u32)
@@ -173,7 +184,10 @@ pub fn read_xyz<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
             continue;
         }
         vals.clear();
-        for tok in t.split(|c: char| c.is_ascii_whitespace() || c == ',').filter(|s| !s.is_empty()) {
+        for tok in t
+            .split(|c: char| c.is_ascii_whitespace() || c == ',')
+            .filter(|s| !s.is_empty())
+        {
             vals.push(tok.parse::<f64>().map_err(|_| {
                 IoError::format(path, format!("line {lineno}: '{tok}' is not a number"))
             })?);
@@ -182,13 +196,18 @@ pub fn read_xyz<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
         if !matches!(nc, 3 | 6 | 9) {
             return Err(IoError::format(
                 path,
-                format!("line {lineno}: {nc} values; expected 3 (x y z), 6 (+ normal or colour) or 9"),
+                format!(
+                    "line {lineno}: {nc} values; expected 3 (x y z), 6 (+ normal or colour) or 9"
+                ),
             ));
         }
         match cols_seen {
             None => cols_seen = Some(nc),
             Some(c) if c != nc => {
-                return Err(IoError::format(path, format!("line {lineno}: {nc} values, earlier lines have {c}")));
+                return Err(IoError::format(
+                    path,
+                    format!("line {lineno}: {nc} values, earlier lines have {c}"),
+                ));
             }
             _ => {}
         }
@@ -205,16 +224,29 @@ pub fn read_xyz<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
     }
     // six values: normals, unless they look like 0–255 colours
     let six_are_colors = cols_seen == Some(6)
-        && nrm.iter().all(|n| n.min_element() >= 0.0 && n.max_element() > 1.5 && n.max_element() <= 255.0);
+        && nrm
+            .iter()
+            .all(|n| n.min_element() >= 0.0 && n.max_element() > 1.5 && n.max_element() <= 255.0);
     let mut cloud = PointCloud::from_positions(pos);
     if six_are_colors {
-        col = nrm.iter().map(|n| [n.x as f64, n.y as f64, n.z as f64]).collect();
+        col = nrm
+            .iter()
+            .map(|n| [n.x as f64, n.y as f64, n.z as f64])
+            .collect();
     } else if !nrm.is_empty() {
         cloud.normals = clean_normals(nrm);
     }
     if !col.is_empty() {
-        let scale = if col.iter().all(|c| c.iter().all(|v| *v <= 1.0)) { 255.0 } else { 1.0 };
-        cloud.colors = Some(col.iter().map(|c| c.map(|v| (v * scale).round().clamp(0.0, 255.0) as u8)).collect());
+        let scale = if col.iter().all(|c| c.iter().all(|v| *v <= 1.0)) {
+            255.0
+        } else {
+            1.0
+        };
+        cloud.colors = Some(
+            col.iter()
+                .map(|c| c.map(|v| (v * scale).round().clamp(0.0, 255.0) as u8))
+                .collect(),
+        );
     }
     Ok(cloud)
 }
@@ -239,8 +271,10 @@ pub fn read_obj<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
         let mut it = line.split_ascii_whitespace();
         let Some(tag) = it.next() else { continue };
         let num = |t: Option<&str>| -> Result<f64> {
-            let t = t.ok_or_else(|| IoError::format(path, format!("line {lineno}: too few values")))?;
-            t.parse::<f64>().map_err(|_| IoError::format(path, format!("line {lineno}: '{t}' is not a number")))
+            let t =
+                t.ok_or_else(|| IoError::format(path, format!("line {lineno}: too few values")))?;
+            t.parse::<f64>()
+                .map_err(|_| IoError::format(path, format!("line {lineno}: '{t}' is not a number")))
         };
         match tag {
             "v" => {
@@ -250,7 +284,11 @@ pub fn read_obj<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
                 pos.push(Vec3::new(x as f32, y as f32, z as f32));
                 let rest: Vec<&str> = it.collect();
                 if rest.len() >= 3 {
-                    let c = [num(Some(rest[0]))?, num(Some(rest[1]))?, num(Some(rest[2]))?];
+                    let c = [
+                        num(Some(rest[0]))?,
+                        num(Some(rest[1]))?,
+                        num(Some(rest[2]))?,
+                    ];
                     col.push(c);
                 }
             }
@@ -264,15 +302,17 @@ pub fn read_obj<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
                 poly.clear();
                 for t in it {
                     let first = t.split('/').next().unwrap_or("");
-                    let v: i64 = first
-                        .parse()
-                        .map_err(|_| IoError::format(path, format!("line {lineno}: bad face index '{t}'")))?;
+                    let v: i64 = first.parse().map_err(|_| {
+                        IoError::format(path, format!("line {lineno}: bad face index '{t}'"))
+                    })?;
                     let n = pos.len() as i64;
                     let idx = if v < 0 { n + v } else { v - 1 };
                     if idx < 0 || idx >= n {
                         return Err(IoError::format(
                             path,
-                            format!("line {lineno}: face refers to vertex {v} ({n} defined so far)"),
+                            format!(
+                                "line {lineno}: face refers to vertex {v} ({n} defined so far)"
+                            ),
                         ));
                     }
                     poly.push(idx as u32);
@@ -285,7 +325,10 @@ pub fn read_obj<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
         }
     }
     if pos.is_empty() {
-        return Err(IoError::format(path, "OBJ file has no vertices ('v' lines)"));
+        return Err(IoError::format(
+            path,
+            "OBJ file has no vertices ('v' lines)",
+        ));
     }
     let mut cloud = PointCloud::from_positions(pos);
     cloud.faces = faces;
@@ -293,8 +336,16 @@ pub fn read_obj<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
         cloud.normals = clean_normals(nrm);
     }
     if col.len() == cloud.len() {
-        let scale = if col.iter().all(|c| c.iter().all(|v| *v <= 1.0)) { 255.0 } else { 1.0 };
-        cloud.colors = Some(col.iter().map(|c| c.map(|v| (v * scale).round().clamp(0.0, 255.0) as u8)).collect());
+        let scale = if col.iter().all(|c| c.iter().all(|v| *v <= 1.0)) {
+            255.0
+        } else {
+            1.0
+        };
+        cloud.colors = Some(
+            col.iter()
+                .map(|c| c.map(|v| (v * scale).round().clamp(0.0, 255.0) as u8))
+                .collect(),
+        );
     }
     Ok(cloud)
 }
@@ -318,7 +369,9 @@ pub fn read_ifs<R: Read>(r: &mut R, path: &Path) -> Result<PointCloud> {
         }
         let mut s = vec![0u8; n];
         r.read_exact(&mut s).map_err(trunc)?;
-        Ok(String::from_utf8_lossy(&s).trim_end_matches('\0').to_string())
+        Ok(String::from_utf8_lossy(&s)
+            .trim_end_matches('\0')
+            .to_string())
     };
     if string(r)? != "IFS" {
         return Err(IoError::format(path, "not an IFS file (no 'IFS' magic)"));
@@ -329,7 +382,11 @@ pub fn read_ifs<R: Read>(r: &mut R, path: &Path) -> Result<PointCloud> {
         return Err(IoError::format(path, "IFS file: expected 'VERTICES'"));
     }
     let nv = u32_(r)? as usize;
-    let mut buf = vec![0u8; nv.checked_mul(12).ok_or_else(|| IoError::format(path, "IFS vertex count too large"))?];
+    let mut buf = vec![
+        0u8;
+        nv.checked_mul(12)
+            .ok_or_else(|| IoError::format(path, "IFS vertex count too large"))?
+    ];
     r.read_exact(&mut buf).map_err(trunc)?;
     let pos: Vec<Vec3> = buf
         .chunks_exact(12)
@@ -342,13 +399,21 @@ pub fn read_ifs<R: Read>(r: &mut R, path: &Path) -> Result<PointCloud> {
     if let Ok(tag) = string(r) {
         if tag == "TRIANGLES" {
             let nt = u32_(r)? as usize;
-            let mut buf = vec![0u8; nt.checked_mul(12).ok_or_else(|| IoError::format(path, "IFS triangle count too large"))?];
+            let mut buf =
+                vec![
+                    0u8;
+                    nt.checked_mul(12)
+                        .ok_or_else(|| IoError::format(path, "IFS triangle count too large"))?
+                ];
             r.read_exact(&mut buf).map_err(trunc)?;
             for (t, c) in buf.chunks_exact(12).enumerate() {
                 let f = |i: usize| u32::from_le_bytes(c[i..i + 4].try_into().unwrap());
                 let tri = [f(0), f(4), f(8)];
                 if tri.iter().any(|&i| i as usize >= nv) {
-                    return Err(IoError::format(path, format!("IFS triangle {t} refers to a vertex beyond {nv}")));
+                    return Err(IoError::format(
+                        path,
+                        format!("IFS triangle {t} refers to a vertex beyond {nv}"),
+                    ));
                 }
                 faces.push(tri);
             }

@@ -56,10 +56,18 @@ pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
         hdr.push_str(&format!("comment asplat splat file version {VERSION}\n"));
         hdr.push_str(&format!("comment asplat degree {}\n", set.degree));
         let names: Vec<String> = (0..k).map(monomial_name).collect();
-        hdr.push_str(&format!("comment asplat coefficients c0..c{} multiply {}\n", k - 1, names.join(" ")));
-        hdr.push_str("comment asplat patch: n = g(u,v) in frame (o; u, v = n x u, n), u^2+v^2 <= radius^2\n");
+        hdr.push_str(&format!(
+            "comment asplat coefficients c0..c{} multiply {}\n",
+            k - 1,
+            names.join(" ")
+        ));
+        hdr.push_str(
+            "comment asplat patch: n = g(u,v) in frame (o; u, v = n x u, n), u^2+v^2 <= radius^2\n",
+        );
         hdr.push_str(&format!("element splat {}\n", set.len()));
-        for p in ["x", "y", "z", "nx", "ny", "nz", "ux", "uy", "uz", "radius", "h"] {
+        for p in [
+            "x", "y", "z", "nx", "ny", "nz", "ux", "uy", "uz", "radius", "h",
+        ] {
             hdr.push_str(&format!("property float {p}\n"));
         }
         for i in 0..k {
@@ -73,7 +81,13 @@ pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
         let mut rec = Vec::with_capacity(4 * (11 + k) + 3);
         for s in &set.splats {
             rec.clear();
-            for v in s.origin.to_array().iter().chain(&s.normal.to_array()).chain(&s.u.to_array()) {
+            for v in s
+                .origin
+                .to_array()
+                .iter()
+                .chain(&s.normal.to_array())
+                .chain(&s.u.to_array())
+            {
                 rec.extend_from_slice(&v.to_le_bytes());
             }
             rec.extend_from_slice(&s.radius.to_le_bytes());
@@ -106,27 +120,41 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
         el.scalar_index(n)
             .ok_or_else(|| IoError::format(path, format!("splat element lacks property '{n}'")))
     };
-    let base: Vec<usize> = ["x", "y", "z", "nx", "ny", "nz", "ux", "uy", "uz", "radius", "h"]
-        .iter()
-        .map(|n| idx(n))
-        .collect::<Result<_>>()?;
+    let base: Vec<usize> = [
+        "x", "y", "z", "nx", "ny", "nz", "ux", "uy", "uz", "radius", "h",
+    ]
+    .iter()
+    .map(|n| idx(n))
+    .collect::<Result<_>>()?;
     let mut k = 0;
     while el.scalar_index(&format!("c{k}")).is_some() {
         k += 1;
     }
     let degree = asplat_core::poly::degree_of_count(k)
         .filter(|d| *d >= 1)
-        .ok_or_else(|| IoError::format(path, format!("{k} coefficients c0..: must be 3, 6, 10 or 15 (degree 1-4)")))?;
-    if let Some(d) = hdr
-        .comments
-        .iter()
-        .find_map(|c| c.strip_prefix("asplat degree ").and_then(|d| d.trim().parse::<usize>().ok()))
-    {
+        .ok_or_else(|| {
+            IoError::format(
+                path,
+                format!("{k} coefficients c0..: must be 3, 6, 10 or 15 (degree 1-4)"),
+            )
+        })?;
+    if let Some(d) = hdr.comments.iter().find_map(|c| {
+        c.strip_prefix("asplat degree ")
+            .and_then(|d| d.trim().parse::<usize>().ok())
+    }) {
         if d != degree {
-            return Err(IoError::format(path, format!("header says degree {d} but has {k} coefficients (degree {degree} needs {})", num_coeffs(d))));
+            return Err(IoError::format(
+                path,
+                format!(
+                    "header says degree {d} but has {k} coefficients (degree {degree} needs {})",
+                    num_coeffs(d)
+                ),
+            ));
         }
     }
-    let ci: Vec<usize> = (0..k).map(|i| idx(&format!("c{i}"))).collect::<Result<_>>()?;
+    let ci: Vec<usize> = (0..k)
+        .map(|i| idx(&format!("c{i}")))
+        .collect::<Result<_>>()?;
     let col = ["red", "green", "blue"].map(|n| el.scalar_index(n));
     let has_color = col.iter().all(|c| c.is_some());
     let mut splats = Vec::with_capacity(el.count);
@@ -150,7 +178,11 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
                 radius: v(9),
                 h: v(10),
                 coeffs,
-                color: if has_color { col.map(|c| s[c.unwrap()].clamp(0.0, 255.0) as u8) } else { [0; 3] },
+                color: if has_color {
+                    col.map(|c| s[c.unwrap()].clamp(0.0, 255.0) as u8)
+                } else {
+                    [0; 3]
+                },
             };
             if err.is_none() {
                 if let Some(m) = validate(&sp, k) {

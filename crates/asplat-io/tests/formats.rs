@@ -23,19 +23,38 @@ fn err_of(p: &Path) -> String {
     }
 }
 
-const PTS: [[f32; 3]; 4] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.5], [1.0, 1.0, -0.25]];
+const PTS: [[f32; 3]; 4] = [
+    [0.0, 0.0, 0.0],
+    [1.0, 0.0, 0.0],
+    [0.0, 1.0, 0.5],
+    [1.0, 1.0, -0.25],
+];
 
 /// Binary PLY with property order z, conf, x, nx.., y, colours, in LE or BE.
 fn binary_ply(big: bool) -> Vec<u8> {
-    let fmt = if big { "binary_big_endian" } else { "binary_little_endian" };
+    let fmt = if big {
+        "binary_big_endian"
+    } else {
+        "binary_little_endian"
+    };
     let mut out = format!(
         "ply\nformat {fmt} 1.0\ncomment made by a test\nelement vertex 4\nproperty double z\nproperty float confidence\nproperty float x\nproperty float nx\nproperty float ny\nproperty float nz\nproperty float y\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nelement range_grid 2\nproperty list uchar int vertex_indices\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n"
     )
     .into_bytes();
-    let f32b = |v: f32| if big { v.to_be_bytes() } else { v.to_le_bytes() };
+    let f32b = |v: f32| {
+        if big {
+            v.to_be_bytes()
+        } else {
+            v.to_le_bytes()
+        }
+    };
     for (i, p) in PTS.iter().enumerate() {
         let z = p[2] as f64;
-        out.extend(if big { z.to_be_bytes() } else { z.to_le_bytes() });
+        out.extend(if big {
+            z.to_be_bytes()
+        } else {
+            z.to_le_bytes()
+        });
         out.extend(f32b(0.5));
         out.extend(f32b(p[0]));
         // non-unit normal (0, 0, 3); the last one zero
@@ -48,12 +67,20 @@ fn binary_ply(big: bool) -> Vec<u8> {
     }
     // range_grid: one list of 1 item, one empty
     out.push(1);
-    out.extend(if big { 7i32.to_be_bytes() } else { 7i32.to_le_bytes() });
+    out.extend(if big {
+        7i32.to_be_bytes()
+    } else {
+        7i32.to_le_bytes()
+    });
     out.push(0);
     // one quad face
     out.push(4);
     for i in [0u32, 1, 3, 2] {
-        out.extend(if big { i.to_be_bytes() } else { i.to_le_bytes() });
+        out.extend(if big {
+            i.to_be_bytes()
+        } else {
+            i.to_le_bytes()
+        });
     }
     out
 }
@@ -133,7 +160,10 @@ fn malformed_files_name_the_file_and_the_problem() {
     assert!(e.contains("unknown format"), "{e}");
     let e = err_of(&tmp("does-not-exist.ply"));
     assert!(e.contains("does-not-exist.ply"), "{e}");
-    let e = err_of(&write("noend.ply", b"ply\nformat ascii 1.0\nelement vertex 1\n"));
+    let e = err_of(&write(
+        "noend.ply",
+        b"ply\nformat ascii 1.0\nelement vertex 1\n",
+    ));
     assert!(e.contains("end_header"), "{e}");
     let e = err_of(&write("bad.obj", b"v 0 0 x\n"));
     assert!(e.contains("line 1") && e.contains("'x'"), "{e}");
@@ -191,7 +221,10 @@ fn splat_file_round_trip_is_exact() {
                 Loaded::Splats(s) => assert_eq!(s.degree, degree),
                 Loaded::Points(_) => panic!("splat file read as points"),
             }
-            assert!(read_cloud(&p).unwrap_err().to_string().contains("splat file"));
+            assert!(read_cloud(&p)
+                .unwrap_err()
+                .to_string()
+                .contains("splat file"));
         }
     }
 }
@@ -209,7 +242,10 @@ fn splat_file_validation() {
     set.splats[1].coeffs[2] = f32::NAN;
     let p = tmp("badc.ply");
     write_splats(&p, &set).unwrap();
-    assert!(read_splats(&p).unwrap_err().to_string().contains("non-finite"));
+    assert!(read_splats(&p)
+        .unwrap_err()
+        .to_string()
+        .contains("non-finite"));
 
     // degree comment that disagrees with the coefficient count
     let set = sample_set(2, false);
@@ -218,10 +254,16 @@ fn splat_file_validation() {
     let bytes = std::fs::read(&p).unwrap();
     let s = String::from_utf8_lossy(&bytes).replacen("asplat degree 2", "asplat degree 3", 1);
     let mut fixed = s.as_bytes()[..s.find("end_header").unwrap()].to_vec();
-    let body_at = bytes.windows(11).position(|w| w == b"end_header\n").unwrap();
+    let body_at = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap();
     fixed.extend_from_slice(&bytes[body_at..]);
     std::fs::write(&p, fixed).unwrap();
-    assert!(read_splats(&p).unwrap_err().to_string().contains("degree 3"));
+    assert!(read_splats(&p)
+        .unwrap_err()
+        .to_string()
+        .contains("degree 3"));
 }
 
 #[test]
@@ -234,10 +276,14 @@ fn failed_write_leaves_no_file() {
 
 #[test]
 fn shared_models_read_with_the_documented_counts() {
-    let dir = std::env::var("ASPLAT_DATA").unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
+    let dir = std::env::var("ASPLAT_DATA")
+        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
     let dir = Path::new(&dir);
     if !dir.join("bunny.ply").exists() {
-        eprintln!("SKIPPED: shared data not found at {} (set ASPLAT_DATA)", dir.display());
+        eprintln!(
+            "SKIPPED: shared data not found at {} (set ASPLAT_DATA)",
+            dir.display()
+        );
         return;
     }
     // (file, vertices, faces) from shared/data/README.md
@@ -255,7 +301,9 @@ fn shared_models_read_with_the_documented_counts() {
         assert_eq!(c.faces.len(), nf, "{f}");
         if f.starts_with("horse") || f.starts_with("dragon") || f.ends_with(".xyz") {
             let n = c.normals.as_ref().expect(f);
-            assert!(n.iter().all(|v| v.length() == 0.0 || (v.length() - 1.0).abs() < 1e-5));
+            assert!(n
+                .iter()
+                .all(|v| v.length() == 0.0 || (v.length() - 1.0).abs() < 1e-5));
         }
     }
 }

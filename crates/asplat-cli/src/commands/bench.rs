@@ -1,11 +1,282 @@
-//! `asplat bench`: placeholder replaced below.
-use anyhow::Result;
+//! `asplat bench`: the fitting benchmarks of the project's issues, as
+//! medians over repeated runs on this machine.
+//!
+//! * `mls-all`: every bunny point fitted (degree 2, k = 16, as PCL's
+//!   `MovingLeastSquares` with a radius holding ~17 neighbours), in process;
+//! * `fit-process`: `asplat fit bunny.ply --quality 1` as a whole process;
+//! * `lop`: LOP to 5 % of the bunny, in process, with the spacing evenness
+//!   (coefficient of variation of nearest-neighbour distances) beside a
+//!   random subset of the same size;
+//! * `scaling`: a 2-million-point synthetic cloud fitted by a child process:
+//!   seconds per point against the bunny's, and peak memory per point.
+use crate::data::data_dir;
+use anyhow::{bail, Context, Result};
+use asplat_core::neighbors::{all_knn, NeighborIndex};
+use asplat_core::pipeline::NoProgress;
+use asplat_core::{fit_cloud, FitConfig, Selection};
+use serde_json::{json, Value};
+use std::process::Command;
+use std::time::Instant;
 
 /// Arguments of `asplat bench`.
 #[derive(clap::Args, Debug)]
-pub struct BenchArgs {}
+pub struct BenchArgs {
+    /// Runs per measurement (the median is reported).
+    #[arg(long, default_value_t = 9)]
+    pub reps: usize,
+    /// Only these benchmarks (mls-all, fit-process, lop, scaling).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Points of the synthetic cloud of the scaling benchmark.
+    #[arg(long, default_value_t = 2_000_000)]
+    pub scale_points: usize,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn timed<T>(reps: usize, mut f: impl FnMut() -> T) -> (Vec<f64>, T) {
+    let mut last = f(); // warm-up
+    let mut t = Vec::with_capacity(reps);
+    for _ in 0..reps {
+        let s = Instant::now();
+        last = f();
+        t.push(s.elapsed().as_secs_f64());
+    }
+    (t, last)
+}
+
+/// Coefficient of variation of nearest-neighbour distances (lower = more
+/// even), the `nn_cv` column of `shared/peers/cloud_stats.py`.
+pub fn nn_cv(points: &[glam::Vec3]) -> f64 {
+    let idx = NeighborIndex::new(points);
+    let knn = all_knn(points, &idx, 2);
+    let d: Vec<f64> = (0..points.len())
+        .map(|i| {
+            let j = knn[2 * i + 1] as usize;
+            (points[j] - points[i]).length() as f64
+        })
+        .collect();
+    let m = d.iter().sum::<f64>() / d.len() as f64;
+    (d.iter().map(|x| (x - m).powi(2)).sum::<f64>() / d.len() as f64).sqrt() / m
+}
+
+fn run_child(args: &[&str]) -> Result<(f64, Value)> {
+    let exe = std::env::current_exe()?;
+    let t = Instant::now();
+    let out = Command::new(&exe)
+        .args(args)
+        .output()
+        .context("running asplat")?;
+    let wall = t.elapsed().as_secs_f64();
+    if !out.status.success() {
+        bail!(
+            "asplat {}: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap_or(Value::Null);
+    Ok((wall, v))
+}
 
 /// Runs the benchmarks.
-pub fn run(_a: BenchArgs) -> Result<()> {
+pub fn run(a: BenchArgs) -> Result<()> {
+    let want = |n: &str| a.only.is_empty() || a.only.iter().any(|o| o == n);
+    let dir = data_dir()
+        .context("shared data not found: set ASPLAT_DATA to the folder holding bunny.ply")?;
+    let bunny_path = dir.join("bunny.ply");
+    let (bunny, _) = asplat_io::read_cloud(&bunny_path)?;
+    let n = bunny.len();
+    // outputs stay here for scoring with shared/peers/cloud_stats.py
+    let tmp = std::env::temp_dir().join("asplat-bench");
+    std::fs::create_dir_all(&tmp)?;
+    let mut report = serde_json::Map::new();
+    let say = |s: String| {
+        if !a.json {
+            println!("{s}");
+        }
+    };
+    say(format!(
+        "asplat bench: {} threads, {} reps, bunny {} points",
+        rayon::current_num_threads(),
+        a.reps,
+        n
+    ));
+
+    if want("mls-all") {
+        let cfg = FitConfig {
+            degree: 2,
+            k: 16,
+            k_normal: 16,
+            selection: Selection::All,
+            ..FitConfig::default()
+        };
+        let mut stages = Vec::new();
+        let (t, _) = timed(a.reps, || {
+            let o = fit_cloud(&bunny, &cfg, &NoProgress).unwrap();
+            stages.push(o.times);
+        });
+        let med = median(t.clone());
+        let st = |f: fn(&asplat_core::pipeline::StageTimes) -> f64| {
+            median(stages.iter().map(f).collect())
+        };
+        say(format!(
+            "mls-all   every bunny point, degree 2, k 16: median {:.1} ms (min {:.1}) = neighbors {:.1} + normals/orientation {:.1} + splat fits {:.1} ms; {:.2} Mpoints/s",
+            med * 1e3,
+            t.iter().cloned().fold(f64::INFINITY, f64::min) * 1e3,
+            st(|s| s.neighbors) * 1e3,
+            st(|s| s.fit) * 1e3,
+            st(|s| s.select) * 1e3,
+            n as f64 / med / 1e6
+        ));
+        report.insert(
+            "mls_all".into(),
+            json!({"median_s": med, "runs_s": t, "neighbors_s": st(|s| s.neighbors), "fit_s": st(|s| s.fit), "select_s": st(|s| s.select), "points": n}),
+        );
+    }
+
+    if want("fit-process") {
+        let out = tmp.join("bunny_q1.ply");
+        let args = [
+            "fit",
+            bunny_path.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--quality",
+            "1",
+            "--json",
+        ];
+        let mut walls = Vec::new();
+        let mut last = Value::Null;
+        run_child(&args)?;
+        for _ in 0..a.reps {
+            let (w, v) = run_child(&args)?;
+            walls.push(w);
+            last = v;
+        }
+        let med = median(walls.clone());
+        say(format!(
+            "fit-process  asplat fit bunny.ply --quality 1 (whole process, incl. error check): median {:.1} ms; {} splats ({:.2} %)",
+            med * 1e3,
+            last["splats"],
+            last["percent"].as_f64().unwrap_or(0.0)
+        ));
+        report.insert(
+            "fit_process".into(),
+            json!({"median_s": med, "runs_s": walls, "splats": last["splats"]}),
+        );
+    }
+
+    if want("lop") {
+        let m = (n as f64 * 0.05).round() as usize;
+        let cfg = FitConfig {
+            degree: 2,
+            selection: Selection::Count(m),
+            ..FitConfig::default()
+        };
+        let mut lop_times = Vec::new();
+        let (t, out) = timed(a.reps, || {
+            let o = fit_cloud(&bunny, &cfg, &NoProgress).unwrap();
+            lop_times.push(o.times.select);
+            o
+        });
+        let med = median(t.clone());
+        // evenness of the LOP points D (what CGAL's WLOP outputs) and of the
+        // splat centres on their patches
+        let cv = nn_cv(out.lop_points.as_deref().unwrap_or(&[]));
+        let centres: Vec<glam::Vec3> = out.splats.splats.iter().map(|s| s.surface_point(2, 0.0, 0.0).as_vec3()).collect();
+        let cv_centres = nn_cv(&centres);
+        let lop_s = median(lop_times.clone());
+        let mut rng = asplat_core::synth::SplitMix::new(1);
+        let mut idx: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            idx.swap(i, (rng.next_f64() * (i + 1) as f64) as usize);
+        }
+        let random: Vec<glam::Vec3> = idx[..m].iter().map(|&i| bunny.positions[i]).collect();
+        let cv_rand = nn_cv(&random);
+        let e = asplat_core::metrics::evaluate(&bunny.positions, &out.splats);
+        say(format!(
+            "lop       5 % of the bunny (M = {m}): whole fit median {:.1} ms, of which LOP + splat fits {:.1} ms ({} iterations); nn_cv of D {:.3}, of splat centres {:.3} (random subset {:.3}); uncovered {}",
+            med * 1e3,
+            lop_s * 1e3,
+            out.lop_iterations.unwrap_or(0),
+            cv,
+            cv_centres,
+            cv_rand,
+            e.uncovered
+        ));
+        let xyz = tmp.join("bunny_lop5.xyz");
+        let text: String = out.lop_points.as_deref().unwrap_or(&[]).iter().map(|p| format!("{} {} {}\n", p.x, p.y, p.z)).collect();
+        std::fs::write(&xyz, text)?;
+        let lop_ply = tmp.join("bunny_lop5.ply");
+        asplat_io::write_splats(&lop_ply, &out.splats)?;
+        report.insert(
+            "lop".into(),
+            json!({"median_s": med, "runs_s": t, "lop_and_splats_median_s": lop_s, "m": m, "iterations": out.lop_iterations, "nn_cv": cv, "nn_cv_centres": cv_centres, "nn_cv_random": cv_rand, "uncovered": e.uncovered, "file": lop_ply, "points_xyz": xyz}),
+        );
+    }
+
+    if want("scaling") {
+        let fit_seconds = |v: &Value| -> f64 {
+            let s = &v["seconds"];
+            s["neighbors"].as_f64().unwrap_or(0.0)
+                + s["fit"].as_f64().unwrap_or(0.0)
+                + s["select"].as_f64().unwrap_or(0.0)
+        };
+        let out = tmp.join("scale.ply");
+        let spec = format!("synth:blob:{}", a.scale_points);
+        let mut small = Vec::new();
+        for _ in 0..3 {
+            let (_, v) = run_child(&[
+                "fit",
+                bunny_path.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--json",
+                "--no-error",
+            ])?;
+            small.push(fit_seconds(&v) / n as f64);
+        }
+        let (wall, v) = run_child(&[
+            "fit",
+            &spec,
+            "-o",
+            out.to_str().unwrap(),
+            "--json",
+            "--no-error",
+        ])?;
+        let big = fit_seconds(&v) / a.scale_points as f64;
+        let rss = v["peak_rss_bytes"].as_f64().unwrap_or(f64::NAN);
+        let small = median(small);
+        say(format!(
+            "scaling   {} points: {:.2} µs/point vs bunny {:.2} µs/point (ratio {:.2}); peak RSS {:.0} MiB = {:.0} bytes/point; wall {:.1} s",
+            a.scale_points,
+            big * 1e6,
+            small * 1e6,
+            big / small,
+            rss / 1048576.0,
+            rss / a.scale_points as f64,
+            wall
+        ));
+        report.insert(
+            "scaling".into(),
+            json!({"points": a.scale_points, "us_per_point": big * 1e6, "bunny_us_per_point": small * 1e6, "ratio": big / small, "peak_rss_bytes": rss, "bytes_per_point": rss / a.scale_points as f64, "splats": v["splats"]}),
+        );
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&Value::Object(report))?);
+    }
     Ok(())
 }
+

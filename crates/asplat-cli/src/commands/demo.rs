@@ -35,7 +35,11 @@ pub fn run(a: DemoArgs) -> Result<()> {
             let s = fit_and_measure(&cloud, &cfg, &Bars::new(cloud.len(), false), true)?;
             let mut write = 0.0;
             if let Some(d) = &a.out {
-                let name = spec.trim_start_matches("synth:").split(':').next().unwrap_or("model");
+                let name = spec
+                    .trim_start_matches("synth:")
+                    .split(':')
+                    .next()
+                    .unwrap_or("model");
                 let p = d.join(format!("{name}_d{degree}.ply"));
                 let t = Instant::now();
                 asplat_io::write_splats(&p, &s.out.splats)?;

@@ -101,7 +101,12 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
 }
 
 /// Fits and (optionally) measures.
-pub fn fit_and_measure(cloud: &PointCloud, cfg: &FitConfig, bars: &Bars, measure: bool) -> Result<Summary> {
+pub fn fit_and_measure(
+    cloud: &PointCloud,
+    cfg: &FitConfig,
+    bars: &Bars,
+    measure: bool,
+) -> Result<Summary> {
     let out = fit_cloud(cloud, cfg, bars)?;
     bars.finish();
     let t = Instant::now();
@@ -121,7 +126,10 @@ pub fn run(a: FitArgs) -> Result<()> {
     let (cloud, dropped, _bytes) = input::load_cloud(&a.input)?;
     let read = t.elapsed().as_secs_f64();
     if dropped > 0 {
-        eprintln!("asplat: warning: {}: dropped {dropped} points with NaN or infinite coordinates", a.input);
+        eprintln!(
+            "asplat: warning: {}: dropped {dropped} points with NaN or infinite coordinates",
+            a.input
+        );
     }
     let cfg = config(&a, cloud.len())?;
     let bars = Bars::new(cloud.len(), a.json);
@@ -211,7 +219,10 @@ pub fn print_text(v: &Value) {
         v["k"],
         match v["selection"].as_str() {
             Some("hole-free") => format!("hole-free s = {}", v["quality"]),
-            Some("lop") => format!("LOP M = {} ({} iterations)", v["count"], v["lop_iterations"]),
+            Some("lop") => format!(
+                "LOP M = {} ({} iterations)",
+                v["count"], v["lop_iterations"]
+            ),
             _ => "all points".into(),
         }
     );

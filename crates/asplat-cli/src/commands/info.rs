@@ -36,7 +36,8 @@ pub fn run(a: InfoArgs) -> Result<()> {
         }
         Loaded::Splats(s) => {
             let (lo, hi) = s.bbox();
-            let mean_r = s.splats.iter().map(|x| x.radius as f64).sum::<f64>() / s.len().max(1) as f64;
+            let mean_r =
+                s.splats.iter().map(|x| x.radius as f64).sum::<f64>() / s.len().max(1) as f64;
             json!({
                 "file": a.file,
                 "kind": "splats",
@@ -55,7 +56,12 @@ pub fn run(a: InfoArgs) -> Result<()> {
     if a.json {
         println!("{}", serde_json::to_string(&v)?);
     } else {
-        println!("{}: {} {}", a.file, v["count"], v["kind"].as_str().unwrap_or(""));
+        println!(
+            "{}: {} {}",
+            a.file,
+            v["count"],
+            v["kind"].as_str().unwrap_or("")
+        );
         for (k, val) in v.as_object().unwrap() {
             if k != "file" {
                 println!("  {k}: {val}");

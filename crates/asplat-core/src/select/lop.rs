@@ -9,7 +9,9 @@
 //!
 //! with α_ij = θ(‖x_i − p_j‖)/‖x_i − p_j‖ (attraction to P, an L1 median),
 //! β_ii' = θ(r) |η'(r)| / r at r = ‖x_i − x_i'‖ (repulsion within X) and
-//! θ(r) = exp(−16 r²/h²) cut off at r ≤ h.
+//! θ(r) = exp(−4 r²/h²) cut off at r ≤ h (CGAL's WLOP uses the same θ; with
+//! Lipman's narrower exp(−16 r²/h²) at this support the repulsion is
+//! dominated by the nearest point and the iteration oscillates).
 //!
 //! **Parameters** (derived from the data, never absolute):
 //! * support h = 2 · d_M, where d_M = d_P · √(N/M) is the spacing M points
@@ -20,13 +22,23 @@
 //!   than Lipman's η = 1/(3r³); that one is [`Repulsion::Lipman`]);
 //! * density weights (WLOP): attraction divided by v_j = 1 + Σ θ(‖p_j − p_j'‖)
 //!   and repulsion multiplied by w_i' = 1 + Σ θ(‖x_i' − x_i''‖);
-//! * start: M distinct random points of P (seeded); stop when no point
-//!   moved more than 10⁻³ d_M in an iteration, or after `max_iters`.
+//! * start: M distinct points of P spread by a greedy Poisson-disk pass
+//!   (radius tuned so about M survive, then topped up or thinned at random
+//!   to exactly M; seeded). The paper notes LOP converges in fewer
+//!   iterations from a set close to the cloud; a spread start also avoids
+//!   the clumps a uniform random subset has;
+//! * stop when the mean move of an iteration is below `tolerance` · d_M,
+//!   or after `max_iters`.
+//!
+//! Each point keeps its list of P-neighbours within h + d_M/2 and
+//! refreshes it only after moving d_M/4 since, so most iterations make no
+//! kd-tree query against P.
 use crate::neighbors::{Neighbor, NeighborIndex};
 use glam::{DVec3, Vec3};
-use rand::seq::index::sample;
+use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rayon::prelude::*;
+use wide::{f32x8, CmpLe};
 
 /// Which repulsion term.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,8 +73,8 @@ impl Default for LopConfig {
         Self {
             support: 2.0,
             mu: 0.45,
-            max_iters: 60,
-            tolerance: 1e-3,
+            max_iters: 40,
+            tolerance: 1e-2,
             repulsion: Repulsion::Linear,
             density_weights: false,
             seed: 0,
@@ -96,26 +108,28 @@ pub fn lop_project(
     let m = m.min(n).max(1);
     let d_m = spacing * (n as f64 / m as f64).sqrt();
     let h = cfg.support * d_m;
-    let inv = 16.0 / (h * h);
-    let theta = |r2: f64| (-r2 * inv).exp();
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(cfg.seed);
-    let mut x: Vec<DVec3> = sample(&mut rng, n, m)
+    let inv = 4.0 / (h * h);
+    let theta = |r2: f64| crate::mls::exp_neg(-r2 * inv);
+    let cut = h;
+    let slack = 0.25 * d_m;
+    let mut x: Vec<DVec3> = spread_subset(points, index, m, d_m, cfg.seed)
         .into_iter()
         .map(|i| points[i].as_dvec3())
         .collect();
-    x.sort_by(|a, b| a.x.total_cmp(&b.x));
 
     // WLOP density of P (fixed)
     let v: Option<Vec<f64>> = cfg.density_weights.then(|| {
         (0..n)
             .into_par_iter()
             .map_init(Vec::new, |buf: &mut Vec<Neighbor>, j| {
-                index.within_into(points[j], h as f32, buf);
+                index.within_into(points[j], cut as f32, buf);
                 1.0 + buf.iter().map(|nb| theta(nb.dist2 as f64)).sum::<f64>()
             })
             .collect()
     });
 
+    // cached P-neighbour lists and where they were built
+    let mut lists: Vec<(DVec3, Vec<u32>)> = vec![(DVec3::splat(f64::INFINITY), Vec::new()); m];
     let mut iterations = 0;
     let mut last_move = f64::INFINITY;
     while iterations < cfg.max_iters {
@@ -126,64 +140,125 @@ pub fn lop_project(
             (0..m)
                 .into_par_iter()
                 .map_init(Vec::new, |buf: &mut Vec<Neighbor>, i| {
-                    xi.within_into(xf[i], h as f32, buf);
+                    xi.within_into(xf[i], cut as f32, buf);
                     buf.iter().map(|nb| theta(nb.dist2 as f64)).sum::<f64>()
                 })
                 .collect()
         });
+        lists.par_iter_mut().enumerate().for_each_init(
+            Vec::new,
+            |buf: &mut Vec<Neighbor>, (i, (at, list))| {
+                if (x[i] - *at).length() > slack {
+                    index.within_into(xf[i], (cut + 2.0 * slack) as f32, buf);
+                    list.clear();
+                    list.extend(buf.iter().map(|nb| nb.index));
+                    *at = x[i];
+                }
+            },
+        );
         let next: Vec<DVec3> = (0..m)
             .into_par_iter()
-            .map_init(Vec::new, |buf: &mut Vec<Neighbor>, i| {
-                let xi_p = x[i];
-                // attraction (L1 median of P around x_i)
-                index.within_into(xf[i], h as f32, buf);
-                let mut acc = DVec3::ZERO;
-                let mut wsum = 0.0;
-                for nb in buf.iter() {
-                    let p = points[nb.index as usize].as_dvec3();
-                    let r = (xi_p - p).length().max(1e-9 * d_m);
-                    let mut a = theta(r * r) / r;
-                    if let Some(v) = v.as_ref() {
-                        a /= v[nb.index as usize];
+            .map_init(
+                || {
+                    (
+                        Vec::<Neighbor>::new(),
+                        (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
+                    )
+                },
+                |(buf, scratch), i| {
+                    let xi_p = x[i];
+                    // attraction (L1 median of P around x_i), in f32 relative to
+                    // x_i so the loop vectorises
+                    let (dx, dy, dz, vw) = &mut *scratch;
+                    dx.clear();
+                    dy.clear();
+                    dz.clear();
+                    vw.clear();
+                    let xf_i = xf[i];
+                    for &j in &lists[i].1 {
+                        let d = points[j as usize] - xf_i;
+                        dx.push(d.x);
+                        dy.push(d.y);
+                        dz.push(d.z);
+                        vw.push(v.as_ref().map_or(1.0, |v| 1.0 / v[j as usize] as f32));
                     }
-                    acc += p * a;
-                    wsum += a;
-                }
-                let attract = if wsum > 0.0 { acc / wsum } else { xi_p };
-                // repulsion within X
-                xi.within_into(xf[i], h as f32, buf);
-                let mut rep = DVec3::ZERO;
-                let mut bsum = 0.0;
-                for nb in buf.iter() {
-                    let k = nb.index as usize;
-                    if k == i {
-                        continue;
+                    let (cut2, inv32, eps) = ((cut * cut) as f32, inv as f32, (1e-9 * d_m) as f32);
+                    // explicit 8-wide SIMD (the `wide` crate): the compiler does
+                    // not vectorise this float reduction by itself
+                    while dx.len() % 8 != 0 {
+                        dx.push(0.0);
+                        dy.push(0.0);
+                        dz.push(0.0);
+                        vw.push(0.0);
                     }
-                    let d = xi_p - x[k];
-                    let r = d.length().max(1e-6 * d_m);
-                    let mut b = match cfg.repulsion {
-                        Repulsion::Linear => theta(r * r) / r,
-                        Repulsion::Lipman => theta(r * r) / (r * r * r * r * r),
-                    };
-                    if let Some(w) = w.as_ref() {
-                        b *= w[k];
+                    let (cut2, inv8, eps8, zero) = (
+                        f32x8::splat(cut2),
+                        f32x8::splat(inv32),
+                        f32x8::splat(eps),
+                        f32x8::ZERO,
+                    );
+                    let (mut sx, mut sy, mut sz, mut sw) = (zero, zero, zero, zero);
+                    let lane = |v: &[f32]| f32x8::new(v.try_into().unwrap());
+                    for j in (0..dx.len()).step_by(8) {
+                        let (cx, cy, cz, cw) = (
+                            lane(&dx[j..j + 8]),
+                            lane(&dy[j..j + 8]),
+                            lane(&dz[j..j + 8]),
+                            lane(&vw[j..j + 8]),
+                        );
+                        let r2 = cx * cx + cy * cy + cz * cz;
+                        let r = r2.sqrt().max(eps8);
+                        let a = (-(r2 * inv8)).exp() / r * r2.cmp_le(cut2).blend(cw, zero);
+                        sx += cx * a;
+                        sy += cy * a;
+                        sz += cz * a;
+                        sw += a;
                     }
-                    rep += d * b;
-                    bsum += b;
-                }
-                if bsum > 0.0 {
-                    attract + rep * (cfg.mu / bsum)
-                } else {
-                    attract
-                }
-            })
+                    let (ax, ay, az, aw) = (
+                        sx.reduce_add(),
+                        sy.reduce_add(),
+                        sz.reduce_add(),
+                        sw.reduce_add(),
+                    );
+                    let acc = xi_p * aw as f64 + DVec3::new(ax as f64, ay as f64, az as f64);
+                    let wsum = aw as f64;
+                    let attract = if wsum > 0.0 { acc / wsum } else { xi_p };
+                    // repulsion within X
+                    xi.within_into(xf[i], cut as f32, buf);
+                    let mut rep = DVec3::ZERO;
+                    let mut bsum = 0.0;
+                    for nb in buf.iter() {
+                        let k = nb.index as usize;
+                        if k == i {
+                            continue;
+                        }
+                        let d = xi_p - x[k];
+                        let r = d.length().max(1e-6 * d_m);
+                        let mut b = match cfg.repulsion {
+                            Repulsion::Linear => theta(r * r) / r,
+                            Repulsion::Lipman => theta(r * r) / (r * r * r * r * r),
+                        };
+                        if let Some(w) = w.as_ref() {
+                            b *= w[k];
+                        }
+                        rep += d * b;
+                        bsum += b;
+                    }
+                    if bsum > 0.0 {
+                        attract + rep * (cfg.mu / bsum)
+                    } else {
+                        attract
+                    }
+                },
+            )
             .collect();
+        let _: &Vec<DVec3> = &next;
         last_move = x
             .iter()
             .zip(&next)
             .map(|(a, b)| (*a - *b).length())
-            .fold(0.0, f64::max)
-            / d_m;
+            .sum::<f64>()
+            / (m as f64 * d_m);
         x = next;
         if last_move < cfg.tolerance {
             break;
@@ -195,4 +270,57 @@ pub fn lop_project(
         last_move,
         d_m,
     }
+}
+
+/// Exactly `m` distinct indices of P, spread out: a greedy Poisson-disk pass
+/// over a seeded random order with radius r (every kept point removes the
+/// points within r), r rescaled once so the count lands near m, then random
+/// extras added or surplus dropped to make it exact.
+fn spread_subset(
+    points: &[Vec3],
+    index: &NeighborIndex,
+    m: usize,
+    d_m: f64,
+    seed: u64,
+) -> Vec<usize> {
+    let n = points.len();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.shuffle(&mut rng);
+    let pass = |r: f64| -> Vec<usize> {
+        let mut taken = vec![false; n];
+        let mut out = Vec::new();
+        let mut buf = Vec::new();
+        for &i in &order {
+            let i = i as usize;
+            if taken[i] {
+                continue;
+            }
+            out.push(i);
+            index.within_into(points[i], r as f32, &mut buf);
+            for nb in &buf {
+                taken[nb.index as usize] = true;
+            }
+        }
+        out
+    };
+    // random sequential packing keeps ~0.70 A / r² points; A ≈ m d_M²
+    let r0 = 0.85 * d_m;
+    let first = pass(r0);
+    let r1 = r0 * (first.len() as f64 / m as f64).sqrt();
+    let mut sel = pass(r1);
+    if sel.len() > m {
+        sel.shuffle(&mut rng);
+        sel.truncate(m);
+    } else if sel.len() < m {
+        let mut used = vec![false; n];
+        for &i in &sel {
+            used[i] = true;
+        }
+        let mut rest: Vec<usize> = (0..n).filter(|&i| !used[i]).collect();
+        rest.shuffle(&mut rng);
+        sel.extend(rest.into_iter().take(m - sel.len()));
+    }
+    sel.sort_unstable();
+    sel
 }

@@ -1,0 +1,193 @@
+//! The `asplat` binary end to end: its JSON interface and its errors.
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn asplat(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_asplat")).args(args).output().expect("run asplat")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("asplat-cli-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn json_of(o: &Output) -> Value {
+    assert!(o.status.success(), "asplat failed: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).expect("one JSON object on stdout")
+}
+
+fn fails_cleanly(args: &[&str], out: &Path, must_mention: &[&str]) {
+    let o = asplat(args);
+    assert!(!o.status.success(), "{args:?} should fail");
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "one error line, got: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for m in must_mention {
+        assert!(err.contains(m), "error should mention '{m}': {err}");
+    }
+    assert!(!out.exists(), "no output file may be left: {}", out.display());
+    let dir = out.parent().unwrap();
+    let stray: Vec<_> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(stray.is_empty(), "temporary files left: {stray:?}");
+}
+
+#[test]
+fn fit_json_has_the_documented_keys_and_a_consistent_file() {
+    let out = tmp("sphere.ply");
+    let v = json_of(&asplat(&["fit", "synth:sphere:3200", "-o", out.to_str().unwrap(), "--json"]));
+    for k in [
+        "input_points",
+        "splats",
+        "percent",
+        "degree",
+        "k",
+        "quality",
+        "count",
+        "seconds",
+        "rms_error_rel",
+        "max_error_rel",
+        "uncovered_points",
+        "phi",
+        "peak_rss_bytes",
+    ] {
+        assert!(v.get(k).is_some(), "missing key {k}");
+    }
+    for k in ["read", "neighbors", "fit", "select", "write", "total"] {
+        assert!(v["seconds"][k].as_f64().unwrap() >= 0.0, "seconds.{k}");
+    }
+    let n = v["input_points"].as_u64().unwrap();
+    let m = v["splats"].as_u64().unwrap();
+    assert_eq!(n, 3200);
+    assert!((v["percent"].as_f64().unwrap() - 100.0 * m as f64 / n as f64).abs() < 1e-9);
+    assert_eq!(v["uncovered_points"], 0);
+    assert_eq!(v["quality"], 1.0);
+    assert!(v["count"].is_null());
+    assert!(v["rms_error_rel"].as_f64().unwrap() < 1e-4, "quadrics on a sphere: {}", v["rms_error_rel"]);
+
+    let info = json_of(&asplat(&["info", out.to_str().unwrap(), "--json"]));
+    assert_eq!(info["kind"], "splats");
+    assert_eq!(info["count"].as_u64().unwrap(), m);
+    assert_eq!(info["degree"], 2);
+    let lo = info["bbox_min"].as_array().unwrap();
+    assert!(lo.iter().all(|x| x.as_f64().unwrap() > -1.01));
+}
+
+#[test]
+fn count_and_percent_give_exactly_m() {
+    let out = tmp("lop.ply");
+    let v = json_of(&asplat(&["fit", "synth:sphere:4000", "-o", out.to_str().unwrap(), "--count", "150", "--degree", "3", "--json"]));
+    assert_eq!(v["splats"], 150);
+    assert_eq!(v["count"], 150);
+    assert!(v["quality"].is_null());
+    let v = json_of(&asplat(&["fit", "synth:sphere:4000", "-o", out.to_str().unwrap(), "--percent", "5", "--json"]));
+    assert_eq!(v["splats"], 200);
+    let v = json_of(&asplat(&["fit", "synth:sphere:4000", "-o", out.to_str().unwrap(), "--all", "--k", "16", "--json"]));
+    assert_eq!(v["splats"], 4000);
+}
+
+#[test]
+fn info_on_points() {
+    let p = tmp("pts.xyz");
+    std::fs::write(&p, "0 0 0\n1 0 0\n0 2 0\n0 0 3\n").unwrap();
+    let v = json_of(&asplat(&["info", p.to_str().unwrap(), "--json"]));
+    assert_eq!(v["kind"], "points");
+    assert_eq!(v["count"], 4);
+    assert_eq!(v["bbox_max"], serde_json::json!([1.0, 2.0, 3.0]));
+}
+
+#[test]
+fn bad_inputs_fail_with_one_line_and_no_output() {
+    let out = tmp("never.ply");
+    let o = out.to_str().unwrap();
+    let missing = tmp("missing.ply");
+    fails_cleanly(&["fit", missing.to_str().unwrap(), "-o", o], &out, &["missing.ply"]);
+
+    let empty = tmp("empty.ply");
+    std::fs::write(&empty, b"").unwrap();
+    fails_cleanly(&["fit", empty.to_str().unwrap(), "-o", o], &out, &["empty.ply", "empty"]);
+
+    let trunc = tmp("trunc.ply");
+    let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\nproperty float z\nend_header\n".to_vec();
+    bytes.extend(vec![0u8; 12 * 60]);
+    std::fs::write(&trunc, bytes).unwrap();
+    fails_cleanly(&["fit", trunc.to_str().unwrap(), "-o", o], &out, &["trunc.ply", "truncated"]);
+
+    let count = tmp("count.ply");
+    std::fs::write(&count, "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n").unwrap();
+    fails_cleanly(&["fit", count.to_str().unwrap(), "-o", o], &out, &["count.ply"]);
+
+    let unknown = tmp("cloud.weird");
+    std::fs::write(&unknown, "hello").unwrap();
+    fails_cleanly(&["fit", unknown.to_str().unwrap(), "-o", o], &out, &["cloud.weird", "unknown format"]);
+
+    let few = tmp("few.xyz");
+    std::fs::write(&few, "0 0 0\n1 0 0\n0 1 0\n1 1 0.1\n").unwrap();
+    fails_cleanly(&["fit", few.to_str().unwrap(), "-o", o], &out, &["few.xyz", "points"]);
+
+    let line = tmp("line.xyz");
+    let text: String = (0..300).map(|i| format!("{} {} {}\n", i, 2 * i, 3 * i)).collect();
+    std::fs::write(&line, text).unwrap();
+    fails_cleanly(&["fit", line.to_str().unwrap(), "-o", o], &out, &["line.xyz", "line"]);
+
+    let spot = tmp("spot.xyz");
+    std::fs::write(&spot, "1 1 1\n".repeat(300)).unwrap();
+    fails_cleanly(&["fit", spot.to_str().unwrap(), "-o", o], &out, &["spot.xyz", "one spot"]);
+
+    // an output folder that does not exist
+    let nowhere = tmp("no-such-folder").join("out.ply");
+    fails_cleanly(&["fit", "synth:sphere:2000", "-o", nowhere.to_str().unwrap()], &nowhere, &["out.ply"]);
+}
+
+#[test]
+fn nan_points_are_dropped_with_a_warning() {
+    let p = tmp("nan.xyz");
+    let mut text: String = asplat_core::synth::sphere(2000, 1.0, 3)
+        .positions
+        .iter()
+        .map(|q| format!("{} {} {}\n", q.x, q.y, q.z))
+        .collect();
+    text.push_str("nan nan nan\ninf 0 0\n");
+    std::fs::write(&p, text).unwrap();
+    let out = tmp("nan.ply");
+    let o = asplat(&["fit", p.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]);
+    let v = json_of(&o);
+    assert_eq!(v["input_points"], 2000);
+    assert_eq!(v["dropped_points"], 2);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("dropped 2 points"), "{err}");
+}
+
+#[test]
+fn demo_runs_without_input() {
+    let o = asplat(&["demo"]);
+    assert!(o.status.success());
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("synth:sphere") && s.contains("synth:blob"));
+    assert!(s.contains("0 uncovered points"));
+}
+
+#[test]
+fn shared_models_hole_free_at_s1() {
+    let dir = std::env::var("ASPLAT_DATA").unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
+    let bunny = Path::new(&dir).join("bunny.ply");
+    if !bunny.exists() {
+        eprintln!("SKIPPED: shared data not found at {dir} (set ASPLAT_DATA)");
+        return;
+    }
+    for f in ["bunny.ply", "horse.zip", "dragon_res3.ply", "angel.ifs"] {
+        let out = tmp(&format!("{f}.splats.ply"));
+        let v = json_of(&asplat(&["fit", Path::new(&dir).join(f).to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]));
+        assert_eq!(v["uncovered_points"], 0, "{f}: hole-free must cover every point");
+        let pct = v["percent"].as_f64().unwrap();
+        assert!((2.0..8.0).contains(&pct), "{f}: {pct} % kept");
+        assert!(v["max_error_rel"].as_f64().unwrap() < 0.03, "{f}: {}", v["max_error_rel"]);
+    }
+}

@@ -1,5 +1,5 @@
 //! Input specifications: a file path, or `synth:NAME[:N]` for a built-in
-//! procedural model (sphere, blob, thin), so every command can run without
+//! procedural model (sphere, blob, blob-bare, thin), so every command can run without
 //! an input file.
 use anyhow::{bail, Context, Result};
 use asplat_core::{synth, PointCloud};
@@ -26,9 +26,13 @@ pub fn synthetic(spec: &str) -> Option<Result<PointCloud>> {
     Some(match name {
         "sphere" => Ok(synth::sphere(n.unwrap_or(3200), 1.0, 1)),
         "blob" => Ok(synth::blob(n.unwrap_or(60_000), 2)),
+        // the blob's positions only, as a bare scan would come
+        "blob-bare" => Ok(PointCloud::from_positions(
+            synth::blob(n.unwrap_or(60_000), 2).positions,
+        )),
         "thin" => Ok(synth::thin_plate(n.map_or(0.012, |s| 1.0 / s as f64), 0.018, 3).0),
         _ => Err(anyhow::anyhow!(
-            "{spec}: unknown synthetic model (sphere, blob, thin)"
+            "{spec}: unknown synthetic model (sphere, blob, blob-bare, thin)"
         )),
     })
 }

@@ -4,7 +4,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn asplat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_asplat")).args(args).output().expect("run asplat")
+    Command::new(env!("CARGO_BIN_EXE_asplat"))
+        .args(args)
+        .output()
+        .expect("run asplat")
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -14,7 +17,11 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn json_of(o: &Output) -> Value {
-    assert!(o.status.success(), "asplat failed: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "asplat failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     serde_json::from_slice(&o.stdout).expect("one JSON object on stdout")
 }
 
@@ -28,7 +35,11 @@ fn fails_cleanly(args: &[&str], out: &Path, must_mention: &[&str]) {
     for m in must_mention {
         assert!(err.contains(m), "error should mention '{m}': {err}");
     }
-    assert!(!out.exists(), "no output file may be left: {}", out.display());
+    assert!(
+        !out.exists(),
+        "no output file may be left: {}",
+        out.display()
+    );
     let dir = out.parent().unwrap();
     let stray: Vec<_> = std::fs::read_dir(dir)
         .into_iter()
@@ -42,7 +53,13 @@ fn fails_cleanly(args: &[&str], out: &Path, must_mention: &[&str]) {
 #[test]
 fn fit_json_has_the_documented_keys_and_a_consistent_file() {
     let out = tmp("sphere.ply");
-    let v = json_of(&asplat(&["fit", "synth:sphere:3200", "-o", out.to_str().unwrap(), "--json"]));
+    let v = json_of(&asplat(&[
+        "fit",
+        "synth:sphere:3200",
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+    ]));
     for k in [
         "input_points",
         "splats",
@@ -70,7 +87,11 @@ fn fit_json_has_the_documented_keys_and_a_consistent_file() {
     assert_eq!(v["uncovered_points"], 0);
     assert_eq!(v["quality"], 1.0);
     assert!(v["count"].is_null());
-    assert!(v["rms_error_rel"].as_f64().unwrap() < 1e-4, "quadrics on a sphere: {}", v["rms_error_rel"]);
+    assert!(
+        v["rms_error_rel"].as_f64().unwrap() < 1e-4,
+        "quadrics on a sphere: {}",
+        v["rms_error_rel"]
+    );
 
     let info = json_of(&asplat(&["info", out.to_str().unwrap(), "--json"]));
     assert_eq!(info["kind"], "splats");
@@ -83,13 +104,40 @@ fn fit_json_has_the_documented_keys_and_a_consistent_file() {
 #[test]
 fn count_and_percent_give_exactly_m() {
     let out = tmp("lop.ply");
-    let v = json_of(&asplat(&["fit", "synth:sphere:4000", "-o", out.to_str().unwrap(), "--count", "150", "--degree", "3", "--json"]));
+    let v = json_of(&asplat(&[
+        "fit",
+        "synth:sphere:4000",
+        "-o",
+        out.to_str().unwrap(),
+        "--count",
+        "150",
+        "--degree",
+        "3",
+        "--json",
+    ]));
     assert_eq!(v["splats"], 150);
     assert_eq!(v["count"], 150);
     assert!(v["quality"].is_null());
-    let v = json_of(&asplat(&["fit", "synth:sphere:4000", "-o", out.to_str().unwrap(), "--percent", "5", "--json"]));
+    let v = json_of(&asplat(&[
+        "fit",
+        "synth:sphere:4000",
+        "-o",
+        out.to_str().unwrap(),
+        "--percent",
+        "5",
+        "--json",
+    ]));
     assert_eq!(v["splats"], 200);
-    let v = json_of(&asplat(&["fit", "synth:sphere:4000", "-o", out.to_str().unwrap(), "--all", "--k", "16", "--json"]));
+    let v = json_of(&asplat(&[
+        "fit",
+        "synth:sphere:4000",
+        "-o",
+        out.to_str().unwrap(),
+        "--all",
+        "--k",
+        "16",
+        "--json",
+    ]));
     assert_eq!(v["splats"], 4000);
 }
 
@@ -108,42 +156,80 @@ fn bad_inputs_fail_with_one_line_and_no_output() {
     let out = tmp("never.ply");
     let o = out.to_str().unwrap();
     let missing = tmp("missing.ply");
-    fails_cleanly(&["fit", missing.to_str().unwrap(), "-o", o], &out, &["missing.ply"]);
+    fails_cleanly(
+        &["fit", missing.to_str().unwrap(), "-o", o],
+        &out,
+        &["missing.ply"],
+    );
 
     let empty = tmp("empty.ply");
     std::fs::write(&empty, b"").unwrap();
-    fails_cleanly(&["fit", empty.to_str().unwrap(), "-o", o], &out, &["empty.ply", "empty"]);
+    fails_cleanly(
+        &["fit", empty.to_str().unwrap(), "-o", o],
+        &out,
+        &["empty.ply", "empty"],
+    );
 
     let trunc = tmp("trunc.ply");
     let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\nproperty float z\nend_header\n".to_vec();
     bytes.extend(vec![0u8; 12 * 60]);
     std::fs::write(&trunc, bytes).unwrap();
-    fails_cleanly(&["fit", trunc.to_str().unwrap(), "-o", o], &out, &["trunc.ply", "truncated"]);
+    fails_cleanly(
+        &["fit", trunc.to_str().unwrap(), "-o", o],
+        &out,
+        &["trunc.ply", "truncated"],
+    );
 
     let count = tmp("count.ply");
     std::fs::write(&count, "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n").unwrap();
-    fails_cleanly(&["fit", count.to_str().unwrap(), "-o", o], &out, &["count.ply"]);
+    fails_cleanly(
+        &["fit", count.to_str().unwrap(), "-o", o],
+        &out,
+        &["count.ply"],
+    );
 
     let unknown = tmp("cloud.weird");
     std::fs::write(&unknown, "hello").unwrap();
-    fails_cleanly(&["fit", unknown.to_str().unwrap(), "-o", o], &out, &["cloud.weird", "unknown format"]);
+    fails_cleanly(
+        &["fit", unknown.to_str().unwrap(), "-o", o],
+        &out,
+        &["cloud.weird", "unknown format"],
+    );
 
     let few = tmp("few.xyz");
     std::fs::write(&few, "0 0 0\n1 0 0\n0 1 0\n1 1 0.1\n").unwrap();
-    fails_cleanly(&["fit", few.to_str().unwrap(), "-o", o], &out, &["few.xyz", "points"]);
+    fails_cleanly(
+        &["fit", few.to_str().unwrap(), "-o", o],
+        &out,
+        &["few.xyz", "points"],
+    );
 
     let line = tmp("line.xyz");
-    let text: String = (0..300).map(|i| format!("{} {} {}\n", i, 2 * i, 3 * i)).collect();
+    let text: String = (0..300)
+        .map(|i| format!("{} {} {}\n", i, 2 * i, 3 * i))
+        .collect();
     std::fs::write(&line, text).unwrap();
-    fails_cleanly(&["fit", line.to_str().unwrap(), "-o", o], &out, &["line.xyz", "line"]);
+    fails_cleanly(
+        &["fit", line.to_str().unwrap(), "-o", o],
+        &out,
+        &["line.xyz", "line"],
+    );
 
     let spot = tmp("spot.xyz");
     std::fs::write(&spot, "1 1 1\n".repeat(300)).unwrap();
-    fails_cleanly(&["fit", spot.to_str().unwrap(), "-o", o], &out, &["spot.xyz", "one spot"]);
+    fails_cleanly(
+        &["fit", spot.to_str().unwrap(), "-o", o],
+        &out,
+        &["spot.xyz", "one spot"],
+    );
 
     // an output folder that does not exist
     let nowhere = tmp("no-such-folder").join("out.ply");
-    fails_cleanly(&["fit", "synth:sphere:2000", "-o", nowhere.to_str().unwrap()], &nowhere, &["out.ply"]);
+    fails_cleanly(
+        &["fit", "synth:sphere:2000", "-o", nowhere.to_str().unwrap()],
+        &nowhere,
+        &["out.ply"],
+    );
 }
 
 #[test]
@@ -157,7 +243,13 @@ fn nan_points_are_dropped_with_a_warning() {
     text.push_str("nan nan nan\ninf 0 0\n");
     std::fs::write(&p, text).unwrap();
     let out = tmp("nan.ply");
-    let o = asplat(&["fit", p.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]);
+    let o = asplat(&[
+        "fit",
+        p.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
     let v = json_of(&o);
     assert_eq!(v["input_points"], 2000);
     assert_eq!(v["dropped_points"], 2);
@@ -176,7 +268,8 @@ fn demo_runs_without_input() {
 
 #[test]
 fn shared_models_hole_free_at_s1() {
-    let dir = std::env::var("ASPLAT_DATA").unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
+    let dir = std::env::var("ASPLAT_DATA")
+        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
     let bunny = Path::new(&dir).join("bunny.ply");
     if !bunny.exists() {
         eprintln!("SKIPPED: shared data not found at {dir} (set ASPLAT_DATA)");
@@ -184,10 +277,23 @@ fn shared_models_hole_free_at_s1() {
     }
     for f in ["bunny.ply", "horse.zip", "dragon_res3.ply", "angel.ifs"] {
         let out = tmp(&format!("{f}.splats.ply"));
-        let v = json_of(&asplat(&["fit", Path::new(&dir).join(f).to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]));
-        assert_eq!(v["uncovered_points"], 0, "{f}: hole-free must cover every point");
+        let v = json_of(&asplat(&[
+            "fit",
+            Path::new(&dir).join(f).to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--json",
+        ]));
+        assert_eq!(
+            v["uncovered_points"], 0,
+            "{f}: hole-free must cover every point"
+        );
         let pct = v["percent"].as_f64().unwrap();
         assert!((2.0..8.0).contains(&pct), "{f}: {pct} % kept");
-        assert!(v["max_error_rel"].as_f64().unwrap() < 0.03, "{f}: {}", v["max_error_rel"]);
+        assert!(
+            v["max_error_rel"].as_f64().unwrap() < 0.03,
+            "{f}: {}",
+            v["max_error_rel"]
+        );
     }
 }

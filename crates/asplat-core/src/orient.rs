@@ -14,7 +14,7 @@
 //!   taken only when nothing else connects. The tree is built with
 //!   Kruskal's algorithm (edges sorted in parallel, union-find). Each connected component is seeded at its extreme point along the
 //!   axis of largest extent, whose normal is turned outward (to +axis).
-use glam::DVec3;
+use glam::Vec3;
 use rayon::prelude::*;
 
 /// Neighbours per point used for the spanning tree (Hoppe et al. use a
@@ -24,17 +24,17 @@ pub const GRAPH_DEGREE: usize = 8;
 /// Orients `normals` in place. `graph` holds `stride` neighbour indices per
 /// point (u32::MAX marks none), of which the first [`GRAPH_DEGREE`] are
 /// used; `positions` the points; `reference` optional file normals (zero =
-/// unknown). Returns the number of normals flipped.
+/// unknown). Returns which normals were flipped.
 pub fn orient_normals(
-    positions: &[DVec3],
-    normals: &mut [DVec3],
+    positions: &[Vec3],
+    normals: &mut [Vec3],
     graph: &[u32],
     stride: usize,
-    reference: Option<&[DVec3]>,
-) -> usize {
+    reference: Option<&[Vec3]>,
+) -> Vec<bool> {
     let used = stride.min(GRAPH_DEGREE + 1);
     let n = positions.len();
-    let mut flips = 0;
+    let mut flipped = vec![false; n];
     let mut fixed = vec![false; n];
     if let Some(r) = reference {
         for i in 0..n {
@@ -42,21 +42,21 @@ pub fn orient_normals(
                 fixed[i] = true;
                 if normals[i].dot(r[i]) < 0.0 {
                     normals[i] = -normals[i];
-                    flips += 1;
+                    flipped[i] = true;
                 }
             }
         }
         if fixed.iter().all(|f| *f) {
-            return flips;
+            return flipped;
         }
     }
     // Hoppe's cost plus the across-the-sheet term; f32 bits of a
     // non-negative number order like the number
-    let cost = |i: usize, j: usize, normals: &[DVec3]| -> u32 {
+    let cost = |i: usize, j: usize, normals: &[Vec3]| -> u32 {
         let (a, b) = (normals[i], normals[j]);
         let d = (positions[j] - positions[i]).normalize_or_zero();
         let across = d.dot(a).abs().max(d.dot(b).abs());
-        (((1.0 - a.dot(b).abs()).max(0.0) + 2.0 * across) as f32).to_bits()
+        ((1.0 - a.dot(b).abs()).max(0.0) + 2.0 * across).to_bits()
     };
     // the spanning forest: Kruskal over the graph's edges sorted by cost
     // each undirected edge once: (i, j) from i's list, unless j < i lists i
@@ -120,7 +120,7 @@ pub fn orient_normals(
     // roots: points with a file normal first, then each remaining
     // component's extreme point along the axis of largest extent
     let (lo, hi) = positions.iter().fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(l, h), p| (l.min(*p), h.max(*p)),
     );
     let ext = hi - lo;
@@ -147,7 +147,7 @@ pub fn orient_normals(
         }
         if !fixed[r] && normals[r][axis] < 0.0 {
             normals[r] = -normals[r];
-            flips += 1;
+            flipped[r] = !flipped[r];
         }
         visited[r] = true;
         stack.push(r as u32);
@@ -161,11 +161,11 @@ pub fn orient_normals(
                 visited[j] = true;
                 if !fixed[j] && normals[j].dot(normals[i]) < 0.0 {
                     normals[j] = -normals[j];
-                    flips += 1;
+                    flipped[j] = !flipped[j];
                 }
                 stack.push(j as u32);
             }
         }
     }
-    flips
+    flipped
 }

@@ -210,8 +210,12 @@ pub fn fit_cloud(
             cfg.k_normal
         )));
     }
+    validate_cloud(&cloud.positions, cfg.k.min(cfg.k_normal).max(3))?;
+    // Work on a spatially sorted copy (Morton order): neighbours then sit
+    // near each other in memory, which keeps large clouds fast.
+    let (sorted, perm) = spatial_sort(cloud);
+    let cloud = &sorted;
     let pos = &cloud.positions;
-    validate_cloud(pos, cfg.k.min(cfg.k_normal).max(3))?;
     let n = pos.len();
     let k_fit = cfg.k.min(n - 1);
     let stride = cfg.k_normal.min(n - 1) + 1;
@@ -248,7 +252,7 @@ pub fn fit_cloud(
             }
         })
         .collect();
-    let mut normals: Vec<DVec3> = planes.iter().map(|p| p.0).collect();
+    let mut normals: Vec<Vec3> = planes.iter().map(|p| p.0.as_vec3()).collect();
     let mut offsets: Vec<f32> = planes.iter().map(|p| p.1 as f32).collect();
     let hs: Vec<f32> = planes.iter().map(|p| p.2 as f32).collect();
     drop(planes);
@@ -256,32 +260,17 @@ pub fn fit_cloud(
     if degenerate == n {
         return Err(CoreError::Collinear(n));
     }
-    let positions64: Vec<DVec3> = pos.iter().map(|p| p.as_dvec3()).collect();
-    let reference: Option<Vec<DVec3>> = cloud
-        .normals
-        .as_ref()
-        .map(|ns| ns.iter().map(|v| v.as_dvec3()).collect());
-    let before: Vec<DVec3> = normals.clone();
-    orient_normals(
-        &positions64,
-        &mut normals,
-        &knn,
-        stride,
-        reference.as_deref(),
-    );
-    drop(positions64);
-    for i in 0..n {
-        if normals[i].dot(before[i]) < 0.0 {
-            offsets[i] = -offsets[i];
+    let flipped = orient_normals(pos, &mut normals, &knn, stride, cloud.normals.as_deref());
+    for (o, f) in offsets.iter_mut().zip(flipped) {
+        if f {
+            *o = -*o;
         }
     }
-    drop(before);
     let frames = PointFrames {
-        normals: normals.iter().map(|v| v.as_vec3()).collect(),
+        normals,
         offsets,
         h: hs,
     };
-    drop(normals);
     let spacing = {
         let (s, c) = (0..n)
             .into_par_iter()
@@ -415,7 +404,12 @@ pub fn fit_cloud(
                 )
                 .collect();
             lowered = out.iter().flatten().filter(|s| s.1).count();
-            out.into_iter().flatten().map(|s| s.0).collect()
+            // back in input order
+            let mut orig: Vec<Option<Splat>> = vec![None; n];
+            for (s, o) in out.into_iter().zip(&perm) {
+                orig[*o as usize] = s.map(|s| s.0);
+            }
+            orig.into_iter().flatten().collect()
         }
         Selection::Count(m) => {
             if m == 0 {
@@ -451,6 +445,45 @@ pub fn fit_cloud(
         lop_iterations,
         lop_points,
     })
+}
+
+/// A copy of `cloud` (without faces) in Morton order of a 2¹⁰ grid over its
+/// bounding box, and for each sorted point its index in `cloud`.
+fn spatial_sort(cloud: &PointCloud) -> (PointCloud, Vec<u32>) {
+    let (lo, hi) = cloud.bbox();
+    let scale = 1023.0 / (hi - lo).max_element().max(f32::MIN_POSITIVE);
+    let spread = |v: u32| -> u64 {
+        let mut x = v as u64 & 0x3ff;
+        x = (x | (x << 16)) & 0x0300_00ff;
+        x = (x | (x << 8)) & 0x0300_f00f;
+        x = (x | (x << 4)) & 0x030c_30c3;
+        (x | (x << 2)) & 0x0924_9249
+    };
+    let mut keyed: Vec<(u64, u32)> = cloud
+        .positions
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let q = ((*p - lo) * scale).as_uvec3();
+            (spread(q.x) | spread(q.y) << 1 | spread(q.z) << 2, i as u32)
+        })
+        .collect();
+    keyed.par_sort_unstable();
+    let perm: Vec<u32> = keyed.into_iter().map(|k| k.1).collect();
+    let pick = |i: &u32| *i as usize;
+    let sorted = PointCloud {
+        positions: perm.iter().map(|i| cloud.positions[pick(i)]).collect(),
+        normals: cloud
+            .normals
+            .as_ref()
+            .map(|v| perm.iter().map(|i| v[pick(i)]).collect()),
+        colors: cloud
+            .colors
+            .as_ref()
+            .map(|v| perm.iter().map(|i| v[pick(i)]).collect()),
+        faces: Vec::new(),
+    };
+    (sorted, perm)
 }
 
 /// Fits a splat at every LOP point d ∈ D against P ∪ D, with h from D

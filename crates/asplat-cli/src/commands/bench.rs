@@ -195,7 +195,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         // evenness of the LOP points D (what CGAL's WLOP outputs) and of the
         // splat centres on their patches
         let cv = nn_cv(out.lop_points.as_deref().unwrap_or(&[]));
-        let centres: Vec<glam::Vec3> = out.splats.splats.iter().map(|s| s.surface_point(2, 0.0, 0.0).as_vec3()).collect();
+        let centres: Vec<glam::Vec3> = out
+            .splats
+            .splats
+            .iter()
+            .map(|s| s.surface_point(2, 0.0, 0.0).as_vec3())
+            .collect();
         let cv_centres = nn_cv(&centres);
         let lop_s = median(lop_times.clone());
         let mut rng = asplat_core::synth::SplitMix::new(1);
@@ -217,7 +222,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
             e.uncovered
         ));
         let xyz = tmp.join("bunny_lop5.xyz");
-        let text: String = out.lop_points.as_deref().unwrap_or(&[]).iter().map(|p| format!("{} {} {}\n", p.x, p.y, p.z)).collect();
+        let text: String = out
+            .lop_points
+            .as_deref()
+            .unwrap_or(&[])
+            .iter()
+            .map(|p| format!("{} {} {}\n", p.x, p.y, p.z))
+            .collect();
         std::fs::write(&xyz, text)?;
         let lop_ply = tmp.join("bunny_lop5.ply");
         asplat_io::write_splats(&lop_ply, &out.splats)?;
@@ -235,7 +246,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 + s["select"].as_f64().unwrap_or(0.0)
         };
         let out = tmp.join("scale.ply");
-        let spec = format!("synth:blob:{}", a.scale_points);
+        let spec = format!("synth:blob-bare:{}", a.scale_points);
         let mut small = Vec::new();
         for _ in 0..3 {
             let (_, v) = run_child(&[
@@ -279,4 +290,3 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     Ok(())
 }
-

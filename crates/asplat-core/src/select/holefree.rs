@@ -1,7 +1,9 @@
 //! Hole-free selection with quality factor s (paper §2.3.2).
 //!
-//! Repeat until P is empty: take a point p_i at random (a permutation of P
-//! drawn from `seed`, so the result is deterministic), fit its splat, and
+//! Repeat until P is empty: take a point p_i at random (a permutation drawn
+//! from `seed`, so the result is deterministic; random within runs of
+//! consecutive points, which the pipeline keeps in spatial order), fit its
+//! splat, and
 //! discard every point that the splat represents. **Radius rule:**
 //! R_i = s · h_i, the splat's disc radius and the discard radius alike, so
 //! at s = 1 the splat radius equals the local feature size (paper: "at
@@ -79,9 +81,14 @@ pub fn select_hole_free(
     mut splat_of: impl FnMut(usize) -> Option<(Frame, f64, PolyFit)>,
 ) -> Vec<Selected> {
     let n = positions.len();
+    // random order within runs of 4096 consecutive points, runs in order:
+    // the pipeline's points are in spatial (Morton) order, so this is
+    // random locally while the sweep stays cache-friendly on big clouds
     let mut order: Vec<u32> = (0..n as u32).collect();
     let mut rng = rand_pcg::Pcg64::seed_from_u64(cfg.seed);
-    order.shuffle(&mut rng);
+    for run in order.chunks_mut(4096) {
+        run.shuffle(&mut rng);
+    }
     let mut covered = vec![false; n];
     let mut out = Vec::new();
     let mut cand: Vec<Neighbor> = Vec::new();

@@ -23,6 +23,10 @@ struct Cli {
 enum Command {
     /// Fit algebraic splats to a point cloud and write a splat file.
     Fit(commands::fit::FitArgs),
+    /// Ray-trace splats (or draw a mesh / cloud) into a PNG.
+    Render(commands::render::RenderArgs),
+    /// Compare two images: PSNR, SSIM, hole fraction.
+    Compare(commands::compare::CompareArgs),
     /// Describe a point cloud, mesh or splat file.
     Info(commands::info::InfoArgs),
     /// Fit built-in procedural models (no input file needed) and summarise.
@@ -36,6 +40,8 @@ fn main() {
     let res = match cli.command {
         Command::Fit(a) => commands::fit::run(a),
         Command::Info(a) => commands::info::run(a),
+        Command::Render(a) => commands::render::run(a),
+        Command::Compare(a) => commands::compare::run(a),
         Command::Demo(a) => commands::demo::run(a),
         Command::Bench(a) => commands::bench::run(a),
     };

@@ -347,6 +347,37 @@ pub fn fit_cloud(
         };
         Some((frame, h, fit, color))
     };
+    // The stored splat radius is the discard radius s·h plus the local
+    // sample spacing (the mean nearest-neighbour distance of the point's
+    // normal neighbourhood): the discard rule puts every *input point* in a
+    // disc, and every surface point lies within about one spacing of an
+    // input point, so the discs then cover the surface between the samples
+    // too (no pinholes in the rendering).
+    let nn_dist: Vec<f32> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            knn[i * stride..(i + 1) * stride]
+                .iter()
+                .filter(|&&j| j != u32::MAX)
+                .map(|&j| (pos[j as usize] - pos[i]).length())
+                .find(|d| *d > 0.0)
+                .unwrap_or(0.0)
+        })
+        .collect();
+    let local_spacing = |i: usize| -> f64 {
+        let row = &knn[i * stride..(i + 1) * stride];
+        let (sum, cnt) = row
+            .iter()
+            .filter(|&&j| j != u32::MAX)
+            .fold((0.0f64, 0usize), |(s, c), &j| {
+                (s + nn_dist[j as usize] as f64, c + 1)
+            });
+        if cnt > 0 {
+            sum / cnt as f64
+        } else {
+            0.0
+        }
+    };
     let make = |frame: &Frame, h: f64, radius: f64, fit: &PolyFit, color: [u8; 3]| -> Splat {
         let mut c = [0.0f32; MAX_COEFFS];
         for (d, s) in c.iter_mut().zip(fit.coeffs.iter()) {
@@ -387,7 +418,7 @@ pub fn fit_cloud(
             chosen
                 .iter()
                 .zip(colors)
-                .map(|(s, c)| make(&s.frame, s.h, s.radius, &s.poly, c))
+                .map(|(s, c)| make(&s.frame, s.h, s.radius + local_spacing(s.index), &s.poly, c))
                 .collect()
         }
         Selection::All => {
@@ -399,7 +430,10 @@ pub fn fit_cloud(
                     |(nb, buf), i| {
                         let (f, h, fit, c) = splat_of(i, nb, buf)?;
                         progress.inc(1);
-                        Some((make(&f, h, h, &fit, c), fit.degree < cfg.degree))
+                        Some((
+                            make(&f, h, h + local_spacing(i), &fit, c),
+                            fit.degree < cfg.degree,
+                        ))
                     },
                 )
                 .collect();

@@ -21,8 +21,28 @@ pub fn degree_of_count(k: usize) -> Option<usize> {
     (0..=MAX_DEGREE).find(|&m| num_coeffs(m) == k)
 }
 
+/// Exponents (a, b) of every monomial up to degree 4, in the order above.
+pub const EXPONENTS: [(usize, usize); MAX_COEFFS] = {
+    let mut t = [(0, 0); MAX_COEFFS];
+    let mut i = 0;
+    while i < MAX_COEFFS {
+        t[i] = exponents_of(i);
+        i += 1;
+    }
+    t
+};
+
 /// Exponents (a, b) of the i-th monomial u^a v^b in the order above.
+#[inline]
 pub const fn exponents(i: usize) -> (usize, usize) {
+    if i < MAX_COEFFS {
+        EXPONENTS[i]
+    } else {
+        exponents_of(i)
+    }
+}
+
+const fn exponents_of(i: usize) -> (usize, usize) {
     let mut d = 0;
     let mut start = 0;
     while start + d < i {

@@ -12,10 +12,12 @@
 pub mod atomic;
 pub mod error;
 pub mod ply;
+pub mod png;
 pub mod points;
 pub mod splatfile;
 
 pub use error::{IoError, Result};
+pub use png::{read_png, write_png};
 pub use splatfile::{read_splats, write_splats};
 
 use asplat_core::{PointCloud, SplatSet};

@@ -1,5 +1,7 @@
 //! One module per subcommand.
 pub mod bench;
+pub mod compare;
 pub mod demo;
 pub mod fit;
 pub mod info;
+pub mod render;

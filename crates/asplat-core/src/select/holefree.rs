@@ -7,7 +7,9 @@
 //! discard every point that the splat represents. **Radius rule:**
 //! R_i = s · h_i, the splat's disc radius and the discard radius alike, so
 //! at s = 1 the splat radius equals the local feature size (paper: "at
-//! s = 1, the radius of splat is equal to the local feature size").
+//! s = 1, the radius of splat is equal to the local feature size"). The
+//! pipeline then stores R_i plus the local sample spacing as the splat's
+//! disc radius, so the discs cover the surface between the samples too.
 //!
 //! **Discard test.** The paper discards points "inside a circle of radius
 //! s·h_i in p_i's parametric domain". Projected distance alone would let a

@@ -1,0 +1,366 @@
+//! `asplat render`: splats (or a mesh / cloud) to a PNG, timed.
+use crate::commands::fit::fit_and_measure;
+use crate::input;
+use crate::progress::Bars;
+use crate::report::check_writable;
+use anyhow::{bail, Context, Result};
+use asplat_core::{FitConfig, PointCloud, Selection, SplatSet};
+use asplat_io::Loaded;
+use asplat_render::mesh::{render_mesh, vertex_normals};
+use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, UpAxis, View};
+use glam::Vec3;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `asplat render`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// A splat file; or a mesh / point cloud (fitted with the defaults
+    /// first, or drawn by the reference renderer with --reference).
+    pub input: String,
+    /// Output PNG.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Image width.
+    #[arg(long, default_value_t = 512)]
+    pub width: u32,
+    /// Image height.
+    #[arg(long, default_value_t = 512)]
+    pub height: u32,
+    /// Degrees around the up axis.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub azimuth: f32,
+    /// Degrees above the horizon.
+    #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]
+    pub elevation: f32,
+    /// Vertical field of view, degrees.
+    #[arg(long, default_value_t = 30.0)]
+    pub fov: f32,
+    /// Distance from the model's centre in bounding radii (default: fit).
+    #[arg(long)]
+    pub distance: Option<f32>,
+    /// Up axis: x, y, z or -y.
+    #[arg(long, default_value = "y", allow_hyphen_values = true)]
+    pub up: String,
+    /// Frame the view on this file's bounding box instead of INPUT's.
+    #[arg(long)]
+    pub frame_from: Option<String>,
+    /// Depth offset δ of pass 1, as a fraction of depth (default: half the
+    /// mean splat radius over the viewing distance).
+    #[arg(long)]
+    pub delta: Option<f32>,
+    /// σ of the blending Gaussian, in splat radii.
+    #[arg(long, default_value_t = 0.6)]
+    pub blend_width: f32,
+    /// Nearest hit only, no blending.
+    #[arg(long)]
+    pub no_blend: bool,
+    /// Keep back-facing splats (for clouds whose orientation is unreliable).
+    #[arg(long)]
+    pub no_cull: bool,
+    /// Draw a mesh or point cloud with the reference renderer.
+    #[arg(long)]
+    pub reference: bool,
+    /// Render N timed frames after a warm-up and report their times.
+    #[arg(long, default_value_t = 0)]
+    pub frames: usize,
+    /// Render N views around the model (OUT_000.png …).
+    #[arg(long, default_value_t = 0)]
+    pub turntable: usize,
+    /// Also write the depth (near = bright) as a PNG.
+    #[arg(long)]
+    pub depth: Option<PathBuf>,
+    /// Also write the normals ((n + 1)/2 as RGB) as a PNG.
+    #[arg(long)]
+    pub normals: Option<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What is drawn.
+pub enum Scene {
+    /// Splats, ray traced.
+    Splats(Box<SplatRenderer>, SplatSet),
+    /// A triangle mesh.
+    Mesh {
+        /// vertices
+        pos: Vec<Vec3>,
+        /// smooth normals
+        normals: Vec<Vec3>,
+        /// triangles
+        faces: Vec<[u32; 3]>,
+    },
+}
+
+/// Loads INPUT as a scene; also returns its bounding box.
+pub fn load_scene(spec: &str, reference: bool) -> Result<(Scene, (Vec3, Vec3))> {
+    let i = input::load(spec)?;
+    match i.loaded {
+        Loaded::Splats(set) => {
+            if reference {
+                bail!("{spec}: is a splat file; --reference draws meshes and point clouds");
+            }
+            let bb = set.bbox();
+            Ok((Scene::Splats(Box::new(SplatRenderer::new(&set)), set), bb))
+        }
+        Loaded::Points(cloud) => {
+            let bb = cloud.bbox();
+            if reference && !cloud.faces.is_empty() {
+                let normals = vertex_normals(&cloud.positions, &cloud.faces);
+                return Ok((
+                    Scene::Mesh {
+                        pos: cloud.positions,
+                        normals,
+                        faces: cloud.faces,
+                    },
+                    bb,
+                ));
+            }
+            let set = if reference {
+                surfel_reference(&cloud, spec)?
+            } else {
+                fit_default(&cloud, spec)?
+            };
+            Ok((Scene::Splats(Box::new(SplatRenderer::new(&set)), set), bb))
+        }
+    }
+}
+
+/// The reference for a cloud without faces: one flat splat (surfel) per
+/// input point, k = 16, R = h: the densest representation of its own points.
+pub fn surfel_reference(cloud: &PointCloud, spec: &str) -> Result<SplatSet> {
+    let cfg = FitConfig {
+        degree: 1,
+        k: 16,
+        selection: Selection::All,
+        ..FitConfig::default()
+    };
+    Ok(
+        fit_and_measure(cloud, &cfg, &Bars::new(cloud.len(), false), false)
+            .with_context(|| spec.to_string())?
+            .out
+            .splats,
+    )
+}
+
+fn fit_default(cloud: &PointCloud, spec: &str) -> Result<SplatSet> {
+    Ok(fit_and_measure(
+        cloud,
+        &FitConfig::default(),
+        &Bars::new(cloud.len(), false),
+        false,
+    )
+    .with_context(|| spec.to_string())?
+    .out
+    .splats)
+}
+
+/// Draws one frame.
+pub fn draw(
+    scene: &mut Scene,
+    cam: &Camera,
+    cfg: &RenderConfig,
+    img: &mut Image,
+) -> asplat_render::FrameStats {
+    match scene {
+        Scene::Splats(r, _) => r.render(cam, cfg, img),
+        Scene::Mesh {
+            pos,
+            normals,
+            faces,
+        } => {
+            *img = render_mesh(pos, normals, faces, cam, cfg.base_color);
+            asplat_render::FrameStats {
+                covered_pixels: img.covered() as u64,
+                ..Default::default()
+            }
+        }
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn write_aux(img: &Image, depth: Option<&Path>, normals: Option<&Path>) -> Result<()> {
+    if let Some(p) = depth {
+        let fin: Vec<f32> = img
+            .depth
+            .iter()
+            .copied()
+            .filter(|d| d.is_finite())
+            .collect();
+        let (lo, hi) = fin
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| {
+                (a.min(d), b.max(d))
+            });
+        let rgb: Vec<u8> = img
+            .depth
+            .iter()
+            .flat_map(|&d| {
+                let v = if d.is_finite() {
+                    (255.0 * (1.0 - 0.8 * (d - lo) / (hi - lo).max(1e-30))) as u8
+                } else {
+                    0
+                };
+                [v, v, v]
+            })
+            .collect();
+        asplat_io::write_png(p, img.width, img.height, &rgb)?;
+    }
+    if let Some(p) = normals {
+        let rgb: Vec<u8> = img
+            .normal
+            .iter()
+            .flat_map(|n| {
+                if *n == Vec3::ZERO {
+                    [0, 0, 0]
+                } else {
+                    let c = (*n * 0.5 + 0.5) * 255.0;
+                    [c.x as u8, c.y as u8, c.z as u8]
+                }
+            })
+            .collect();
+        asplat_io::write_png(p, img.width, img.height, &rgb)?;
+    }
+    Ok(())
+}
+
+/// Builds the view from the arguments.
+pub fn view_of(a: &RenderArgs) -> Result<View> {
+    let up =
+        UpAxis::parse(&a.up).with_context(|| format!("--up {}: expected x, y, z or -y", a.up))?;
+    if !(a.fov > 1.0 && a.fov < 179.0) {
+        bail!("--fov must be between 1 and 179 degrees");
+    }
+    if a.width == 0 || a.height == 0 || a.width > 16384 || a.height > 16384 {
+        bail!("--width and --height must be 1 to 16384");
+    }
+    Ok(View {
+        azimuth: a.azimuth,
+        elevation: a.elevation,
+        fov: a.fov,
+        distance: a.distance,
+        up,
+    })
+}
+
+/// Runs `asplat render`.
+pub fn run(a: RenderArgs) -> Result<()> {
+    let view = view_of(&a)?;
+    check_writable(&a.output)?;
+    let (mut scene, mut bb) = load_scene(&a.input, a.reference)?;
+    if let Some(f) = &a.frame_from {
+        bb = match input::load(f)?.loaded {
+            Loaded::Points(c) => c.bbox(),
+            Loaded::Splats(s) => s.bbox(),
+        };
+    }
+    let cfg = RenderConfig {
+        delta: a.delta,
+        blend_width: a.blend_width,
+        blend: !a.no_blend,
+        cull_back: !a.no_cull,
+        ..RenderConfig::default()
+    };
+    let mut img = Image::default();
+    let views: Vec<(View, PathBuf)> = if a.turntable > 0 {
+        let stem = a
+            .output
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        (0..a.turntable)
+            .map(|i| {
+                let v = View {
+                    azimuth: view.azimuth + 360.0 * i as f32 / a.turntable as f32,
+                    ..view
+                };
+                (v, a.output.with_file_name(format!("{stem}_{i:03}.png")))
+            })
+            .collect()
+    } else {
+        vec![(view, a.output.clone())]
+    };
+    let mut times = Vec::new();
+    let mut stats = asplat_render::FrameStats::default();
+    for (v, path) in &views {
+        let cam = Camera::framing(bb.0, bb.1, v, a.width, a.height);
+        stats = draw(&mut scene, &cam, &cfg, &mut img);
+        for _ in 0..a.frames {
+            let t = Instant::now();
+            stats = draw(&mut scene, &cam, &cfg, &mut img);
+            times.push(t.elapsed().as_secs_f64());
+        }
+        asplat_io::write_png(path, img.width, img.height, &img.rgb)?;
+    }
+    write_aux(&img, a.depth.as_deref(), a.normals.as_deref())?;
+    let (splats, degree) = match &scene {
+        Scene::Splats(r, s) => (r.len(), Some(s.degree)),
+        Scene::Mesh { faces, .. } => (0, None.or(Some(0)).filter(|_| faces.is_empty())),
+    };
+    let ms_med = median(times.clone()) * 1e3;
+    let ms_min = times.iter().cloned().fold(f64::INFINITY, f64::min) * 1e3;
+    let ms_max = times.iter().cloned().fold(f64::NEG_INFINITY, f64::max) * 1e3;
+    let delta = match &scene {
+        Scene::Splats(r, _) => {
+            Some(r.delta(&Camera::framing(bb.0, bb.1, &view, a.width, a.height), &cfg))
+        }
+        _ => None,
+    };
+    let v = json!({
+        "input": a.input,
+        "output": a.output,
+        "width": a.width,
+        "height": a.height,
+        "splats": splats,
+        "degree": degree,
+        "frames": times.len(),
+        "ms_median": if times.is_empty() { None } else { Some(ms_med) },
+        "ms_min": if times.is_empty() { None } else { Some(ms_min) },
+        "ms_max": if times.is_empty() { None } else { Some(ms_max) },
+        "fps": if times.is_empty() { None } else { Some(1e3 / ms_med) },
+        "tests_per_frame": stats.tests,
+        "hits_per_frame": stats.hits,
+        "tests_per_second": if times.is_empty() { None } else { Some(stats.tests as f64 / (ms_med / 1e3)) },
+        "covered_pixels": stats.covered_pixels,
+        "delta": delta,
+        "blend_width": a.blend_width,
+        "threads": rayon::current_num_threads(),
+    });
+    if a.json {
+        println!("{}", serde_json::to_string(&v)?);
+    } else {
+        print!(
+            "{}: {} splats -> {} ({}x{}, {} covered pixels)",
+            a.input,
+            splats,
+            a.output.display(),
+            a.width,
+            a.height,
+            stats.covered_pixels
+        );
+        if !times.is_empty() {
+            print!(
+                "; {:.2} ms/frame median ({:.0} fps), {:.1} M tests/s",
+                ms_med,
+                1e3 / ms_med,
+                stats.tests as f64 / ms_med / 1e3
+            );
+        }
+        println!();
+    }
+    Ok(())
+}

@@ -1,0 +1,657 @@
+//! The CPU ray tracer of algebraic splats (paper §3, SPEC §5).
+//!
+//! **One splat.** The ray is moved into the splat's frame and scaled by
+//! 1/R, so the disc is the unit disc and the patch w = g'(u, v) with
+//! g'(u, v) = g(Ru, Rv)/R. The ray's interval inside the splat's bounding
+//! cylinder (u² + v² ≤ 1, |w| ≤ H, H a bound of |g'| on the disc) is found
+//! first; most rays that enter a splat's screen box miss it there, cheaply.
+//! The ray parameter is then re-centred on that interval and scaled to
+//! [−1, 1], so the polynomial F(s) = g'(c + s d) − (c_z + s d_z) (eq. 5) has
+//! coefficients of order one whatever the distance to the camera, and is
+//! solved in closed form ([`crate::roots`]). The hit is the nearest root in
+//! the interval whose (u, v) lies in the disc; nearer roots outside the disc
+//! are skipped (paper fig. 4). The normal is ∇(g − n), moved to world space.
+//!
+//! **Many splats, two passes.** Each splat is traced only inside its screen
+//! bounding box (the projection of its bounding cylinder's box, so the
+//! patch's height is inside it). Pass 1 keeps, per pixel, the nearest hit
+//! depth pushed back by a fraction δ. Pass 2 accumulates (αC, α) over the
+//! hits no farther than that, α = exp(−ρ²/σ²) with ρ the hit's distance
+//! from the splat centre in the unit disc; the final colour is ΣαC / Σα.
+//! Shading is deferred: pass 2 accumulates α-weighted normals and base
+//! colours and the final pass lights the blended normal once per pixel
+//! (the lighting is the same for one hit and smoother across overlaps, and
+//! it is done once per pixel instead of once per hit).
+//! Both passes share one intersection per (pixel, splat): pass 1 records
+//! the hits of a tile, pass 2 reads them back.
+//!
+//! **Fast.** Splats are binned into 16-pixel bands of rows, bands run in
+//! parallel (rayon) and each writes its own rows, so the result is the same
+//! bit for bit whatever the number of threads. Ray directions are affine in
+//! the pixel coordinates, so each splat's local ray is set up once per frame
+//! and stepped per pixel. Buffers are kept between frames.
+use crate::camera::{shade, Camera};
+use crate::roots;
+use asplat_core::poly::{exponents, num_coeffs, MAX_COEFFS};
+use asplat_core::SplatSet;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// Band height (rows) of the parallel work split.
+pub const BAND: usize = 16;
+
+/// Rendering options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderConfig {
+    /// Depth offset δ of pass 1 as a fraction of depth; None = derived from
+    /// the data: half the mean splat radius over the distance to the model.
+    pub delta: Option<f32>,
+    /// σ of the blending Gaussian, in disc radii.
+    pub blend_width: f32,
+    /// Blend overlapping splats (pass 2); off = nearest hit only.
+    pub blend: bool,
+    /// Colour of splats without their own.
+    pub base_color: Vec3,
+    /// Skip splats that face away from the eye by more than 30° past the
+    /// silhouette (their normals are oriented, so on a closed or scanned
+    /// surface they are hidden, and skipping them also keeps the far side
+    /// of a thin sheet out of the blend).
+    pub cull_back: bool,
+}
+
+impl Default for RenderConfig {
+    fn default() -> Self {
+        Self {
+            delta: None,
+            blend_width: 0.6,
+            blend: true,
+            base_color: Vec3::new(0.75, 0.78, 0.85),
+            cull_back: true,
+        }
+    }
+}
+
+/// A rendered frame: RGB, view depth (∞ = background), world normals.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Image {
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// RGB8, row-major; background is (0, 0, 0), surface never is.
+    pub rgb: Vec<u8>,
+    /// Nearest hit depth per pixel (∞ where background).
+    pub depth: Vec<f32>,
+    /// Unit normal of the nearest hit (zero where background).
+    pub normal: Vec<Vec3>,
+}
+
+impl Image {
+    /// A background image.
+    pub fn new(width: u32, height: u32) -> Self {
+        let n = width as usize * height as usize;
+        Self {
+            width,
+            height,
+            rgb: vec![0; 3 * n],
+            depth: vec![f32::INFINITY; n],
+            normal: vec![Vec3::ZERO; n],
+        }
+    }
+    /// Pixels showing surface.
+    pub fn covered(&self) -> usize {
+        self.depth.iter().filter(|d| d.is_finite()).count()
+    }
+}
+
+/// Counters of one frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct FrameStats {
+    /// Ray–splat tests made.
+    pub tests: u64,
+    /// Of which hits.
+    pub hits: u64,
+    /// Pixels showing surface.
+    pub covered_pixels: u64,
+}
+
+/// A splat prepared for tracing.
+#[derive(Debug, Clone, Copy)]
+struct Packed {
+    origin: Vec3,
+    u: Vec3,
+    v: Vec3,
+    n: Vec3,
+    r: f32,
+    /// coefficients of g'(u, v) = g(Ru, Rv)/R
+    c: [f32; MAX_COEFFS],
+    /// bound of |g'| over the unit disc
+    hb: f32,
+    color: Vec3,
+}
+
+/// Per-frame set-up of one splat for the current camera.
+#[derive(Debug, Clone, Copy, Default)]
+struct Prep {
+    /// ray origin in the scaled local frame
+    o: Vec3,
+    /// local ray direction of pixel (0, 0), and its steps per pixel
+    d00: Vec3,
+    dx: Vec3,
+    dy: Vec3,
+    /// o.x² + o.y² − 1
+    cyl_c: f32,
+    /// screen box, inclusive
+    x0: i32,
+    y0: i32,
+    x1: i32,
+    y1: i32,
+}
+
+/// One hit recorded in pass 1.
+#[derive(Debug, Clone, Copy)]
+struct Hit {
+    pix: u32,
+    splat: u32,
+    t: f32,
+    rho2: f32,
+    gu: f32,
+    gv: f32,
+}
+
+/// The result of intersecting one ray with one splat.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalHit {
+    /// View depth (ray parameter).
+    pub t: f32,
+    /// Hit position in the unit disc.
+    pub u: f32,
+    /// Hit position in the unit disc.
+    pub v: f32,
+    /// ∂g/∂u at the hit.
+    pub gu: f32,
+    /// ∂g/∂v at the hit.
+    pub gv: f32,
+}
+
+/// Intersects the ray o + t d (scaled local frame) with the patch
+/// w = g'(u, v), u² + v² ≤ 1, |w| ≤ hb, for t ≥ 0. `c` are g's
+/// coefficients of degree `m` in [`asplat_core::poly`] order.
+#[inline]
+pub fn intersect_local(
+    m: usize,
+    c: &[f32; MAX_COEFFS],
+    hb: f32,
+    o: Vec3,
+    d: Vec3,
+    cyl_c: f32,
+) -> Option<LocalHit> {
+    // interval inside the cylinder u² + v² ≤ 1
+    let a = d.x * d.x + d.y * d.y;
+    let b = 2.0 * (o.x * d.x + o.y * d.y);
+    let (mut t0, mut t1);
+    if a <= 1e-12 * d.length_squared() {
+        if cyl_c > 0.0 {
+            return None;
+        }
+        t0 = f32::NEG_INFINITY;
+        t1 = f32::INFINITY;
+    } else {
+        let disc = b * b - 4.0 * a * cyl_c;
+        if disc < 0.0 {
+            return None;
+        }
+        let sq = disc.sqrt();
+        let q = -0.5 * (b + sq.copysign(b));
+        let (r0, r1) = if q != 0.0 {
+            (q / a, cyl_c / q)
+        } else {
+            (0.0, 0.0)
+        };
+        t0 = r0.min(r1);
+        t1 = r0.max(r1);
+    }
+    // and inside the slab |w| ≤ hb
+    let slab = hb * 1.0001 + 1e-6;
+    if d.z.abs() > 1e-20 {
+        let inv = 1.0 / d.z;
+        let ta = (-slab - o.z) * inv;
+        let tb = (slab - o.z) * inv;
+        t0 = t0.max(ta.min(tb));
+        t1 = t1.min(ta.max(tb));
+    } else if o.z.abs() > slab {
+        return None;
+    }
+    t0 = t0.max(0.0);
+    if !(t0 <= t1) {
+        return None;
+    }
+    // re-centre: t = tm + half · s, s ∈ [−1, 1]
+    let tm = 0.5 * (t0 + t1);
+    let half = 0.5 * (t1 - t0);
+    let p0 = o + d * tm;
+    let dd = d * half;
+    // F(s) = g'(p0.x + s dd.x, p0.y + s dd.y) − (p0.z + s dd.z), as coefficients in s
+    let accept = |s: f32| -> Option<LocalHit> {
+        if !(-1.0 - 1e-5..=1.0 + 1e-5).contains(&s) {
+            return None;
+        }
+        let s = s.clamp(-1.0, 1.0);
+        let u = p0.x + s * dd.x;
+        let v = p0.y + s * dd.y;
+        if u * u + v * v > 1.0 + 1e-5 {
+            return None; // a root outside the disc: skip to the next (fig. 4)
+        }
+        let t = tm + half * s;
+        if t < 0.0 {
+            return None;
+        }
+        let (gu, gv) = grad(m, c, u, v);
+        Some(LocalHit { t, u, v, gu, gv })
+    };
+    if m <= 2 {
+        // degrees 1 and 2 in f32, coefficients written out
+        let (ux, uy, vx, vy) = (p0.x, dd.x, p0.y, dd.y);
+        let a0 =
+            c[0] + c[1] * ux + c[2] * vx + c[3] * ux * ux + c[4] * ux * vx + c[5] * vx * vx - p0.z;
+        let a1 = c[1] * uy
+            + c[2] * vy
+            + 2.0 * c[3] * ux * uy
+            + c[4] * (ux * vy + uy * vx)
+            + 2.0 * c[5] * vx * vy
+            - dd.z;
+        let a2 = c[3] * uy * uy + c[4] * uy * vy + c[5] * vy * vy;
+        if a2.abs() <= 1e-6 * (a1.abs() + a0.abs()) {
+            if a1 == 0.0 {
+                return None;
+            }
+            return accept(-a0 / a1);
+        }
+        let disc = a1 * a1 - 4.0 * a2 * a0;
+        if disc < 0.0 {
+            return None;
+        }
+        let q = -0.5 * (a1 + disc.sqrt().copysign(a1));
+        let (r0, r1) = if q != 0.0 {
+            (q / a2, a0 / q)
+        } else {
+            (0.0, 0.0)
+        };
+        let (lo, hi) = if r0 <= r1 { (r0, r1) } else { (r1, r0) };
+        return accept(lo).or_else(|| accept(hi));
+    }
+    let mut f = [0.0f64; 5];
+    let mut up = [[0.0f64; 5]; 5];
+    let mut vp = [[0.0f64; 5]; 5];
+    up[0][0] = 1.0;
+    vp[0][0] = 1.0;
+    let (ux, uy, vx, vy) = (p0.x as f64, dd.x as f64, p0.y as f64, dd.y as f64);
+    for k in 1..=m {
+        for j in 0..=k {
+            let lo = if j < k { up[k - 1][j] * ux } else { 0.0 };
+            let hi = if j > 0 { up[k - 1][j - 1] * uy } else { 0.0 };
+            up[k][j] = lo + hi;
+            let lo = if j < k { vp[k - 1][j] * vx } else { 0.0 };
+            let hi = if j > 0 { vp[k - 1][j - 1] * vy } else { 0.0 };
+            vp[k][j] = lo + hi;
+        }
+    }
+    for (i, &ci) in c.iter().enumerate().take(num_coeffs(m)) {
+        if ci == 0.0 {
+            continue;
+        }
+        let (ea, eb) = exponents(i);
+        for ja in 0..=ea {
+            let ua = up[ea][ja] * ci as f64;
+            for jb in 0..=eb {
+                f[ja + jb] += ua * vp[eb][jb];
+            }
+        }
+    }
+    f[0] -= p0.z as f64;
+    f[1] -= dd.z as f64;
+    let rs = roots::roots_in(&f[..=m], -1.0 - 1e-5, 1.0 + 1e-5);
+    rs.as_slice().iter().find_map(|&s| accept(s as f32))
+}
+
+#[inline]
+fn grad(m: usize, c: &[f32; MAX_COEFFS], u: f32, v: f32) -> (f32, f32) {
+    if m <= 2 {
+        return (
+            c[1] + 2.0 * c[3] * u + c[4] * v,
+            c[2] + c[4] * u + 2.0 * c[5] * v,
+        );
+    }
+    let mut gu = 0.0;
+    let mut gv = 0.0;
+    // powers
+    let mut pu = [1.0f32; 5];
+    let mut pv = [1.0f32; 5];
+    for k in 1..5 {
+        pu[k] = pu[k - 1] * u;
+        pv[k] = pv[k - 1] * v;
+    }
+    for (i, &ci) in c.iter().enumerate().take(num_coeffs(m)) {
+        let (a, b) = exponents(i);
+        if a > 0 {
+            gu += ci * a as f32 * pu[a - 1] * pv[b];
+        }
+        if b > 0 {
+            gv += ci * b as f32 * pu[a] * pv[b - 1];
+        }
+    }
+    (gu, gv)
+}
+
+/// The CPU splat renderer; keeps its buffers between frames.
+pub struct SplatRenderer {
+    degree: usize,
+    has_color: bool,
+    packed: Vec<Packed>,
+    prep: Vec<Prep>,
+    bins: Vec<Vec<u32>>,
+    work: Vec<BandWork>,
+    mean_radius: f32,
+    center: Vec3,
+}
+
+#[derive(Default)]
+struct BandWork {
+    hits: Vec<Hit>,
+    zbuf: Vec<f32>,
+    accum: Vec<[f32; 4]>,
+    nacc: Vec<Vec3>,
+    tests: u64,
+    nhits: u64,
+}
+
+impl SplatRenderer {
+    /// Prepares `set` for rendering.
+    pub fn new(set: &SplatSet) -> Self {
+        let m = set.degree;
+        let packed: Vec<Packed> = set
+            .splats
+            .iter()
+            .map(|s| {
+                let r = s.radius;
+                let mut c = [0.0f32; MAX_COEFFS];
+                let mut hb = 0.0f32;
+                for i in 0..num_coeffs(m) {
+                    let (a, b) = exponents(i);
+                    // g'(u, v) = g(Ru, Rv)/R: c'_ab = c_ab R^(a+b−1)
+                    c[i] = (s.coeffs[i] as f64 * (r as f64).powi(a as i32 + b as i32 - 1)) as f32;
+                    hb += c[i].abs();
+                }
+                Packed {
+                    origin: s.origin,
+                    u: s.u,
+                    v: s.v(),
+                    n: s.normal,
+                    r,
+                    c,
+                    hb,
+                    color: Vec3::new(s.color[0] as f32, s.color[1] as f32, s.color[2] as f32)
+                        / 255.0,
+                }
+            })
+            .collect();
+        let mean_radius = packed.iter().map(|p| p.r).sum::<f32>() / packed.len().max(1) as f32;
+        let (lo, hi) = set.bbox();
+        Self {
+            degree: m,
+            has_color: set.has_color,
+            packed,
+            prep: Vec::new(),
+            bins: Vec::new(),
+            work: Vec::new(),
+            mean_radius,
+            center: (lo + hi) * 0.5,
+        }
+    }
+
+    /// Number of splats.
+    pub fn len(&self) -> usize {
+        self.packed.len()
+    }
+
+    /// True when there are no splats.
+    pub fn is_empty(&self) -> bool {
+        self.packed.is_empty()
+    }
+
+    /// The δ used for `cam` under `cfg`.
+    pub fn delta(&self, cam: &Camera, cfg: &RenderConfig) -> f32 {
+        cfg.delta.unwrap_or_else(|| {
+            0.5 * self.mean_radius / (self.center - cam.eye).length().max(f32::MIN_POSITIVE)
+        })
+    }
+
+    /// Renders one frame into `img` (resized as needed).
+    pub fn render(&mut self, cam: &Camera, cfg: &RenderConfig, img: &mut Image) -> FrameStats {
+        let (w, h) = (cam.width as usize, cam.height as usize);
+        if img.width != cam.width || img.height != cam.height {
+            *img = Image::new(cam.width, cam.height);
+        }
+        let delta = self.delta(cam, cfg);
+        let nb = h.div_ceil(BAND);
+        self.bins.resize_with(nb, Vec::new);
+        for b in &mut self.bins {
+            b.clear();
+        }
+        self.work.resize_with(nb, BandWork::default);
+        // per-frame set-up and binning
+        let (ax, bx) = {
+            let (p0, _) = cam.pixel_offsets(0.0, 0.0);
+            let (p1, _) = cam.pixel_offsets(1.0, 0.0);
+            (p1 - p0, p0)
+        };
+        let (ay, by) = {
+            let (_, q0) = cam.pixel_offsets(0.0, 0.0);
+            let (_, q1) = cam.pixel_offsets(0.0, 1.0);
+            (q1 - q0, q0)
+        };
+        let packed = &self.packed;
+        self.prep.resize(packed.len(), Prep::default());
+        let cull = cfg.cull_back;
+        self.prep
+            .par_iter_mut()
+            .zip(packed.par_iter())
+            .for_each(|(pr, s)| {
+                let inv_r = 1.0 / s.r;
+                if cull {
+                    let to_eye = cam.eye - s.origin;
+                    if s.n.dot(to_eye) < -0.5 * to_eye.length() {
+                        *pr = Prep {
+                            x0: 1,
+                            x1: 0,
+                            y0: 1,
+                            y1: 0,
+                            ..Prep::default()
+                        };
+                        return;
+                    }
+                }
+                let loc = |w: Vec3| Vec3::new(w.dot(s.u), w.dot(s.v), w.dot(s.n)) * inv_r;
+                let o = loc(cam.eye - s.origin);
+                let d0 = loc(cam.forward);
+                let dxr = loc(cam.right);
+                let dyu = loc(cam.up);
+                *pr = Prep {
+                    o,
+                    d00: d0 + dxr * bx + dyu * by,
+                    dx: dxr * ax,
+                    dy: dyu * ay,
+                    cyl_c: o.x * o.x + o.y * o.y - 1.0,
+                    x0: 1,
+                    y0: 1,
+                    x1: 0,
+                    y1: 0,
+                };
+                // screen box of the bounding cylinder's box
+                let (mut lx, mut ly, mut hx, mut hy) = (
+                    f32::INFINITY,
+                    f32::INFINITY,
+                    f32::NEG_INFINITY,
+                    f32::NEG_INFINITY,
+                );
+                let zr = s.hb * s.r;
+                for corner in 0..8 {
+                    let cu = if corner & 1 == 0 { -s.r } else { s.r };
+                    let cv = if corner & 2 == 0 { -s.r } else { s.r };
+                    let cw = if corner & 4 == 0 { -zr } else { zr };
+                    let p = s.origin + s.u * cu + s.v * cv + s.n * cw;
+                    match cam.project(p) {
+                        Some((x, y, _)) => {
+                            lx = lx.min(x);
+                            ly = ly.min(y);
+                            hx = hx.max(x);
+                            hy = hy.max(y);
+                        }
+                        None => {
+                            // straddles the eye: the whole screen
+                            lx = 0.0;
+                            ly = 0.0;
+                            hx = w as f32;
+                            hy = h as f32;
+                            break;
+                        }
+                    }
+                }
+                pr.x0 = (lx.floor() as i32).max(0);
+                pr.y0 = (ly.floor() as i32).max(0);
+                pr.x1 = (hx.ceil() as i32).min(w as i32 - 1);
+                pr.y1 = (hy.ceil() as i32).min(h as i32 - 1);
+            });
+        for (i, pr) in self.prep.iter().enumerate() {
+            if pr.x0 > pr.x1 || pr.y0 > pr.y1 {
+                continue;
+            }
+            for b in (pr.y0 as usize / BAND)..=(pr.y1 as usize / BAND) {
+                self.bins[b].push(i as u32);
+            }
+        }
+        let m = self.degree;
+        let has_color = self.has_color;
+        let prep = &self.prep;
+        let bins = &self.bins;
+        let inv_s2 = 1.0 / (cfg.blend_width * cfg.blend_width);
+        let blend = cfg.blend;
+        let base = cfg.base_color;
+        let rows_rgb = img.rgb.par_chunks_mut(3 * w * BAND);
+        let rows_depth = img.depth.par_chunks_mut(w * BAND);
+        let rows_normal = img.normal.par_chunks_mut(w * BAND);
+        rows_rgb
+            .zip(rows_depth)
+            .zip(rows_normal)
+            .zip(self.work.par_iter_mut())
+            .enumerate()
+            .for_each(|(band, (((rgb, depth), normal), work))| {
+                let y_base = band * BAND;
+                let rows = depth.len() / w;
+                let npix = rows * w;
+                work.hits.clear();
+                work.zbuf.clear();
+                work.zbuf.resize(npix, f32::INFINITY);
+                work.tests = 0;
+                work.nhits = 0;
+                // pass 1: intersect, record hits, keep the offset depth
+                for &si in &bins[band] {
+                    let pr = &prep[si as usize];
+                    let s = &packed[si as usize];
+                    let y0 = (pr.y0 as usize).max(y_base);
+                    let y1 = (pr.y1 as usize).min(y_base + rows - 1);
+                    for y in y0..=y1 {
+                        let dy = pr.d00 + pr.dy * y as f32;
+                        for x in pr.x0 as usize..=pr.x1 as usize {
+                            let d = dy + pr.dx * x as f32;
+                            work.tests += 1;
+                            if let Some(hit) = intersect_local(m, &s.c, s.hb, pr.o, d, pr.cyl_c) {
+                                let pix = (y - y_base) * w + x;
+                                let z = hit.t * (1.0 + delta);
+                                let zb = &mut work.zbuf[pix];
+                                if blend {
+                                    if z < *zb {
+                                        *zb = z;
+                                    }
+                                } else if hit.t < *zb {
+                                    *zb = hit.t;
+                                }
+                                work.hits.push(Hit {
+                                    pix: pix as u32,
+                                    splat: si,
+                                    t: hit.t,
+                                    rho2: hit.u * hit.u + hit.v * hit.v,
+                                    gu: hit.gu,
+                                    gv: hit.gv,
+                                });
+                            }
+                        }
+                    }
+                }
+                work.nhits = work.hits.len() as u64;
+                // pass 2: accumulate (αC, α) of the hits near the front
+                work.accum.clear();
+                work.accum.resize(npix, [0.0; 4]);
+                work.nacc.clear();
+                work.nacc.resize(npix, Vec3::ZERO);
+                for d in depth.iter_mut() {
+                    *d = f32::INFINITY;
+                }
+                for hit in &work.hits {
+                    let p = hit.pix as usize;
+                    let zb = work.zbuf[p];
+                    let keep = if blend { hit.t <= zb } else { hit.t == zb };
+                    if !keep {
+                        continue;
+                    }
+                    let s = &packed[hit.splat as usize];
+                    let nrm = (s.n - s.u * hit.gu - s.v * hit.gv).normalize_or_zero();
+                    let col = if has_color { s.color } else { base };
+                    let alpha = if blend {
+                        asplat_core::mls::exp_neg_f32(-hit.rho2 * inv_s2)
+                    } else {
+                        1.0
+                    };
+                    let acc = &mut work.accum[p];
+                    acc[0] += alpha * col.x;
+                    acc[1] += alpha * col.y;
+                    acc[2] += alpha * col.z;
+                    acc[3] += alpha;
+                    let an = &mut work.nacc[p];
+                    *an += nrm * alpha;
+                    if hit.t < depth[p] {
+                        depth[p] = hit.t;
+                    }
+                }
+                // final pass: normalise and light
+                for p in 0..npix {
+                    let a = work.accum[p];
+                    let px = &mut rgb[3 * p..3 * p + 3];
+                    if depth[p].is_finite() && a[3] > 0.0 {
+                        let (yy, xx) = (p / w, p % w);
+                        let view = cam.ray_dir(xx as f32, (y_base + yy) as f32).normalize();
+                        let mut nrm = work.nacc[p].normalize_or_zero();
+                        if nrm.dot(view) > 0.0 {
+                            nrm = -nrm;
+                        }
+                        normal[p] = nrm;
+                        let col = shade(Vec3::new(a[0], a[1], a[2]) / a[3], nrm, view);
+                        for k in 0..3 {
+                            px[k] = (col[k].clamp(0.0, 1.0) * 255.0).round().max(1.0) as u8;
+                        }
+                    } else {
+                        px.copy_from_slice(&[0, 0, 0]);
+                        depth[p] = f32::INFINITY;
+                        normal[p] = Vec3::ZERO;
+                    }
+                }
+            });
+        let mut st = FrameStats::default();
+        for wk in &self.work[..nb] {
+            st.tests += wk.tests;
+            st.hits += wk.nhits;
+        }
+        st.covered_pixels = img.depth.iter().filter(|d| d.is_finite()).count() as u64;
+        st
+    }
+}

@@ -321,13 +321,18 @@ pub fn fit_cloud(
      -> Option<(Frame, f64, PolyFit, [u8; 3])> {
         splat_nbrs(i, nb, buf);
         let p = pos[i].as_dvec3();
-        let plane = mls::fit_plane(p, buf)?;
-        let mut frame = plane.frame;
-        let ni = frames.normals[i].as_dvec3();
-        if ni.length_squared() > 0.0 && frame.n.dot(ni) < 0.0 {
-            frame = Frame::from_normal(frame.origin, -frame.n);
-        }
-        let h = plane.h;
+        // the same neighbourhood as the per-point normals: reuse that plane
+        let (frame, h) = if k_fit + 1 == stride {
+            frames.get(pos, i)?
+        } else {
+            let plane = mls::fit_plane(p, buf)?;
+            let mut frame = plane.frame;
+            let ni = frames.normals[i].as_dvec3();
+            if ni.length_squared() > 0.0 && frame.n.dot(ni) < 0.0 {
+                frame = Frame::from_normal(frame.origin, -frame.n);
+            }
+            (frame, plane.h)
+        };
         let fit = mls::fit_poly(&frame, h, p, buf, cfg.degree);
         // colour: Gaussian-weighted mean of the neighbours' colours
         let color = match cloud.colors.as_ref() {

@@ -314,6 +314,54 @@ pub fn intersect_local(
     rs.as_slice().iter().find_map(|&s| accept(s as f32))
 }
 
+/// Which of the eight pixels x .. x+7 of a row (local ray `row + x · dx`)
+/// can hit the splat: the ray meets the cylinder u² + v² ≤ 1 inside the
+/// slab |w| ≤ hb at t ≥ 0. Conservative (lanes where the ray is almost
+/// parallel to the axis pass), so the exact test decides.
+#[inline]
+fn cylinder_mask(pr: &Prep, hb: f32, row: Vec3, x: f32) -> u32 {
+    use wide::{f32x8, CmpEq, CmpGe, CmpLe, CmpLt};
+    let xs = f32x8::new([
+        x,
+        x + 1.0,
+        x + 2.0,
+        x + 3.0,
+        x + 4.0,
+        x + 5.0,
+        x + 6.0,
+        x + 7.0,
+    ]);
+    let dx = f32x8::splat(row.x) + xs * f32x8::splat(pr.dx.x);
+    let dy = f32x8::splat(row.y) + xs * f32x8::splat(pr.dx.y);
+    let dz = f32x8::splat(row.z) + xs * f32x8::splat(pr.dx.z);
+    let (ox, oy, oz) = (
+        f32x8::splat(pr.o.x),
+        f32x8::splat(pr.o.y),
+        f32x8::splat(pr.o.z),
+    );
+    let c = f32x8::splat(pr.cyl_c);
+    let a = dx * dx + dy * dy;
+    let b = f32x8::splat(2.0) * (ox * dx + oy * dy);
+    let disc = b * b - f32x8::splat(4.0) * a * c;
+    let sq = disc.max(f32x8::ZERO).sqrt();
+    // q = −½ (b + sign(b) √disc); roots q/a and c/q
+    let sgn = b.cmp_lt(f32x8::ZERO).blend(-sq, sq);
+    let q = f32x8::splat(-0.5) * (b + sgn);
+    let r0 = q / a;
+    let r1 = c / q;
+    let mut t0 = r0.min(r1);
+    let mut t1 = r0.max(r1);
+    let slab = f32x8::splat(hb * 1.0001 + 1e-6);
+    let ta = (-slab - oz) / dz;
+    let tb = (slab - oz) / dz;
+    t0 = t0.max(ta.min(tb)).max(f32x8::ZERO);
+    t1 = t1.min(ta.max(tb));
+    let ok = disc.cmp_ge(f32x8::ZERO) & t0.cmp_le(t1);
+    // nearly axis-parallel rays (a ≈ 0) or q = 0: let the exact test decide
+    let unsure = a.cmp_le(f32x8::splat(1e-12) * (a + dz * dz)) | q.cmp_eq(f32x8::ZERO);
+    (ok | unsure).move_mask() as u32
+}
+
 #[inline]
 fn grad(m: usize, c: &[f32; MAX_COEFFS], u: f32, v: f32) -> (f32, f32) {
     if m <= 2 {
@@ -562,29 +610,43 @@ impl SplatRenderer {
                     let y1 = (pr.y1 as usize).min(y_base + rows - 1);
                     for y in y0..=y1 {
                         let dy = pr.d00 + pr.dy * y as f32;
-                        for x in pr.x0 as usize..=pr.x1 as usize {
-                            let d = dy + pr.dx * x as f32;
-                            work.tests += 1;
-                            if let Some(hit) = intersect_local(m, &s.c, s.hb, pr.o, d, pr.cyl_c) {
-                                let pix = (y - y_base) * w + x;
-                                let z = hit.t * (1.0 + delta);
-                                let zb = &mut work.zbuf[pix];
-                                if blend {
-                                    if z < *zb {
-                                        *zb = z;
+                        let (x0, x1) = (pr.x0 as usize, pr.x1 as usize);
+                        let mut x = x0;
+                        while x <= x1 {
+                            // eight pixels at once through the cheap cylinder
+                            // and slab tests; only survivors are traced
+                            let mask = cylinder_mask(pr, s.hb, dy, x as f32);
+                            let lanes = (x1 + 1 - x).min(8);
+                            work.tests += lanes as u64;
+                            let mut bits = mask & ((1u32 << lanes) - 1);
+                            while bits != 0 {
+                                let l = bits.trailing_zeros() as usize;
+                                bits &= bits - 1;
+                                let xx = x + l;
+                                let d = dy + pr.dx * xx as f32;
+                                if let Some(hit) = intersect_local(m, &s.c, s.hb, pr.o, d, pr.cyl_c)
+                                {
+                                    let pix = (y - y_base) * w + xx;
+                                    let z = hit.t * (1.0 + delta);
+                                    let zb = &mut work.zbuf[pix];
+                                    if blend {
+                                        if z < *zb {
+                                            *zb = z;
+                                        }
+                                    } else if hit.t < *zb {
+                                        *zb = hit.t;
                                     }
-                                } else if hit.t < *zb {
-                                    *zb = hit.t;
+                                    work.hits.push(Hit {
+                                        pix: pix as u32,
+                                        splat: si,
+                                        t: hit.t,
+                                        rho2: hit.u * hit.u + hit.v * hit.v,
+                                        gu: hit.gu,
+                                        gv: hit.gv,
+                                    });
                                 }
-                                work.hits.push(Hit {
-                                    pix: pix as u32,
-                                    splat: si,
-                                    t: hit.t,
-                                    rho2: hit.u * hit.u + hit.v * hit.v,
-                                    gu: hit.gu,
-                                    gv: hit.gv,
-                                });
                             }
+                            x += 8;
                         }
                     }
                 }

@@ -14,7 +14,11 @@ use anyhow::{bail, Context, Result};
 use asplat_core::neighbors::{all_knn, NeighborIndex};
 use asplat_core::pipeline::NoProgress;
 use asplat_core::{fit_cloud, FitConfig, Selection};
+use asplat_render::compare::compare;
+use asplat_render::mesh::{render_mesh, vertex_normals};
+use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, View};
 use serde_json::{json, Value};
+use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
@@ -24,7 +28,8 @@ pub struct BenchArgs {
     /// Runs per measurement (the median is reported).
     #[arg(long, default_value_t = 9)]
     pub reps: usize,
-    /// Only these benchmarks (mls-all, fit-process, lop, scaling).
+    /// Only these benchmarks (mls-all, fit-process, lop, scaling, models,
+    /// render-scaling).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Points of the synthetic cloud of the scaling benchmark.
@@ -285,8 +290,158 @@ pub fn run(a: BenchArgs) -> Result<()> {
             json!({"points": a.scale_points, "us_per_point": big * 1e6, "bunny_us_per_point": small * 1e6, "ratio": big / small, "peak_rss_bytes": rss, "bytes_per_point": rss / a.scale_points as f64, "splats": v["splats"]}),
         );
     }
+    if want("models") {
+        report.insert("models".into(), models_table(&dir, a.reps.max(20), &say)?);
+    }
+    if want("render-scaling") {
+        let (bunny_q, _) = (fit_cloud(&bunny, &FitConfig::default(), &NoProgress)?, ());
+        let set = bunny_q.splats;
+        let mut r = SplatRenderer::new(&set);
+        let (lo, hi) = set.bbox();
+        let mut rows = Vec::new();
+        for size in [256u32, 512, 1024, 2048] {
+            let cam = Camera::framing(lo, hi, &View::default(), size, size);
+            let mut img = Image::default();
+            let (t, st) = timed(a.reps.max(20), || {
+                r.render(&cam, &RenderConfig::default(), &mut img)
+            });
+            let med = median(t);
+            say(format!(
+                "render-scaling  bunny quadric {size}x{size}: {:.2} ms/frame ({:.0} fps), {} covered pixels, {:.1} M tests/frame",
+                med * 1e3,
+                1.0 / med,
+                st.covered_pixels,
+                st.tests as f64 / 1e6
+            ));
+            rows.push(json!({"size": size, "ms": med * 1e3, "covered_pixels": st.covered_pixels, "tests": st.tests}));
+        }
+        report.insert("render_scaling".into(), Value::Array(rows));
+    }
     if a.json {
         println!("{}", serde_json::to_string(&Value::Object(report))?);
     }
     Ok(())
+}
+
+/// The shared models' table: hole-free fits of degree 1–3 at s = 1, linear
+/// at s = 0.25 and LOP at 5 and 10 %, each with its error figures, and
+/// rendered at 512² from three views against the mesh reference.
+fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value> {
+    let models = [
+        "bunny.ply",
+        "horse.zip",
+        "igea.ply",
+        "dragon_res3.ply",
+        "armadillo.obj",
+        "angel.ifs",
+    ];
+    let reps: [(&str, usize, Selection); 6] = [
+        ("quadric s=1", 2, Selection::HoleFree { quality: 1.0 }),
+        ("cubic s=1", 3, Selection::HoleFree { quality: 1.0 }),
+        ("linear s=1", 1, Selection::HoleFree { quality: 1.0 }),
+        ("linear s=0.25", 1, Selection::HoleFree { quality: 0.25 }),
+        ("LOP 5% quadric", 2, Selection::Count(0)),
+        ("LOP 10% quadric", 2, Selection::Count(1)),
+    ];
+    let views = [(0.0f32, 15.0f32), (120.0, 15.0), (240.0, 30.0)];
+    let mut rows = Vec::new();
+    say("model | representation | points | splats | % | fit s | RMS/diag | max/diag | uncovered | ms/frame (median of views) | fps | PSNR | SSIM | holes %".into());
+    for f in models {
+        let path = dir.join(f);
+        let (cloud, _) = asplat_io::read_cloud(&path)?;
+        let normals = vertex_normals(&cloud.positions, &cloud.faces);
+        let (lo, hi) = cloud.bbox();
+        let refs: Vec<Image> = views
+            .iter()
+            .map(|&(az, el)| {
+                let cam = Camera::framing(
+                    lo,
+                    hi,
+                    &View {
+                        azimuth: az,
+                        elevation: el,
+                        ..View::default()
+                    },
+                    512,
+                    512,
+                );
+                render_mesh(
+                    &cloud.positions,
+                    &normals,
+                    &cloud.faces,
+                    &cam,
+                    RenderConfig::default().base_color,
+                )
+            })
+            .collect();
+        for (name, degree, sel) in reps {
+            let selection = match sel {
+                Selection::Count(0) => {
+                    Selection::Count((cloud.len() as f64 * 0.05).round() as usize)
+                }
+                Selection::Count(1) => {
+                    Selection::Count((cloud.len() as f64 * 0.10).round() as usize)
+                }
+                s => s,
+            };
+            let cfg = FitConfig {
+                degree,
+                selection,
+                ..FitConfig::default()
+            };
+            let t = Instant::now();
+            let out = fit_cloud(&cloud, &cfg, &NoProgress)?;
+            let fit_s = t.elapsed().as_secs_f64();
+            let e = asplat_core::metrics::evaluate(&cloud.positions, &out.splats);
+            let mut r = SplatRenderer::new(&out.splats);
+            let mut img = Image::default();
+            let (mut ms, mut psnr, mut ssim, mut holes) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for (k, &(az, el)) in views.iter().enumerate() {
+                let cam = Camera::framing(
+                    lo,
+                    hi,
+                    &View {
+                        azimuth: az,
+                        elevation: el,
+                        ..View::default()
+                    },
+                    512,
+                    512,
+                );
+                let (t, _) = timed(frames, || {
+                    r.render(&cam, &RenderConfig::default(), &mut img)
+                });
+                ms.push(median(t) * 1e3);
+                let c = compare(&refs[k].rgb, &img.rgb, 512, 512);
+                psnr.push(c.psnr);
+                ssim.push(c.ssim);
+                holes.push(c.hole_fraction);
+            }
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+            let msm = median(ms.clone());
+            say(format!(
+                "{f} | {name} | {} | {} | {:.2} | {:.3} | {:.2e} | {:.2e} | {} | {:.2} | {:.0} | {:.2} | {:.4} | {:.3}",
+                cloud.len(),
+                out.splats.len(),
+                100.0 * out.splats.len() as f64 / cloud.len() as f64,
+                fit_s,
+                e.rms_rel,
+                e.max_rel,
+                e.uncovered,
+                msm,
+                1e3 / msm,
+                mean(&psnr),
+                mean(&ssim),
+                100.0 * mean(&holes)
+            ));
+            rows.push(json!({
+                "model": f, "representation": name, "points": cloud.len(), "splats": out.splats.len(),
+                "percent": 100.0 * out.splats.len() as f64 / cloud.len() as f64, "fit_seconds": fit_s,
+                "rms_error_rel": e.rms_rel, "max_error_rel": e.max_rel, "uncovered_points": e.uncovered, "phi": e.phi,
+                "ms_per_frame": ms, "psnr": psnr, "ssim": ssim, "hole_fraction": holes,
+            }));
+        }
+    }
+    Ok(Value::Array(rows))
 }

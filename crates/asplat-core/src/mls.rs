@@ -176,7 +176,7 @@ pub fn fit_poly(
 ) -> PolyFit {
     let inv_h = 1.0 / h;
     // local scaled coordinates and weights, computed once for all degrees
-    let mut local = [(0.0f64, 0.0f64, 0.0f64, 0.0f64); 256];
+    let mut local = [(0.0f64, 0.0f64, 0.0f64, 0.0f64); 512];
     let mut heap: Vec<(f64, f64, f64, f64)> = Vec::new();
     let pts: &mut [(f64, f64, f64, f64)] = if nbrs.len() <= local.len() {
         &mut local[..nbrs.len()]

@@ -111,6 +111,8 @@ pub struct FitOutput {
     pub lop_iterations: Option<usize>,
     /// The LOP points D before the splat fit (count selection only).
     pub lop_points: Option<Vec<Vec3>>,
+    /// Seconds of the LOP iterations alone (count selection only).
+    pub lop_seconds: Option<f64>,
 }
 
 /// Per-point plane fits, compact: normal, offset of o along n, h.
@@ -405,6 +407,7 @@ pub fn fit_cloud(
     let lowered;
     let mut lop_iterations = None;
     let mut lop_points = None;
+    let mut lop_seconds = None;
     let splats: Vec<Splat> = match cfg.selection {
         Selection::HoleFree { quality } => {
             progress.start("select", 0);
@@ -459,7 +462,9 @@ pub fn fit_cloud(
                 seed: cfg.seed,
                 ..cfg.lop
             };
+            let tl = Instant::now();
             let res = lop_project(pos, &index, m, spacing, &lcfg);
+            lop_seconds = Some(tl.elapsed().as_secs_f64());
             lop_iterations = Some(res.iterations);
             lop_points = Some(res.points.iter().map(|p| p.as_vec3()).collect());
             let (s, low) = fit_lop_splats(cloud, &frames, &index, &res.points, cfg);
@@ -483,6 +488,7 @@ pub fn fit_cloud(
         lowered_degree: lowered,
         lop_iterations,
         lop_points,
+        lop_seconds,
     })
 }
 
@@ -528,7 +534,7 @@ fn spatial_sort(cloud: &PointCloud) -> (PointCloud, Vec<u32>) {
 /// Fits a splat at every LOP point d ∈ D against P ∪ D, with h from D
 /// (paper §2.3.3 steps 3–4): h_d is the mean projected distance of d's six
 /// nearest neighbours in D; the plane and polynomial use the points of P ∪ D
-/// within 2 h_d; R = h_d; the normal is oriented like that of the nearest
+/// within 1.5 h_d; R = h_d; the normal is oriented like that of the nearest
 /// point of P.
 fn fit_lop_splats(
     cloud: &PointCloud,
@@ -560,7 +566,7 @@ fn fit_lop_splats(
                 if !(h0 > 0.0) {
                     return None;
                 }
-                u_index.within_into(df[i], (2.0 * h0) as f32, nb);
+                u_index.within_into(df[i], (1.5 * h0) as f32, nb);
                 pts.clear();
                 pts.extend(nb.iter().map(|x| union[x.index as usize].as_dvec3()));
                 let plane = mls::fit_plane(c, pts)?;

@@ -141,6 +141,8 @@ struct Prep {
     dy: Vec3,
     /// o.x² + o.y² − 1
     cyl_c: f32,
+    /// view depth of the splat's origin (bins are traced front to back)
+    depth: f32,
     /// screen box, inclusive
     x0: i32,
     y0: i32,
@@ -186,6 +188,22 @@ pub fn intersect_local(
     d: Vec3,
     cyl_c: f32,
 ) -> Option<LocalHit> {
+    intersect_local_before(m, c, hb, o, d, cyl_c, f32::INFINITY)
+}
+
+/// [`intersect_local`] for hits no farther than `t_max`: a splat whose
+/// cylinder the ray enters beyond `t_max` is dismissed before any root is
+/// solved (pass 1 passes the current pushed-back depth).
+#[inline]
+pub fn intersect_local_before(
+    m: usize,
+    c: &[f32; MAX_COEFFS],
+    hb: f32,
+    o: Vec3,
+    d: Vec3,
+    cyl_c: f32,
+    t_max: f32,
+) -> Option<LocalHit> {
     // interval inside the cylinder u² + v² ≤ 1
     let a = d.x * d.x + d.y * d.y;
     let b = 2.0 * (o.x * d.x + o.y * d.y);
@@ -223,7 +241,7 @@ pub fn intersect_local(
         return None;
     }
     t0 = t0.max(0.0);
-    if !(t0 <= t1) {
+    if !(t0 <= t1) || t0 > t_max {
         return None;
     }
     // re-centre: t = tm + half · s, s ∈ [−1, 1]
@@ -530,6 +548,7 @@ impl SplatRenderer {
                     dx: dxr * ax,
                     dy: dyu * ay,
                     cyl_c: o.x * o.x + o.y * o.y - 1.0,
+                    depth: (s.origin - cam.eye).dot(cam.forward),
                     x0: 1,
                     y0: 1,
                     x1: 0,
@@ -578,6 +597,14 @@ impl SplatRenderer {
                 self.bins[b].push(i as u32);
             }
         }
+        // front to back: hits behind the nearest one found so far are then
+        // dismissed before their roots are solved
+        {
+            let prep = &self.prep;
+            self.bins
+                .par_iter_mut()
+                .for_each(|b| b.sort_unstable_by(|&i, &j| prep[i as usize].depth.total_cmp(&prep[j as usize].depth).then(i.cmp(&j))));
+        }
         let m = self.degree;
         let has_color = self.has_color;
         let prep = &self.prep;
@@ -624,9 +651,9 @@ impl SplatRenderer {
                                 bits &= bits - 1;
                                 let xx = x + l;
                                 let d = dy + pr.dx * xx as f32;
-                                if let Some(hit) = intersect_local(m, &s.c, s.hb, pr.o, d, pr.cyl_c)
-                                {
-                                    let pix = (y - y_base) * w + xx;
+                                let pix = (y - y_base) * w + xx;
+                                let t_max = work.zbuf[pix];
+                                if let Some(hit) = intersect_local_before(m, &s.c, s.hb, pr.o, d, pr.cyl_c, t_max) {
                                     let z = hit.t * (1.0 + delta);
                                     let zb = &mut work.zbuf[pix];
                                     if blend {

@@ -191,11 +191,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
             ..FitConfig::default()
         };
         let mut lop_times = Vec::new();
+        let mut lop_only = Vec::new();
         let (t, out) = timed(a.reps, || {
             let o = fit_cloud(&bunny, &cfg, &NoProgress).unwrap();
             lop_times.push(o.times.select);
+            lop_only.push(o.lop_seconds.unwrap_or(0.0));
             o
         });
+        let lop_only_s = median(lop_only);
         let med = median(t.clone());
         // evenness of the LOP points D (what CGAL's WLOP outputs) and of the
         // splat centres on their patches
@@ -217,10 +220,11 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let cv_rand = nn_cv(&random);
         let e = asplat_core::metrics::evaluate(&bunny.positions, &out.splats);
         say(format!(
-            "lop       5 % of the bunny (M = {m}): whole fit median {:.1} ms, of which LOP + splat fits {:.1} ms ({} iterations); nn_cv of D {:.3}, of splat centres {:.3} (random subset {:.3}); uncovered {}",
+            "lop       5 % of the bunny (M = {m}): LOP alone median {:.1} ms ({} iterations); whole fit {:.1} ms, of which LOP + splat fits {:.1} ms; nn_cv of D {:.3}, of splat centres {:.3} (random subset {:.3}); uncovered {}",
+            lop_only_s * 1e3,
+            out.lop_iterations.unwrap_or(0),
             med * 1e3,
             lop_s * 1e3,
-            out.lop_iterations.unwrap_or(0),
             cv,
             cv_centres,
             cv_rand,
@@ -239,7 +243,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         asplat_io::write_splats(&lop_ply, &out.splats)?;
         report.insert(
             "lop".into(),
-            json!({"median_s": med, "runs_s": t, "lop_and_splats_median_s": lop_s, "m": m, "iterations": out.lop_iterations, "nn_cv": cv, "nn_cv_centres": cv_centres, "nn_cv_random": cv_rand, "uncovered": e.uncovered, "file": lop_ply, "points_xyz": xyz}),
+            json!({"median_s": med, "runs_s": t, "lop_and_splats_median_s": lop_s, "lop_only_median_s": lop_only_s, "m": m, "iterations": out.lop_iterations, "nn_cv": cv, "nn_cv_centres": cv_centres, "nn_cv_random": cv_rand, "uncovered": e.uncovered, "file": lop_ply, "points_xyz": xyz}),
         );
     }
 

@@ -332,6 +332,87 @@ pub fn intersect_local_before(
     rs.as_slice().iter().find_map(|&s| accept(s as f32))
 }
 
+/// Eight rays against one splat of degree ≤ 2 at once (SIMD): the local
+/// rays `row + (x + l) · step` for l = 0..8 from `o`. Returns, per lane, the
+/// hit (t, u, v) in `out` and two masks: lanes that hit (nearest root with
+/// t ≥ 0, inside the disc, not beyond `t_max`) and lanes too close to
+/// parallel to the splat plane for this form, which the caller traces with
+/// [`intersect_local_before`].
+///
+/// The ray parameter is re-centred on the plane crossing t_c = −o_z/d_z, so
+/// F(s) = g′(p₀ + s d) − s d_z with p₀ on the plane; every root inside the
+/// disc lies inside the slab, so no cylinder interval is needed.
+#[inline]
+pub fn quadric8(
+    c: &[f32; MAX_COEFFS],
+    o: Vec3,
+    row: Vec3,
+    step: Vec3,
+    x: f32,
+    t_max: &[f32; 8],
+) -> (u32, u32, [[f32; 8]; 3]) {
+    use wide::{f32x8, CmpGe, CmpGt, CmpLe, CmpLt};
+    let xs = f32x8::new([
+        x,
+        x + 1.0,
+        x + 2.0,
+        x + 3.0,
+        x + 4.0,
+        x + 5.0,
+        x + 6.0,
+        x + 7.0,
+    ]);
+    let dx = f32x8::splat(row.x) + xs * f32x8::splat(step.x);
+    let dy = f32x8::splat(row.y) + xs * f32x8::splat(step.y);
+    let dz = f32x8::splat(row.z) + xs * f32x8::splat(step.z);
+    let sp = |v: f32| f32x8::splat(v);
+    let steep = dz.abs().cmp_gt(sp(1e-3) * (dx.abs() + dy.abs() + dz.abs()));
+    let dzs = steep.blend(dz, sp(1.0));
+    let tc = sp(-o.z) / dzs;
+    let ux = sp(o.x) + dx * tc;
+    let vx = sp(o.y) + dy * tc;
+    let (c0, c1, c2, c3, c4, c5) = (sp(c[0]), sp(c[1]), sp(c[2]), sp(c[3]), sp(c[4]), sp(c[5]));
+    let a0 = c0 + c1 * ux + c2 * vx + c3 * ux * ux + c4 * ux * vx + c5 * vx * vx;
+    let a1 = c1 * dx
+        + c2 * dy
+        + sp(2.0) * c3 * ux * dx
+        + c4 * (ux * dy + dx * vx)
+        + sp(2.0) * c5 * vx * dy
+        - dz;
+    let a2 = c3 * dx * dx + c4 * dx * dy + c5 * dy * dy;
+    let linear = a2.abs().cmp_le(sp(1e-6) * (a1.abs() + a0.abs()));
+    let disc = a1 * a1 - sp(4.0) * a2 * a0;
+    let sq = disc.max(f32x8::ZERO).sqrt();
+    let q = sp(-0.5) * (a1 + a1.cmp_lt(f32x8::ZERO).blend(-sq, sq));
+    let lin_root = -a0 / a1;
+    let r0 = linear.blend(lin_root, q / a2);
+    let r1 = linear.blend(lin_root, a0 / q);
+    let lo = r0.min(r1);
+    let hi = r0.max(r1);
+    let tmax = f32x8::new(*t_max);
+    let ok = |s: f32x8| {
+        let t = tc + s;
+        let u = ux + s * dx;
+        let v = vx + s * dy;
+        let inside =
+            (u * u + v * v).cmp_le(sp(1.0 + 1e-5)) & t.cmp_ge(f32x8::ZERO) & t.cmp_le(tmax);
+        (inside, t, u, v)
+    };
+    let (ok_lo, t_lo, u_lo, v_lo) = ok(lo);
+    let (ok_hi, t_hi, u_hi, v_hi) = ok(hi);
+    let real = linear | disc.cmp_ge(f32x8::ZERO);
+    let hit = real & steep & (ok_lo | ok_hi);
+    let t = ok_lo.blend(t_lo, t_hi);
+    let u = ok_lo.blend(u_lo, u_hi);
+    let v = ok_lo.blend(v_lo, v_hi);
+    // a NaN from a degenerate lane fails every comparison above: no hit
+    (
+        hit.move_mask() as u32,
+        (!steep).move_mask() as u32,
+        [t.to_array(), u.to_array(), v.to_array()],
+    )
+}
+
 /// Which of the eight pixels x .. x+7 of a row (local ray `row + x · dx`)
 /// can hit the splat: the ray meets the cylinder u² + v² ≤ 1 inside the
 /// slab |w| ≤ hb at t ≥ 0. Conservative (lanes where the ray is almost
@@ -380,6 +461,57 @@ fn cylinder_mask(pr: &Prep, hb: f32, row: Vec3, x: f32) -> u32 {
     (ok | unsure).move_mask() as u32
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn simd_quadrics_agree_with_the_scalar_path() {
+        let mut seed = 3u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+        };
+        let (mut agree, mut total, mut hits) = (0, 0, 0usize);
+        for _ in 0..20_000 {
+            let mut c = [0.0f32; MAX_COEFFS];
+            for ci in c.iter_mut().take(6) {
+                *ci = 0.3 * rnd();
+            }
+            let hb: f32 = c.iter().map(|x| x.abs()).sum();
+            let o = Vec3::new(3.0 * rnd(), 3.0 * rnd(), 5.0 + 20.0 * rnd().abs());
+            let row = Vec3::new(-o.x + 0.5 * rnd(), -o.y + 0.5 * rnd(), -o.z) / o.length();
+            let step = Vec3::new(0.01 * rnd(), 0.01 * rnd(), 0.002 * rnd());
+            let (hit, unsure, r) = quadric8(&c, o, row, step, 0.0, &[f32::INFINITY; 8]);
+            for l in 0..8 {
+                if unsure & (1 << l) != 0 {
+                    continue;
+                }
+                total += 1;
+                let d = row + step * l as f32;
+                let want = intersect_local(2, &c, hb, o, d, o.x * o.x + o.y * o.y - 1.0);
+                let got = (hit & (1 << l) != 0).then_some(r[0][l]);
+                hits += want.is_some() as usize;
+                match (want, got) {
+                    (Some(w), Some(g)) if (w.t - g).abs() <= 1e-3 * (1.0 + w.t) => agree += 1,
+                    (None, None) => agree += 1,
+                    // the two forms may disagree right at the rim
+                    (Some(w), None) if w.u * w.u + w.v * w.v > 0.999 => agree += 1,
+                    (None, Some(_)) if r[1][l].powi(2) + r[2][l].powi(2) > 0.999 => agree += 1,
+                    _ => {}
+                }
+            }
+        }
+        assert!(
+            hits > total / 10,
+            "{hits} hits of {total}: the test must hit"
+        );
+        assert_eq!(agree, total, "{} of {total} lanes disagree", total - agree);
+    }
+}
+
 #[inline]
 fn grad(m: usize, c: &[f32; MAX_COEFFS], u: f32, v: f32) -> (f32, f32) {
     if m <= 2 {
@@ -419,6 +551,7 @@ pub struct SplatRenderer {
     work: Vec<BandWork>,
     mean_radius: f32,
     center: Vec3,
+    last_target: (usize, u32, u32),
 }
 
 #[derive(Default)]
@@ -427,6 +560,8 @@ struct BandWork {
     zbuf: Vec<f32>,
     accum: Vec<[f32; 4]>,
     nacc: Vec<Vec3>,
+    /// columns drawn in the last frame (to clear), empty when (1, 0)
+    prev_cols: (usize, usize),
     tests: u64,
     nhits: u64,
 }
@@ -472,6 +607,7 @@ impl SplatRenderer {
             work: Vec::new(),
             mean_radius,
             center: (lo + hi) * 0.5,
+            last_target: (0, 0, 0),
         }
     }
 
@@ -498,13 +634,28 @@ impl SplatRenderer {
         if img.width != cam.width || img.height != cam.height {
             *img = Image::new(cam.width, cam.height);
         }
+        // only the columns drawn last time are cleared, which holds only
+        // if `img` is the image this renderer drew last: otherwise clear all
+        let target = (img.rgb.as_ptr() as usize, img.width, img.height);
+        if self.last_target != target {
+            img.rgb.fill(0);
+            img.depth.fill(f32::INFINITY);
+            img.normal.fill(Vec3::ZERO);
+            for wk in &mut self.work {
+                wk.prev_cols = (1, 0);
+            }
+            self.last_target = target;
+        }
         let delta = self.delta(cam, cfg);
         let nb = h.div_ceil(BAND);
         self.bins.resize_with(nb, Vec::new);
         for b in &mut self.bins {
             b.clear();
         }
-        self.work.resize_with(nb, BandWork::default);
+        self.work.resize_with(nb, || BandWork {
+            prev_cols: (1, 0),
+            ..BandWork::default()
+        });
         // per-frame set-up and binning
         let (ax, bx) = {
             let (p0, _) = cam.pixel_offsets(0.0, 0.0);
@@ -601,9 +752,14 @@ impl SplatRenderer {
         // dismissed before their roots are solved
         {
             let prep = &self.prep;
-            self.bins
-                .par_iter_mut()
-                .for_each(|b| b.sort_unstable_by(|&i, &j| prep[i as usize].depth.total_cmp(&prep[j as usize].depth).then(i.cmp(&j))));
+            self.bins.par_iter_mut().for_each(|b| {
+                b.sort_unstable_by(|&i, &j| {
+                    prep[i as usize]
+                        .depth
+                        .total_cmp(&prep[j as usize].depth)
+                        .then(i.cmp(&j))
+                })
+            });
         }
         let m = self.degree;
         let has_color = self.has_color;
@@ -624,9 +780,39 @@ impl SplatRenderer {
                 let y_base = band * BAND;
                 let rows = depth.len() / w;
                 let npix = rows * w;
+                // only the columns some splat of this band can reach are
+                // touched: cost follows the splats' footprints, not the window
+                let (mut cx0, mut cx1) = (usize::MAX, 0usize);
+                for &si in &bins[band] {
+                    let pr = &prep[si as usize];
+                    cx0 = cx0.min(pr.x0 as usize);
+                    cx1 = cx1.max(pr.x1 as usize);
+                }
+                let (px0, px1) = work.prev_cols;
+                work.prev_cols = (cx0, cx1);
+                // clear what the last frame drew here
+                if px0 <= px1 {
+                    for y in 0..rows {
+                        for x in px0..=px1.min(w - 1) {
+                            let p = y * w + x;
+                            rgb[3 * p..3 * p + 3].copy_from_slice(&[0, 0, 0]);
+                            depth[p] = f32::INFINITY;
+                            normal[p] = Vec3::ZERO;
+                        }
+                    }
+                }
                 work.hits.clear();
-                work.zbuf.clear();
                 work.zbuf.resize(npix, f32::INFINITY);
+                work.accum.resize(npix, [0.0; 4]);
+                work.nacc.resize(npix, Vec3::ZERO);
+                if cx0 <= cx1 {
+                    for y in 0..rows {
+                        let r = y * w + cx0..=y * w + cx1;
+                        work.zbuf[r.clone()].fill(f32::INFINITY);
+                        work.accum[r.clone()].fill([0.0; 4]);
+                        work.nacc[r].fill(Vec3::ZERO);
+                    }
+                }
                 work.tests = 0;
                 work.nhits = 0;
                 // pass 1: intersect, record hits, keep the offset depth
@@ -642,36 +828,75 @@ impl SplatRenderer {
                         while x <= x1 {
                             // eight pixels at once through the cheap cylinder
                             // and slab tests; only survivors are traced
-                            let mask = cylinder_mask(pr, s.hb, dy, x as f32);
                             let lanes = (x1 + 1 - x).min(8);
                             work.tests += lanes as u64;
-                            let mut bits = mask & ((1u32 << lanes) - 1);
+                            let live = (1u32 << lanes) - 1;
+                            let row_pix = (y - y_base) * w;
+                            // exact SIMD quadrics for degree ≤ 2; the others (and
+                            // lanes nearly parallel to the plane) go one by one
+                            // after a SIMD cylinder/slab pre-test
+                            let (fast, slow, res) = if m <= 2 {
+                                let mut tmax = [f32::INFINITY; 8];
+                                tmax[..lanes]
+                                    .copy_from_slice(&work.zbuf[row_pix + x..row_pix + x + lanes]);
+                                let (hit, unsure, r) =
+                                    quadric8(&s.c, pr.o, dy, pr.dx, x as f32, &tmax);
+                                (hit & live, unsure & live, r)
+                            } else {
+                                (
+                                    0,
+                                    cylinder_mask(pr, s.hb, dy, x as f32) & live,
+                                    [[0.0f32; 8]; 3],
+                                )
+                            };
+                            let mut bits = fast | slow;
                             while bits != 0 {
                                 let l = bits.trailing_zeros() as usize;
                                 bits &= bits - 1;
                                 let xx = x + l;
-                                let d = dy + pr.dx * xx as f32;
-                                let pix = (y - y_base) * w + xx;
-                                let t_max = work.zbuf[pix];
-                                if let Some(hit) = intersect_local_before(m, &s.c, s.hb, pr.o, d, pr.cyl_c, t_max) {
-                                    let z = hit.t * (1.0 + delta);
-                                    let zb = &mut work.zbuf[pix];
-                                    if blend {
-                                        if z < *zb {
-                                            *zb = z;
-                                        }
-                                    } else if hit.t < *zb {
-                                        *zb = hit.t;
+                                let pix = row_pix + xx;
+                                let hit = if fast & (1 << l) != 0 {
+                                    let (u, v) = (res[1][l], res[2][l]);
+                                    let (gu, gv) = grad(m, &s.c, u, v);
+                                    LocalHit {
+                                        t: res[0][l],
+                                        u,
+                                        v,
+                                        gu,
+                                        gv,
                                     }
-                                    work.hits.push(Hit {
-                                        pix: pix as u32,
-                                        splat: si,
-                                        t: hit.t,
-                                        rho2: hit.u * hit.u + hit.v * hit.v,
-                                        gu: hit.gu,
-                                        gv: hit.gv,
-                                    });
+                                } else {
+                                    let d = dy + pr.dx * xx as f32;
+                                    match intersect_local_before(
+                                        m,
+                                        &s.c,
+                                        s.hb,
+                                        pr.o,
+                                        d,
+                                        pr.cyl_c,
+                                        work.zbuf[pix],
+                                    ) {
+                                        Some(h) => h,
+                                        None => continue,
+                                    }
+                                };
+                                let z = hit.t * (1.0 + delta);
+                                let zb = &mut work.zbuf[pix];
+                                if blend {
+                                    if z < *zb {
+                                        *zb = z;
+                                    }
+                                } else if hit.t < *zb {
+                                    *zb = hit.t;
                                 }
+                                work.hits.push(Hit {
+                                    pix: pix as u32,
+                                    splat: si,
+                                    t: hit.t,
+                                    rho2: hit.u * hit.u + hit.v * hit.v,
+                                    gu: hit.gu,
+                                    gv: hit.gv,
+                                });
                             }
                             x += 8;
                         }
@@ -679,13 +904,6 @@ impl SplatRenderer {
                 }
                 work.nhits = work.hits.len() as u64;
                 // pass 2: accumulate (αC, α) of the hits near the front
-                work.accum.clear();
-                work.accum.resize(npix, [0.0; 4]);
-                work.nacc.clear();
-                work.nacc.resize(npix, Vec3::ZERO);
-                for d in depth.iter_mut() {
-                    *d = f32::INFINITY;
-                }
                 for hit in &work.hits {
                     let p = hit.pix as usize;
                     let zb = work.zbuf[p];
@@ -713,25 +931,26 @@ impl SplatRenderer {
                     }
                 }
                 // final pass: normalise and light
-                for p in 0..npix {
-                    let a = work.accum[p];
-                    let px = &mut rgb[3 * p..3 * p + 3];
-                    if depth[p].is_finite() && a[3] > 0.0 {
-                        let (yy, xx) = (p / w, p % w);
-                        let view = cam.ray_dir(xx as f32, (y_base + yy) as f32).normalize();
-                        let mut nrm = work.nacc[p].normalize_or_zero();
-                        if nrm.dot(view) > 0.0 {
-                            nrm = -nrm;
+                if cx0 <= cx1 {
+                    for y in 0..rows {
+                        for xx in cx0..=cx1 {
+                            let p = y * w + xx;
+                            let a = work.accum[p];
+                            if !(depth[p].is_finite() && a[3] > 0.0) {
+                                continue;
+                            }
+                            let view = cam.ray_dir(xx as f32, (y_base + y) as f32).normalize();
+                            let mut nrm = work.nacc[p].normalize_or_zero();
+                            if nrm.dot(view) > 0.0 {
+                                nrm = -nrm;
+                            }
+                            normal[p] = nrm;
+                            let col = shade(Vec3::new(a[0], a[1], a[2]) / a[3], nrm, view);
+                            let px = &mut rgb[3 * p..3 * p + 3];
+                            for k in 0..3 {
+                                px[k] = ((col[k].clamp(0.0, 1.0) * 255.0 + 0.5) as u8).max(1);
+                            }
                         }
-                        normal[p] = nrm;
-                        let col = shade(Vec3::new(a[0], a[1], a[2]) / a[3], nrm, view);
-                        for k in 0..3 {
-                            px[k] = (col[k].clamp(0.0, 1.0) * 255.0).round().max(1.0) as u8;
-                        }
-                    } else {
-                        px.copy_from_slice(&[0, 0, 0]);
-                        depth[p] = f32::INFINITY;
-                        normal[p] = Vec3::ZERO;
                     }
                 }
             });

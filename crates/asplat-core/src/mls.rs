@@ -19,6 +19,8 @@
 //! or ill conditioned (a Cholesky pivot below 1e-9 of the largest diagonal
 //! entry, or fewer neighbours than coefficients), the degree is lowered one
 //! step at a time, down to a plane (degree 1) and finally a constant height;
+//! so is a fit steeper than 72° against its plane at the edge of its support
+//! (`slope_is_sane`: a neighbourhood that leaves a direction unconstrained);
 //! [`PolyFit::degree`] says what was fitted, and the stored coefficient
 //! array is zero-padded to the splat set's degree, so the splat is still
 //! exact for what it fitted.
@@ -211,7 +213,7 @@ pub fn fit_poly(
                     a[s][r] = a[r][s];
                 }
             }
-            if cholesky_solve(&mut a, &mut b, k, PIVOT_TOL) {
+            if cholesky_solve(&mut a, &mut b, k, PIVOT_TOL) && slope_is_sane(m, &b) {
                 // residual in scaled units
                 let mut r2 = 0.0;
                 let mut wsum = 0.0;
@@ -265,6 +267,23 @@ pub fn exp_neg_f32(x: f32) -> f32 {
             + y * (0.5
                 + y * (1.0 / 6.0 + y * (1.0 / 24.0 + y * (1.0 / 120.0 + y * (1.0 / 720.0))))));
     p * f32::from_bits(((n + 127) as u32) << 23)
+}
+
+/// Largest slope |∇g| the fitted patch may reach on the edge of its
+/// support (radius 1.5 h): 3, about 72° from the MLS plane.
+pub const MAX_SLOPE: f64 = 3.0;
+
+/// A fit whose patch stands steeper than [`MAX_SLOPE`] against its own
+/// reference plane somewhere on the edge of its support is rejected (and
+/// the degree lowered): it comes from a neighbourhood that leaves a
+/// direction unconstrained (a thin part, a tip, points nearly on a line),
+/// and would draw a long blade far off the surface.
+fn slope_is_sane(m: usize, b: &[f64; MAX_COEFFS]) -> bool {
+    (0..16).all(|i| {
+        let a = i as f64 / 16.0 * std::f64::consts::TAU;
+        let (_, gu, gv) = poly::eval_grad(m, b, 1.5 * a.cos(), 1.5 * a.sin());
+        (gu * gu + gv * gv).sqrt() <= MAX_SLOPE
+    })
 }
 
 /// Plane, h and polynomial at `center` in one call.

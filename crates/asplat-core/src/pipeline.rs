@@ -66,6 +66,10 @@ pub struct FitConfig {
 /// smaller k (or s < 1) for more, smaller, more local splats.
 pub const DEFAULT_K: usize = 100;
 
+/// Largest weighted RMS residual of a splat's fit, as a fraction of its h,
+/// before its neighbourhood is halved (see the pipeline's splat fit).
+pub const ADAPT_RESIDUAL: f64 = 0.05;
+
 /// Default neighbourhood size of the per-point normals (as PCL, CGAL and
 /// Open3D use for normal estimation).
 pub const DEFAULT_K_NORMAL: usize = 16;
@@ -297,7 +301,7 @@ pub fn fit_cloud(
     // Neighbours whose oriented normal faces away from point i's are left
     // out of its fit: on a sheet thinner than the neighbourhood (an ear, a
     // plate) they belong to the other side.
-    let splat_nbrs = |i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>| {
+    let splat_nbrs = |i: usize, k_fit: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>| {
         if k_fit < stride {
             nb.clear();
             nb.extend(
@@ -321,21 +325,39 @@ pub fn fit_cloud(
                     nb: &mut Vec<Neighbor>,
                     buf: &mut Vec<DVec3>|
      -> Option<(Frame, f64, PolyFit, [u8; 3])> {
-        splat_nbrs(i, nb, buf);
+        // Adaptive support: the patch must represent its neighbourhood to
+        // within 5 % of h (weighted RMS residual); where it cannot (detail
+        // finer than the neighbourhood, a fold, a thin part), the
+        // neighbourhood is halved, down to k_normal. This is the local
+        // feature size adapting to the data, so a coarse scan of a detailed
+        // model gets smaller splats where it needs them.
         let p = pos[i].as_dvec3();
-        // the same neighbourhood as the per-point normals: reuse that plane
-        let (frame, h) = if k_fit + 1 == stride {
-            frames.get(pos, i)?
-        } else {
-            let plane = mls::fit_plane(p, buf)?;
-            let mut frame = plane.frame;
-            let ni = frames.normals[i].as_dvec3();
-            if ni.length_squared() > 0.0 && frame.n.dot(ni) < 0.0 {
-                frame = Frame::from_normal(frame.origin, -frame.n);
+        let mut k_try = k_fit;
+        let (frame, h, fit) = loop {
+            splat_nbrs(i, k_try, nb, buf);
+            // the same neighbourhood as the per-point normals: reuse that plane
+            let (frame, h) = if k_try + 1 == stride {
+                frames.get(pos, i)?
+            } else {
+                match mls::fit_plane(p, buf) {
+                    Some(plane) => {
+                        let mut frame = plane.frame;
+                        let ni = frames.normals[i].as_dvec3();
+                        if ni.length_squared() > 0.0 && frame.n.dot(ni) < 0.0 {
+                            frame = Frame::from_normal(frame.origin, -frame.n);
+                        }
+                        (frame, plane.h)
+                    }
+                    None => frames.get(pos, i)?,
+                }
+            };
+            let fit = mls::fit_poly(&frame, h, p, buf, cfg.degree);
+            let smaller = (k_try / 2).max(cfg.k_normal.min(k_fit));
+            if fit.rms <= ADAPT_RESIDUAL * h || smaller >= k_try {
+                break (frame, h, fit);
             }
-            (frame, plane.h)
+            k_try = smaller;
         };
-        let fit = mls::fit_poly(&frame, h, p, buf, cfg.degree);
         // colour: Gaussian-weighted mean of the neighbours' colours
         let color = match cloud.colors.as_ref() {
             None => [0; 3],

@@ -185,6 +185,23 @@ pub fn solve(c: &[f64]) -> Roots {
 /// than Ferrari's quartic against the oracle (`tests/solver_oracle.rs`).
 pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
     let mut out = Roots::default();
+    first_root_in(c, lo, hi, 1e-14, |x| {
+        out.push(x);
+        false
+    });
+    out
+}
+
+/// Walks the roots of `c` in [lo, hi] in ascending order (as [`roots_in`]
+/// finds them, to relative precision `tol`) and stops at the first one
+/// `take` accepts, which it returns.
+pub fn first_root_in(
+    c: &[f64],
+    lo: f64,
+    hi: f64,
+    tol: f64,
+    mut take: impl FnMut(f64) -> bool,
+) -> Option<f64> {
     let m = c.len() - 1;
     let f = eval_deriv(c);
     let mut knots = [0.0f64; 6];
@@ -192,8 +209,11 @@ pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
     knots[nk] = lo;
     nk += 1;
     if m >= 2 {
-        let d: Vec<f64> = (1..=m).map(|i| i as f64 * c[i]).collect();
-        for &x in solve_closed(&d).as_slice() {
+        let mut d = [0.0f64; 4];
+        for i in 1..=m.min(4) {
+            d[i - 1] = i as f64 * c[i];
+        }
+        for &x in closed(&d[..m], false).as_slice() {
             if x > lo && x < hi {
                 knots[nk] = x;
                 nk += 1;
@@ -209,8 +229,8 @@ pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
             .sum()
     };
     let mut fa = f(knots[0]).0;
-    if fa == 0.0 {
-        out.push(knots[0]);
+    if fa == 0.0 && take(knots[0]) {
+        return Some(knots[0]);
     }
     for k in 1..nk {
         let (a, b) = (knots[k - 1], knots[k]);
@@ -232,26 +252,32 @@ pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
                 }
                 let nx = if dx != 0.0 { x - fx / dx } else { f64::NAN };
                 let nx = if nx > l && nx < h { nx } else { 0.5 * (l + h) };
-                if (nx - x).abs() <= 1e-14 * (1.0 + x.abs()) || (h - l) <= 1e-14 * (1.0 + x.abs()) {
+                if (nx - x).abs() <= tol * (1.0 + x.abs()) || (h - l) <= tol * (1.0 + x.abs()) {
                     x = nx;
                     break;
                 }
                 x = nx;
             }
-            out.push(x);
-        } else if fb == 0.0 {
-            out.push(b);
-        } else if k < nk - 1 && fb.abs() <= 1e-9 * mag(b) {
-            // touching the axis at a critical point: a double root
-            out.push(b);
+            if take(x) {
+                return Some(x);
+            }
+        } else if (fb == 0.0 || (k < nk - 1 && fb.abs() <= 1e-9 * mag(b))) && take(b) {
+            // a root at the knot; at a critical point, a double root
+            return Some(b);
         }
         fa = fb;
     }
-    out
+    None
 }
 
 /// The closed forms alone (see the module doc), polished, verified.
 pub fn solve_closed(c: &[f64]) -> Roots {
+    closed(c, true)
+}
+
+/// The closed forms; `verify` polishes and drops candidates that are no
+/// roots (the critical points of `first_root_in` need neither).
+fn closed(c: &[f64], verify: bool) -> Roots {
     let mut m = c.len() - 1;
     let scale = c.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     let mut out = Roots::default();
@@ -268,6 +294,10 @@ pub fn solve_closed(c: &[f64]) -> Roots {
         2 => quadratic(c[0], c[1], c[2], &mut out),
         3 => cubic_normalised(c[2] / c[3], c[1] / c[3], c[0] / c[3], &mut out),
         _ => quartic_ferrari(c[3] / c[4], c[2] / c[4], c[1] / c[4], c[0] / c[4], &mut out),
+    }
+    if !verify {
+        out.sort();
+        return out;
     }
     for i in 0..out.len {
         out.t[i] = polish(c, out.t[i]);

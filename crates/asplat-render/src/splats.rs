@@ -328,8 +328,12 @@ pub fn intersect_local_before(
     }
     f[0] -= p0.z as f64;
     f[1] -= dd.z as f64;
-    let rs = roots::roots_in(&f[..=m], -1.0 - 1e-5, 1.0 + 1e-5);
-    rs.as_slice().iter().find_map(|&s| accept(s as f32))
+    let mut found = None;
+    roots::first_root_in(&f[..=m], -1.0 - 1e-5, 1.0 + 1e-5, 1e-9, |s| {
+        found = accept(s as f32);
+        found.is_some()
+    });
+    found
 }
 
 /// Eight rays against one splat of degree ≤ 2 at once (SIMD): the local
@@ -583,6 +587,9 @@ impl SplatRenderer {
                     c[i] = (s.coeffs[i] as f64 * (r as f64).powi(a as i32 + b as i32 - 1)) as f32;
                     hb += c[i].abs();
                 }
+                // the fit keeps slopes below 72°, so a patch never needs a
+                // slab taller than ~its radius; cap the bound as a safety net
+                let hb = hb.min(3.0);
                 Packed {
                     origin: s.origin,
                     u: s.u,

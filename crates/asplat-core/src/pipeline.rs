@@ -325,8 +325,9 @@ pub fn fit_cloud(
                     nb: &mut Vec<Neighbor>,
                     buf: &mut Vec<DVec3>|
      -> Option<(Frame, f64, PolyFit, [u8; 3])> {
-        // Adaptive support: the patch must represent its neighbourhood to
-        // within 5 % of h (weighted RMS residual); where it cannot (detail
+        // Adaptive support (degrees 2–4): the patch must represent its
+        // neighbourhood to within 5 % of h (weighted RMS residual); where it
+        // cannot (detail
         // finer than the neighbourhood, a fold, a thin part), the
         // neighbourhood is halved, down to k_normal. This is the local
         // feature size adapting to the data, so a coarse scan of a detailed
@@ -353,7 +354,10 @@ pub fn fit_cloud(
             };
             let fit = mls::fit_poly(&frame, h, p, buf, cfg.degree);
             let smaller = (k_try / 2).max(cfg.k_normal.min(k_fit));
-            if fit.rms <= ADAPT_RESIDUAL * h || smaller >= k_try {
+            // planes (degree 1) keep the paper's fixed support: a plane's
+            // residual over a curved neighbourhood is large by nature, and
+            // its splat size is what s is for
+            if cfg.degree < 2 || fit.rms <= ADAPT_RESIDUAL * h || smaller >= k_try {
                 break (frame, h, fit);
             }
             k_try = smaller;

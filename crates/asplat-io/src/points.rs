@@ -25,6 +25,19 @@ pub fn clean_normals(normals: Vec<Vec3>) -> Option<Vec<Vec3>> {
     any.then_some(out)
 }
 
+/// Text colours to 8 bits: values all within [0, 1] are taken as unit
+/// floats, anything else as 0–255.
+fn colors_to_u8(col: &[[f64; 3]]) -> Vec<[u8; 3]> {
+    let scale = if col.iter().all(|c| c.iter().all(|v| *v <= 1.0)) {
+        255.0
+    } else {
+        1.0
+    };
+    col.iter()
+        .map(|c| c.map(|v| (v * scale).round().clamp(0.0, 255.0) as u8))
+        .collect()
+}
+
 fn color_scale(ty: Scalar) -> f64 {
     match ty {
         Scalar::U8 | Scalar::I8 => 1.0,
@@ -237,16 +250,7 @@ pub fn read_xyz<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
         cloud.normals = clean_normals(nrm);
     }
     if !col.is_empty() {
-        let scale = if col.iter().all(|c| c.iter().all(|v| *v <= 1.0)) {
-            255.0
-        } else {
-            1.0
-        };
-        cloud.colors = Some(
-            col.iter()
-                .map(|c| c.map(|v| (v * scale).round().clamp(0.0, 255.0) as u8))
-                .collect(),
-        );
+        cloud.colors = Some(colors_to_u8(&col));
     }
     Ok(cloud)
 }
@@ -336,16 +340,7 @@ pub fn read_obj<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
         cloud.normals = clean_normals(nrm);
     }
     if col.len() == cloud.len() {
-        let scale = if col.iter().all(|c| c.iter().all(|v| *v <= 1.0)) {
-            255.0
-        } else {
-            1.0
-        };
-        cloud.colors = Some(
-            col.iter()
-                .map(|c| c.map(|v| (v * scale).round().clamp(0.0, 255.0) as u8))
-                .collect(),
-        );
+        cloud.colors = Some(colors_to_u8(&col));
     }
     Ok(cloud)
 }

@@ -336,6 +336,27 @@ pub fn intersect_local_before(
     found
 }
 
+/// The local ray directions `row + (x + l) · step` of eight pixels, by axis.
+#[inline]
+fn lane_dirs(row: Vec3, step: Vec3, x: f32) -> (wide::f32x8, wide::f32x8, wide::f32x8) {
+    use wide::f32x8;
+    let xs = f32x8::new([
+        x,
+        x + 1.0,
+        x + 2.0,
+        x + 3.0,
+        x + 4.0,
+        x + 5.0,
+        x + 6.0,
+        x + 7.0,
+    ]);
+    (
+        f32x8::splat(row.x) + xs * f32x8::splat(step.x),
+        f32x8::splat(row.y) + xs * f32x8::splat(step.y),
+        f32x8::splat(row.z) + xs * f32x8::splat(step.z),
+    )
+}
+
 /// Eight rays against one splat of degree ≤ 2 at once (SIMD): the local
 /// rays `row + (x + l) · step` for l = 0..8 from `o`. Returns, per lane, the
 /// hit (t, u, v) in `out` and two masks: lanes that hit (nearest root with
@@ -356,19 +377,7 @@ pub fn quadric8(
     t_max: &[f32; 8],
 ) -> (u32, u32, [[f32; 8]; 3]) {
     use wide::{f32x8, CmpGe, CmpGt, CmpLe, CmpLt};
-    let xs = f32x8::new([
-        x,
-        x + 1.0,
-        x + 2.0,
-        x + 3.0,
-        x + 4.0,
-        x + 5.0,
-        x + 6.0,
-        x + 7.0,
-    ]);
-    let dx = f32x8::splat(row.x) + xs * f32x8::splat(step.x);
-    let dy = f32x8::splat(row.y) + xs * f32x8::splat(step.y);
-    let dz = f32x8::splat(row.z) + xs * f32x8::splat(step.z);
+    let (dx, dy, dz) = lane_dirs(row, step, x);
     let sp = |v: f32| f32x8::splat(v);
     let steep = dz.abs().cmp_gt(sp(1e-3) * (dx.abs() + dy.abs() + dz.abs()));
     let dzs = steep.blend(dz, sp(1.0));
@@ -424,19 +433,7 @@ pub fn quadric8(
 #[inline]
 fn cylinder_mask(pr: &Prep, hb: f32, row: Vec3, x: f32) -> u32 {
     use wide::{f32x8, CmpEq, CmpGe, CmpLe, CmpLt};
-    let xs = f32x8::new([
-        x,
-        x + 1.0,
-        x + 2.0,
-        x + 3.0,
-        x + 4.0,
-        x + 5.0,
-        x + 6.0,
-        x + 7.0,
-    ]);
-    let dx = f32x8::splat(row.x) + xs * f32x8::splat(pr.dx.x);
-    let dy = f32x8::splat(row.y) + xs * f32x8::splat(pr.dx.y);
-    let dz = f32x8::splat(row.z) + xs * f32x8::splat(pr.dx.z);
+    let (dx, dy, dz) = lane_dirs(row, pr.dx, x);
     let (ox, oy, oz) = (
         f32x8::splat(pr.o.x),
         f32x8::splat(pr.o.y),

@@ -327,6 +327,16 @@ pub fn run(a: BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// The 512² camera of a view (azimuth, elevation) framing (lo, hi).
+fn view_cam(lo: glam::Vec3, hi: glam::Vec3, az: f32, el: f32) -> Camera {
+    let view = View {
+        azimuth: az,
+        elevation: el,
+        ..View::default()
+    };
+    Camera::framing(lo, hi, &view, 512, 512)
+}
+
 /// The shared models' table: hole-free fits of degree 1–3 at s = 1, linear
 /// at s = 0.25 and LOP at 5 and 10 %, each with its error figures, and
 /// rendered at 512² from three views against the mesh reference.
@@ -358,17 +368,7 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
         let refs: Vec<Image> = views
             .iter()
             .map(|&(az, el)| {
-                let cam = Camera::framing(
-                    lo,
-                    hi,
-                    &View {
-                        azimuth: az,
-                        elevation: el,
-                        ..View::default()
-                    },
-                    512,
-                    512,
-                );
+                let cam = view_cam(lo, hi, az, el);
                 render_mesh(
                     &cloud.positions,
                     &normals,
@@ -402,17 +402,7 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
             let (mut ms, mut psnr, mut ssim, mut holes) =
                 (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             for (k, &(az, el)) in views.iter().enumerate() {
-                let cam = Camera::framing(
-                    lo,
-                    hi,
-                    &View {
-                        azimuth: az,
-                        elevation: el,
-                        ..View::default()
-                    },
-                    512,
-                    512,
-                );
+                let cam = view_cam(lo, hi, az, el);
                 let (t, _) = timed(frames, || {
                     r.render(&cam, &RenderConfig::default(), &mut img)
                 });

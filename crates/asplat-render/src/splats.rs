@@ -426,6 +426,138 @@ pub fn quadric8(
     )
 }
 
+/// Eight rays against one cubic splat at once (SIMD). Fitted cubics are
+/// quadrics plus a small cubic term, so the quadric part's root (as in
+/// [`quadric8`]) is polished by three Newton steps on the full cubic
+/// F(s) = g′(p₀ + s d) − s d_z. A lane is reported only if the polished
+/// point is a root (|F| ≤ 1e-5 against F's terms), lies in the disc, in
+/// 0 ≤ t ≤ t_max, and F keeps one sign from the ray's entry into the disc
+/// up to just before it (no earlier crossing). A lane is a sure miss if the
+/// ray misses the disc or F keeps one sign over its whole stretch in it
+/// (checked at the ends and the critical points between). The lanes that
+/// are neither are returned as unsure, for the exact scalar path.
+#[inline]
+pub fn cubic8(
+    c: &[f32; MAX_COEFFS],
+    pr_o: Vec3,
+    row: Vec3,
+    step: Vec3,
+    x: f32,
+    t_max: &[f32; 8],
+) -> (u32, u32, [[f32; 8]; 3]) {
+    use wide::{f32x8, CmpGe, CmpGt, CmpLe, CmpLt};
+    let o = pr_o;
+    let (dx, dy, dz) = lane_dirs(row, step, x);
+    let sp = |v: f32| f32x8::splat(v);
+    let zero = f32x8::ZERO;
+    let steep = dz.abs().cmp_gt(sp(1e-3) * (dx.abs() + dy.abs() + dz.abs()));
+    let dzs = steep.blend(dz, sp(1.0));
+    let tc = sp(-o.z) / dzs;
+    let ux = sp(o.x) + dx * tc;
+    let vx = sp(o.y) + dy * tc;
+    let k: [f32x8; 10] = std::array::from_fn(|i| sp(c[i]));
+    let (ux2, vx2, dx2, dy2) = (ux * ux, vx * vx, dx * dx, dy * dy);
+    // quadric part
+    let q0 = k[0] + k[1] * ux + k[2] * vx + k[3] * ux2 + k[4] * ux * vx + k[5] * vx2;
+    let q1 = k[1] * dx
+        + k[2] * dy
+        + sp(2.0) * k[3] * ux * dx
+        + k[4] * (ux * dy + dx * vx)
+        + sp(2.0) * k[5] * vx * dy
+        - dz;
+    let q2 = k[3] * dx2 + k[4] * dx * dy + k[5] * dy2;
+    // cubic additions
+    let a0 = q0 + k[6] * ux2 * ux + k[7] * ux2 * vx + k[8] * ux * vx2 + k[9] * vx2 * vx;
+    let a1 = q1
+        + sp(3.0) * k[6] * ux2 * dx
+        + k[7] * (ux2 * dy + sp(2.0) * ux * dx * vx)
+        + k[8] * (dx * vx2 + sp(2.0) * ux * vx * dy)
+        + sp(3.0) * k[9] * vx2 * dy;
+    let a2 = q2
+        + sp(3.0) * k[6] * ux * dx2
+        + k[7] * (sp(2.0) * ux * dx * dy + dx2 * vx)
+        + k[8] * (ux * dy2 + sp(2.0) * dx * vx * dy)
+        + sp(3.0) * k[9] * vx * dy2;
+    let a3 = k[6] * dx2 * dx + k[7] * dx2 * dy + k[8] * dx * dy2 + k[9] * dy2 * dy;
+    let f = |s: f32x8| ((a3 * s + a2) * s + a1) * s + a0;
+    let fd = |s: f32x8| (sp(3.0) * a3 * s + sp(2.0) * a2) * s + a1;
+    // the quadric root nearest the eye in the disc, as a start
+    let linear = q2.abs().cmp_le(sp(1e-6) * (q1.abs() + q0.abs()));
+    let disc = q1 * q1 - sp(4.0) * q2 * q0;
+    let sq = disc.max(zero).sqrt();
+    let qq = sp(-0.5) * (q1 + q1.cmp_lt(zero).blend(-sq, sq));
+    let lin_root = -q0 / q1;
+    let r0 = linear.blend(lin_root, qq / q2);
+    let r1 = linear.blend(lin_root, q0 / qq);
+    let (lo, hi) = (r0.min(r1), r0.max(r1));
+    let inside = |s: f32x8| {
+        let (u, v) = (ux + s * dx, vx + s * dy);
+        (u * u + v * v).cmp_le(sp(1.0)) & (tc + s).cmp_ge(zero)
+    };
+    let real = linear | disc.cmp_ge(zero);
+    let start_ok = real & (inside(lo) | inside(hi));
+    let mut sv = inside(lo).blend(lo, hi);
+    for _ in 0..3 {
+        let d = fd(sv);
+        sv = d.abs().cmp_gt(zero).blend(sv - f(sv) / d, sv);
+    }
+    let t = tc + sv;
+    let u = ux + sv * dx;
+    let v = vx + sv * dy;
+    let mag = a0.abs() + (a1 * sv).abs() + (a2 * sv * sv).abs() + (a3 * sv * sv * sv).abs();
+    let is_root = f(sv).abs().cmp_le(sp(1e-5) * (mag + sp(1e-6)));
+    // no earlier crossing: F at the disc entry has the sign F has just before sv
+    let qa = dx2 + dy2;
+    let qb = sp(2.0) * (ux * dx + vx * dy);
+    let qc = ux2 + vx2 - sp(1.0);
+    let cd = qb * qb - sp(4.0) * qa * qc;
+    let csq = cd.max(zero).sqrt();
+    let cq = sp(-0.5) * (qb + qb.cmp_lt(zero).blend(-csq, csq));
+    let entry = (cq / qa).min(qc / cq).max(-tc);
+    let before = sv - sp(1e-3) * (sv - entry).abs();
+    let fe = f(entry);
+    // F′'s roots: where F could turn back across zero before sv
+    let (ca, cb) = (sp(3.0) * a3, sp(2.0) * a2);
+    let dd = cb * cb - sp(4.0) * ca * a1;
+    let dsq = dd.max(zero).sqrt();
+    let dq = sp(-0.5) * (cb + cb.cmp_lt(zero).blend(-dsq, dsq));
+    let lin_d = ca.abs().cmp_le(sp(1e-7) * (cb.abs() + a1.abs()));
+    let (e0, e1) = (
+        lin_d.blend(-a1 / cb, dq / ca),
+        lin_d.blend(-a1 / cb, a1 / dq),
+    );
+    let crit_real = lin_d | dd.cmp_ge(zero);
+    let clear = |e: f32x8| {
+        let between = crit_real & e.cmp_gt(entry) & e.cmp_lt(before);
+        // a critical point in between is harmless if F keeps its sign there
+        !between | (f(e) * fe).cmp_gt(zero)
+    };
+    let monotone_before = (fe * f(before)).cmp_gt(zero) & clear(e0) & clear(e1);
+    let tmax = f32x8::new(*t_max);
+    let hit = steep
+        & start_ok
+        & is_root
+        & monotone_before
+        & (u * u + v * v).cmp_le(sp(1.0 + 1e-5))
+        & t.cmp_ge(zero)
+        & t.cmp_le(tmax);
+    // a sure miss: the ray misses the disc, or F keeps one sign over the
+    // whole stretch in the disc (ends and critical points in between)
+    let exit = (cq / qa).max(qc / cq).min(tmax - tc);
+    let in_disc = cd.cmp_ge(zero) & entry.cmp_le(exit);
+    let fx = f(exit);
+    let keeps = |e: f32x8| {
+        let between = crit_real & e.cmp_gt(entry) & e.cmp_lt(exit);
+        !between | (f(e) * fe).cmp_gt(zero)
+    };
+    let miss = steep & (!in_disc | ((fe * fx).cmp_gt(zero) & keeps(e0) & keeps(e1)));
+    (
+        hit.move_mask() as u32,
+        (!(hit | miss)).move_mask() as u32,
+        [t.to_array(), u.to_array(), v.to_array()],
+    )
+}
+
 /// Which of the eight pixels x .. x+7 of a row (local ray `row + x · dx`)
 /// can hit the splat: the ray meets the cylinder u² + v² ≤ 1 inside the
 /// slab |w| ≤ hb at t ≥ 0. Conservative (lanes where the ray is almost
@@ -465,6 +597,65 @@ fn cylinder_mask(pr: &Prep, hb: f32, row: Vec3, x: f32) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn simd_cubics_agree_with_the_scalar_path() {
+        let mut seed = 11u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+        };
+        let (mut agree, mut total, mut hits, mut decided) = (0, 0, 0usize, 0usize);
+        for _ in 0..20_000 {
+            let mut c = [0.0f32; MAX_COEFFS];
+            for (i, ci) in c.iter_mut().enumerate().take(10) {
+                *ci = rnd()
+                    * if i < 3 {
+                        0.1
+                    } else if i < 6 {
+                        0.3
+                    } else {
+                        0.15
+                    };
+            }
+            let hb: f32 = c.iter().map(|x| x.abs()).sum();
+            let o = Vec3::new(3.0 * rnd(), 3.0 * rnd(), 5.0 + 20.0 * rnd().abs());
+            let row = Vec3::new(-o.x + 0.5 * rnd(), -o.y + 0.5 * rnd(), -o.z) / o.length();
+            let step = Vec3::new(0.01 * rnd(), 0.01 * rnd(), 0.002 * rnd());
+            let (hit, unsure, r) = cubic8(&c, o, row, step, 0.0, &[f32::INFINITY; 8]);
+            for l in 0..8 {
+                if unsure & (1 << l) != 0 {
+                    continue; // left to the exact path
+                }
+                decided += 1;
+                total += 1;
+                let d = row + step * l as f32;
+                let want = intersect_local(3, &c, hb, o, d, o.x * o.x + o.y * o.y - 1.0);
+                let got = (hit & (1 << l) != 0).then_some(r[0][l]);
+                hits += got.is_some() as usize;
+                match (want, got) {
+                    (Some(w), Some(g)) if (w.t - g).abs() <= 1e-3 * (1.0 + w.t) => agree += 1,
+                    (None, None) => agree += 1,
+                    // the two forms may disagree right at the rim
+                    (Some(w), None) if w.u * w.u + w.v * w.v > 0.999 => agree += 1,
+                    (None, Some(_)) if r[1][l].powi(2) + r[2][l].powi(2) > 0.999 => agree += 1,
+                    _ => {}
+                }
+            }
+        }
+        assert!(
+            hits > decided / 10,
+            "{hits} quick hits of {decided} decided lanes: the test must hit"
+        );
+        assert_eq!(
+            agree,
+            total,
+            "{} of {total} decided lanes disagree",
+            total - agree
+        );
+    }
 
     #[test]
     fn simd_quadrics_agree_with_the_scalar_path() {
@@ -839,13 +1030,27 @@ impl SplatRenderer {
                             // exact SIMD quadrics for degree ≤ 2; the others (and
                             // lanes nearly parallel to the plane) go one by one
                             // after a SIMD cylinder/slab pre-test
-                            let (fast, slow, res) = if m <= 2 {
+                            let (fast, slow, res) = if m <= 3 {
                                 let mut tmax = [f32::INFINITY; 8];
                                 tmax[..lanes]
                                     .copy_from_slice(&work.zbuf[row_pix + x..row_pix + x + lanes]);
-                                let (hit, unsure, r) =
-                                    quadric8(&s.c, pr.o, dy, pr.dx, x as f32, &tmax);
-                                (hit & live, unsure & live, r)
+                                if m <= 2 {
+                                    let (hit, unsure, r) =
+                                        quadric8(&s.c, pr.o, dy, pr.dx, x as f32, &tmax);
+                                    (hit & live, unsure & live, r)
+                                } else {
+                                    // lanes the quick cubic leaves open go to the
+                                    // exact path if the cylinder test passes
+                                    let (hit, open, r) =
+                                        cubic8(&s.c, pr.o, dy, pr.dx, x as f32, &tmax);
+                                    let open = open & live;
+                                    let slow = if open != 0 {
+                                        cylinder_mask(pr, s.hb, dy, x as f32) & open
+                                    } else {
+                                        0
+                                    };
+                                    (hit & live, slow, r)
+                                }
                             } else {
                                 (
                                     0,

@@ -176,6 +176,18 @@ pub fn fit_poly(
     nbrs: &[DVec3],
     degree: usize,
 ) -> PolyFit {
+    fit_poly_with(frame, h, weight_center, nbrs, degree, true)
+}
+
+/// [`fit_poly`], with the residual pass optional (`rms` is 0 without it).
+pub fn fit_poly_with(
+    frame: &Frame,
+    h: f64,
+    weight_center: DVec3,
+    nbrs: &[DVec3],
+    degree: usize,
+    with_rms: bool,
+) -> PolyFit {
     let inv_h = 1.0 / h;
     // local scaled coordinates and weights, computed once for all degrees
     let mut local = [(0.0f64, 0.0f64, 0.0f64, 0.0f64); 512];
@@ -217,10 +229,12 @@ pub fn fit_poly(
                 // residual in scaled units
                 let mut r2 = 0.0;
                 let mut wsum = 0.0;
-                for &(u, v, f, w) in pts.iter() {
-                    let e = poly::eval(m, &b, u, v) - f;
-                    r2 += w * e * e;
-                    wsum += w;
+                if with_rms {
+                    for &(u, v, f, w) in pts.iter() {
+                        let e = poly::eval(m, &b, u, v) - f;
+                        r2 += w * e * e;
+                        wsum += w;
+                    }
                 }
                 let mut coeffs = [0.0f64; MAX_COEFFS];
                 poly::unscale(m, &b, h, &mut coeffs);
@@ -279,10 +293,25 @@ pub const MAX_SLOPE: f64 = 3.0;
 /// direction unconstrained (a thin part, a tip, points nearly on a line),
 /// and would draw a long blade far off the surface.
 fn slope_is_sane(m: usize, b: &[f64; MAX_COEFFS]) -> bool {
-    (0..16).all(|i| {
-        let a = i as f64 / 16.0 * std::f64::consts::TAU;
-        let (_, gu, gv) = poly::eval_grad(m, b, 1.5 * a.cos(), 1.5 * a.sin());
-        (gu * gu + gv * gv).sqrt() <= MAX_SLOPE
+    static RING: std::sync::LazyLock<[(f64, f64); 16]> = std::sync::LazyLock::new(|| {
+        std::array::from_fn(|i| {
+            let a = i as f64 / 16.0 * std::f64::consts::TAU;
+            (1.5 * a.cos(), 1.5 * a.sin())
+        })
+    });
+    let limit = MAX_SLOPE * MAX_SLOPE;
+    RING.iter().all(|&(u, v)| {
+        let (gu, gv) = if m <= 2 {
+            // a quadric's gradient, written out
+            (
+                b[1] + 2.0 * b[3] * u + b[4] * v,
+                b[2] + b[4] * u + 2.0 * b[5] * v,
+            )
+        } else {
+            let (_, gu, gv) = poly::eval_grad(m, b, u, v);
+            (gu, gv)
+        };
+        gu * gu + gv * gv <= limit
     })
 }
 

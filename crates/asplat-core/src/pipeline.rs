@@ -352,8 +352,12 @@ pub fn fit_cloud(
                     None => frames.get(pos, i)?,
                 }
             };
-            let fit = mls::fit_poly(&frame, h, p, buf, cfg.degree);
             let smaller = (k_try / 2).max(cfg.k_normal.min(k_fit));
+            // the residual decides the support below and the hole-free
+            // discard tolerance; --all at the smallest support needs neither
+            let need_rms =
+                !matches!(cfg.selection, Selection::All) || (cfg.degree >= 2 && smaller < k_try);
+            let fit = mls::fit_poly_with(&frame, h, p, buf, cfg.degree, need_rms);
             // planes (degree 1) keep the paper's fixed support: a plane's
             // residual over a curved neighbourhood is large by nature, and
             // its splat size is what s is for

@@ -598,41 +598,36 @@ fn cylinder_mask(pr: &Prep, hb: f32, row: Vec3, x: f32) -> u32 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn simd_cubics_agree_with_the_scalar_path() {
-        let mut seed = 11u64;
+    type Kernel =
+        fn(&[f32; MAX_COEFFS], Vec3, Vec3, Vec3, f32, &[f32; 8]) -> (u32, u32, [[f32; 8]; 3]);
+
+    /// A SIMD kernel against the scalar (oracle-tested) path on random
+    /// patches of degree `m` and rays: every lane it settles must agree.
+    fn simd_agrees(m: usize, kernel: Kernel, scale: impl Fn(usize) -> f32, mut seed: u64) {
         let mut rnd = || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             ((seed >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
         };
-        let (mut agree, mut total, mut hits, mut decided) = (0, 0, 0usize, 0usize);
+        let (mut agree, mut total, mut hits) = (0, 0, 0usize);
         for _ in 0..20_000 {
             let mut c = [0.0f32; MAX_COEFFS];
-            for (i, ci) in c.iter_mut().enumerate().take(10) {
-                *ci = rnd()
-                    * if i < 3 {
-                        0.1
-                    } else if i < 6 {
-                        0.3
-                    } else {
-                        0.15
-                    };
+            for (i, ci) in c.iter_mut().enumerate().take(num_coeffs(m)) {
+                *ci = rnd() * scale(i);
             }
             let hb: f32 = c.iter().map(|x| x.abs()).sum();
             let o = Vec3::new(3.0 * rnd(), 3.0 * rnd(), 5.0 + 20.0 * rnd().abs());
             let row = Vec3::new(-o.x + 0.5 * rnd(), -o.y + 0.5 * rnd(), -o.z) / o.length();
             let step = Vec3::new(0.01 * rnd(), 0.01 * rnd(), 0.002 * rnd());
-            let (hit, unsure, r) = cubic8(&c, o, row, step, 0.0, &[f32::INFINITY; 8]);
+            let (hit, unsure, r) = kernel(&c, o, row, step, 0.0, &[f32::INFINITY; 8]);
             for l in 0..8 {
                 if unsure & (1 << l) != 0 {
                     continue; // left to the exact path
                 }
-                decided += 1;
                 total += 1;
                 let d = row + step * l as f32;
-                let want = intersect_local(3, &c, hb, o, d, o.x * o.x + o.y * o.y - 1.0);
+                let want = intersect_local(m, &c, hb, o, d, o.x * o.x + o.y * o.y - 1.0);
                 let got = (hit & (1 << l) != 0).then_some(r[0][l]);
                 hits += got.is_some() as usize;
                 match (want, got) {
@@ -646,61 +641,38 @@ mod tests {
             }
         }
         assert!(
-            hits > decided / 10,
-            "{hits} quick hits of {decided} decided lanes: the test must hit"
+            hits > total / 10,
+            "degree {m}: {hits} hits of {total} settled lanes: the test must hit"
         );
         assert_eq!(
             agree,
             total,
-            "{} of {total} decided lanes disagree",
+            "degree {m}: {} of {total} settled lanes disagree",
             total - agree
         );
     }
 
     #[test]
     fn simd_quadrics_agree_with_the_scalar_path() {
-        let mut seed = 3u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
-        };
-        let (mut agree, mut total, mut hits) = (0, 0, 0usize);
-        for _ in 0..20_000 {
-            let mut c = [0.0f32; MAX_COEFFS];
-            for ci in c.iter_mut().take(6) {
-                *ci = 0.3 * rnd();
-            }
-            let hb: f32 = c.iter().map(|x| x.abs()).sum();
-            let o = Vec3::new(3.0 * rnd(), 3.0 * rnd(), 5.0 + 20.0 * rnd().abs());
-            let row = Vec3::new(-o.x + 0.5 * rnd(), -o.y + 0.5 * rnd(), -o.z) / o.length();
-            let step = Vec3::new(0.01 * rnd(), 0.01 * rnd(), 0.002 * rnd());
-            let (hit, unsure, r) = quadric8(&c, o, row, step, 0.0, &[f32::INFINITY; 8]);
-            for l in 0..8 {
-                if unsure & (1 << l) != 0 {
-                    continue;
+        simd_agrees(2, quadric8, |_| 0.3, 3);
+    }
+
+    #[test]
+    fn simd_cubics_agree_with_the_scalar_path() {
+        simd_agrees(
+            3,
+            cubic8,
+            |i| {
+                if i < 3 {
+                    0.1
+                } else if i < 6 {
+                    0.3
+                } else {
+                    0.15
                 }
-                total += 1;
-                let d = row + step * l as f32;
-                let want = intersect_local(2, &c, hb, o, d, o.x * o.x + o.y * o.y - 1.0);
-                let got = (hit & (1 << l) != 0).then_some(r[0][l]);
-                hits += want.is_some() as usize;
-                match (want, got) {
-                    (Some(w), Some(g)) if (w.t - g).abs() <= 1e-3 * (1.0 + w.t) => agree += 1,
-                    (None, None) => agree += 1,
-                    // the two forms may disagree right at the rim
-                    (Some(w), None) if w.u * w.u + w.v * w.v > 0.999 => agree += 1,
-                    (None, Some(_)) if r[1][l].powi(2) + r[2][l].powi(2) > 0.999 => agree += 1,
-                    _ => {}
-                }
-            }
-        }
-        assert!(
-            hits > total / 10,
-            "{hits} hits of {total}: the test must hit"
+            },
+            11,
         );
-        assert_eq!(agree, total, "{} of {total} lanes disagree", total - agree);
     }
 }
 

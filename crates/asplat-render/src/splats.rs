@@ -143,6 +143,10 @@ struct Prep {
     cyl_c: f32,
     /// view depth of the splat's origin (bins are traced front to back)
     depth: f32,
+    /// squared radius of the disc, around the origin in the splat plane,
+    /// that every hitting ray crosses (1 + H · the steepest ray slope over
+    /// the box); 0 = no per-row bound (the box is seen edge-on)
+    rho2: f32,
     /// screen box, inclusive
     x0: i32,
     y0: i32,
@@ -558,6 +562,41 @@ pub fn cubic8(
     )
 }
 
+/// The pixels of a row (local ray `row + x · dx`) whose rays cross the
+/// splat plane within radius √ρ² of the origin, a quadratic inequality in
+/// x, clipped to the box with a pixel of margin; None when none can hit.
+#[inline]
+fn row_span(pr: &Prep, row: Vec3) -> Option<(usize, usize)> {
+    let full = Some((pr.x0 as usize, pr.x1 as usize));
+    if pr.rho2 == 0.0 {
+        return full;
+    }
+    let (o, e) = (pr.o, pr.dx);
+    // A(x) = o.x d.z − o.z d.x, B(x) = o.y d.z − o.z d.y, C(x) = d.z
+    let (a1, a0) = (o.x * e.z - o.z * e.x, o.x * row.z - o.z * row.x);
+    let (b1, b0) = (o.y * e.z - o.z * e.y, o.y * row.z - o.z * row.y);
+    let (c1, c0) = (e.z, row.z);
+    let r2 = pr.rho2;
+    let q2 = a1 * a1 + b1 * b1 - r2 * c1 * c1;
+    let q1 = 2.0 * (a1 * a0 + b1 * b0 - r2 * c1 * c0);
+    let q0 = a0 * a0 + b0 * b0 - r2 * c0 * c0;
+    if !(q2 > 1e-12 * (q1.abs() + q0.abs())) {
+        return full; // not a bounded interval in x: keep the box
+    }
+    let disc = q1 * q1 - 4.0 * q2 * q0;
+    if disc < 0.0 {
+        return None;
+    }
+    let sq = disc.sqrt();
+    let (lo, hi) = ((-q1 - sq) / (2.0 * q2), (-q1 + sq) / (2.0 * q2));
+    let x0 = (lo.floor() - 1.0).max(pr.x0 as f32);
+    let x1 = (hi.ceil() + 1.0).min(pr.x1 as f32);
+    if !(x0 <= x1) {
+        return None;
+    }
+    Some((x0 as usize, x1 as usize))
+}
+
 /// Which of the eight pixels x .. x+7 of a row (local ray `row + x · dx`)
 /// can hit the splat: the ray meets the cylinder u² + v² ≤ 1 inside the
 /// slab |w| ≤ hb at t ≥ 0. Conservative (lanes where the ray is almost
@@ -705,6 +744,23 @@ fn grad(m: usize, c: &[f32; MAX_COEFFS], u: f32, v: f32) -> (f32, f32) {
     (gu, gv)
 }
 
+/// A bound of |g′| over the unit disc, by terms: |c₀|, the linear part's
+/// gradient length, the quadratic form's largest |eigenvalue|, and Σ|c| of
+/// the cubic and quartic terms (zero-padded coefficients). Tighter than
+/// Σ|c|, which matters: it sets the slab of the cylinder tests and the
+/// per-row screen bound.
+fn height_bound(c: &[f32; MAX_COEFFS]) -> f32 {
+    let lin = (c[1] * c[1] + c[2] * c[2]).sqrt();
+    // eigenvalues of [[c3, c4/2], [c4/2, c5]]
+    let (p, q) = (
+        0.5 * (c[3] + c[5]),
+        (0.25 * (c[3] - c[5]).powi(2) + 0.25 * c[4] * c[4]).sqrt(),
+    );
+    let quad = (p + q).abs().max((p - q).abs());
+    let high: f32 = c[6..].iter().map(|x| x.abs()).sum();
+    (c[0].abs() + lin + quad + high) * 1.0001
+}
+
 /// The CPU splat renderer; keeps its buffers between frames.
 pub struct SplatRenderer {
     degree: usize,
@@ -740,13 +796,12 @@ impl SplatRenderer {
             .map(|s| {
                 let r = s.radius;
                 let mut c = [0.0f32; MAX_COEFFS];
-                let mut hb = 0.0f32;
                 for i in 0..num_coeffs(m) {
                     let (a, b) = exponents(i);
                     // g'(u, v) = g(Ru, Rv)/R: c'_ab = c_ab R^(a+b−1)
                     c[i] = (s.coeffs[i] as f64 * (r as f64).powi(a as i32 + b as i32 - 1)) as f32;
-                    hb += c[i].abs();
                 }
+                let hb = height_bound(&c);
                 // the fit keeps slopes below 72°, so a patch never needs a
                 // slab taller than ~its radius; cap the bound as a safety net
                 let hb = hb.min(3.0);
@@ -867,6 +922,7 @@ impl SplatRenderer {
                     dy: dyu * ay,
                     cyl_c: o.x * o.x + o.y * o.y - 1.0,
                     depth: (s.origin - cam.eye).dot(cam.forward),
+                    rho2: 0.0,
                     x0: 1,
                     y0: 1,
                     x1: 0,
@@ -906,6 +962,33 @@ impl SplatRenderer {
                 pr.y0 = (ly.floor() as i32).max(0);
                 pr.x1 = (hx.ceil() as i32).min(w as i32 - 1);
                 pr.y1 = (hy.ceil() as i32).min(h as i32 - 1);
+                // a hit at height |w| ≤ hb lies within hb·|d_xy|/|d_z| of
+                // where the ray crosses the plane; that slope is
+                // quasi-convex over the box, so its corners bound it
+                pr.rho2 = 0.0;
+                if pr.x0 <= pr.x1 && pr.y0 <= pr.y1 {
+                    let mut slope = 0.0f32;
+                    let mut ok = true;
+                    for (cx, cy) in [
+                        (pr.x0, pr.y0),
+                        (pr.x1, pr.y0),
+                        (pr.x0, pr.y1),
+                        (pr.x1, pr.y1),
+                    ] {
+                        let d = pr.d00 + pr.dx * cx as f32 + pr.dy * cy as f32;
+                        let dz = d.z.abs();
+                        if dz <= 1e-6 * (d.x.abs() + d.y.abs()) || d.z.signum() != pr.d00.z.signum()
+                        {
+                            ok = false;
+                            break;
+                        }
+                        slope = slope.max((d.x * d.x + d.y * d.y).sqrt() / dz);
+                    }
+                    if ok {
+                        let rho = 1.0 + s.hb * 1.0001 * slope + 1e-4;
+                        pr.rho2 = rho * rho;
+                    }
+                }
             });
         for (i, pr) in self.prep.iter().enumerate() {
             if pr.x0 > pr.x1 || pr.y0 > pr.y1 {
@@ -990,7 +1073,9 @@ impl SplatRenderer {
                     let y1 = (pr.y1 as usize).min(y_base + rows - 1);
                     for y in y0..=y1 {
                         let dy = pr.d00 + pr.dy * y as f32;
-                        let (x0, x1) = (pr.x0 as usize, pr.x1 as usize);
+                        let Some((x0, x1)) = row_span(pr, dy) else {
+                            continue;
+                        };
                         let mut x = x0;
                         while x <= x1 {
                             // eight pixels at once through the cheap cylinder

@@ -258,12 +258,20 @@ fn nan_points_are_dropped_with_a_warning() {
 }
 
 #[test]
-fn demo_runs_without_input() {
-    let o = asplat(&["demo"]);
+fn demo_runs_without_input_and_writes_pictures() {
+    let dir = tmp("demo");
+    let o = asplat(&["demo", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success());
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(s.contains("synth:sphere") && s.contains("synth:blob"));
     assert!(s.contains("0 uncovered points"));
+    for f in ["sphere_d2.ply", "blob_d3.ply", "blob_d2.png"] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    // the picture shows the model: a good share of surface pixels
+    let (w, h, px) = asplat_io::read_png(&dir.join("blob_d2.png")).unwrap();
+    let surface = px.chunks_exact(3).filter(|p| *p != [0, 0, 0]).count();
+    assert!(surface > (w * h) as usize / 10, "{surface} surface pixels");
 }
 
 #[test]

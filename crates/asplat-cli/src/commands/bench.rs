@@ -349,13 +349,20 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
         "armadillo.obj",
         "angel.ifs",
     ];
-    let reps: [(&str, usize, Selection); 6] = [
-        ("quadric s=1", 2, Selection::HoleFree { quality: 1.0 }),
-        ("cubic s=1", 3, Selection::HoleFree { quality: 1.0 }),
-        ("linear s=1", 1, Selection::HoleFree { quality: 1.0 }),
-        ("linear s=0.25", 1, Selection::HoleFree { quality: 0.25 }),
-        ("LOP 5% quadric", 2, Selection::Count(0)),
-        ("LOP 10% quadric", 2, Selection::Count(1)),
+    /// How a representation picks its splats: quality s, or a share of
+    /// the points for LOP.
+    #[derive(Clone, Copy)]
+    enum Pick {
+        HoleFree(f64),
+        Lop(f64),
+    }
+    let reps: [(&str, usize, Pick); 6] = [
+        ("quadric s=1", 2, Pick::HoleFree(1.0)),
+        ("cubic s=1", 3, Pick::HoleFree(1.0)),
+        ("linear s=1", 1, Pick::HoleFree(1.0)),
+        ("linear s=0.25", 1, Pick::HoleFree(0.25)),
+        ("LOP 5% quadric", 2, Pick::Lop(0.05)),
+        ("LOP 10% quadric", 2, Pick::Lop(0.10)),
     ];
     let views = [(0.0f32, 15.0f32), (120.0, 15.0), (240.0, 30.0)];
     let mut rows = Vec::new();
@@ -380,13 +387,8 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
             .collect();
         for (name, degree, sel) in reps {
             let selection = match sel {
-                Selection::Count(0) => {
-                    Selection::Count((cloud.len() as f64 * 0.05).round() as usize)
-                }
-                Selection::Count(1) => {
-                    Selection::Count((cloud.len() as f64 * 0.10).round() as usize)
-                }
-                s => s,
+                Pick::HoleFree(quality) => Selection::HoleFree { quality },
+                Pick::Lop(share) => Selection::Count((cloud.len() as f64 * share).round() as usize),
             };
             let cfg = FitConfig {
                 degree,

@@ -6,6 +6,31 @@ use glam::Vec3;
 use std::io::{BufRead, Read};
 use std::path::Path;
 
+/// Most records allocated ahead from a header's count (more grow as read).
+pub const MAX_PREALLOC: usize = 1 << 22;
+
+/// Reads `count` 12-byte records (IFS vertices or triangles) as they come,
+/// so a corrupt count gives a truncation error instead of a huge allocation.
+fn read_counted<R: Read>(r: &mut R, count: usize, path: &Path, what: &str) -> Result<Vec<u8>> {
+    let bytes = count
+        .checked_mul(12)
+        .ok_or_else(|| IoError::format(path, format!("IFS {what} count too large")))?;
+    let mut buf = Vec::with_capacity(bytes.min(12 * MAX_PREALLOC));
+    r.take(bytes as u64)
+        .read_to_end(&mut buf)
+        .map_err(|e| IoError::os(path, e))?;
+    if buf.len() < bytes {
+        return Err(IoError::format(
+            path,
+            format!(
+                "IFS file is truncated: {count} {what} declared, data ends after {}",
+                buf.len() / 12
+            ),
+        ));
+    }
+    Ok(buf)
+}
+
 /// Normalises normals; zero (or non-finite) ones stay zero, meaning
 /// unknown. Returns None when no normal is known at all.
 pub fn clean_normals(normals: Vec<Vec3>) -> Option<Vec<Vec3>> {
@@ -87,11 +112,13 @@ pub fn read_ply_cloud_body<R: BufRead>(
     let has_c = col.iter().all(|x| x.is_some());
     let nv = vel.count;
     let mut cloud = PointCloud {
-        positions: Vec::with_capacity(nv),
+        // a header's count is not trusted for the allocation: a corrupt
+        // one must give an error, not exhaust memory
+        positions: Vec::with_capacity(nv.min(MAX_PREALLOC)),
         ..Default::default()
     };
-    let mut normals = Vec::with_capacity(if has_n { nv } else { 0 });
-    let mut colors = Vec::with_capacity(if has_c { nv } else { 0 });
+    let mut normals = Vec::with_capacity(if has_n { nv.min(MAX_PREALLOC) } else { 0 });
+    let mut colors = Vec::with_capacity(if has_c { nv.min(MAX_PREALLOC) } else { 0 });
     let mut body = BodyReader::new(r, path, hdr.format);
     let mut faces = Vec::new();
     for el in &hdr.elements {
@@ -377,12 +404,7 @@ pub fn read_ifs<R: Read>(r: &mut R, path: &Path) -> Result<PointCloud> {
         return Err(IoError::format(path, "IFS file: expected 'VERTICES'"));
     }
     let nv = u32_(r)? as usize;
-    let mut buf = vec![
-        0u8;
-        nv.checked_mul(12)
-            .ok_or_else(|| IoError::format(path, "IFS vertex count too large"))?
-    ];
-    r.read_exact(&mut buf).map_err(trunc)?;
+    let buf = read_counted(r, nv, path, "vertices")?;
     let pos: Vec<Vec3> = buf
         .chunks_exact(12)
         .map(|c| {
@@ -394,13 +416,7 @@ pub fn read_ifs<R: Read>(r: &mut R, path: &Path) -> Result<PointCloud> {
     if let Ok(tag) = string(r) {
         if tag == "TRIANGLES" {
             let nt = u32_(r)? as usize;
-            let mut buf =
-                vec![
-                    0u8;
-                    nt.checked_mul(12)
-                        .ok_or_else(|| IoError::format(path, "IFS triangle count too large"))?
-                ];
-            r.read_exact(&mut buf).map_err(trunc)?;
+            let buf = read_counted(r, nt, path, "triangles")?;
             for (t, c) in buf.chunks_exact(12).enumerate() {
                 let f = |i: usize| u32::from_le_bytes(c[i..i + 4].try_into().unwrap());
                 let tri = [f(0), f(4), f(8)];

@@ -157,7 +157,7 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
         .collect::<Result<_>>()?;
     let col = ["red", "green", "blue"].map(|n| el.scalar_index(n));
     let has_color = col.iter().all(|c| c.is_some());
-    let mut splats = Vec::with_capacity(el.count);
+    let mut splats = Vec::with_capacity(el.count.min(crate::points::MAX_PREALLOC));
     let mut body = BodyReader::new(r, path, hdr.format);
     let mut err: Option<IoError> = None;
     for e in &hdr.elements {

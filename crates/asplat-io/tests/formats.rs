@@ -154,6 +154,27 @@ fn malformed_files_name_the_file_and_the_problem() {
     let e = err_of(&write("long.ply", text.as_bytes()));
     assert!(e.contains("more data than the header declares"), "{e}");
 
+    // absurd counts give an error, not an allocation failure
+    let text = "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+    let e = err_of(&write("huge.ply", text.as_bytes()));
+    assert!(e.contains("truncated"), "{e}");
+    let mut ifs = Vec::new();
+    for s in ["IFS"] {
+        ifs.extend((s.len() as u32 + 1).to_le_bytes());
+        ifs.extend(s.as_bytes());
+        ifs.push(0);
+    }
+    ifs.extend(1.0f32.to_le_bytes());
+    for s in ["m", "VERTICES"] {
+        ifs.extend((s.len() as u32 + 1).to_le_bytes());
+        ifs.extend(s.as_bytes());
+        ifs.push(0);
+    }
+    ifs.extend(u32::MAX.to_le_bytes());
+    ifs.extend([0u8; 24]);
+    let e = err_of(&write("huge.ifs", &ifs));
+    assert!(e.contains("truncated"), "{e}");
+
     let e = err_of(&write("empty.ply", b""));
     assert!(e.contains("empty"), "{e}");
     let e = err_of(&write("what.dat", b"hello world"));

@@ -159,13 +159,11 @@ fn malformed_files_name_the_file_and_the_problem() {
     let e = err_of(&write("huge.ply", text.as_bytes()));
     assert!(e.contains("truncated"), "{e}");
     let mut ifs = Vec::new();
-    for s in ["IFS"] {
-        ifs.extend((s.len() as u32 + 1).to_le_bytes());
-        ifs.extend(s.as_bytes());
-        ifs.push(0);
-    }
-    ifs.extend(1.0f32.to_le_bytes());
-    for s in ["m", "VERTICES"] {
+    for s in ["IFS", "\u{1}", "m", "VERTICES"] {
+        if s == "\u{1}" {
+            ifs.extend(1.0f32.to_le_bytes()); // the version, between the strings
+            continue;
+        }
         ifs.extend((s.len() as u32 + 1).to_le_bytes());
         ifs.extend(s.as_bytes());
         ifs.push(0);

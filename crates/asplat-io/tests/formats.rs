@@ -159,15 +159,15 @@ fn malformed_files_name_the_file_and_the_problem() {
     let e = err_of(&write("huge.ply", text.as_bytes()));
     assert!(e.contains("truncated"), "{e}");
     let mut ifs = Vec::new();
-    for s in ["IFS", "\u{1}", "m", "VERTICES"] {
-        if s == "\u{1}" {
-            ifs.extend(1.0f32.to_le_bytes()); // the version, between the strings
-            continue;
-        }
-        ifs.extend((s.len() as u32 + 1).to_le_bytes());
-        ifs.extend(s.as_bytes());
-        ifs.push(0);
-    }
+    let push_str = |b: &mut Vec<u8>, s: &str| {
+        b.extend((s.len() as u32 + 1).to_le_bytes());
+        b.extend(s.as_bytes());
+        b.push(0);
+    };
+    push_str(&mut ifs, "IFS");
+    ifs.extend(1.0f32.to_le_bytes());
+    push_str(&mut ifs, "m");
+    push_str(&mut ifs, "VERTICES");
     ifs.extend(u32::MAX.to_le_bytes());
     ifs.extend([0u8; 24]);
     let e = err_of(&write("huge.ifs", &ifs));

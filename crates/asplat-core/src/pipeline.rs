@@ -277,18 +277,25 @@ pub fn fit_cloud(
         offsets,
         h: hs,
     };
+    // each point's distance to its nearest other point (0 where all its
+    // neighbours coincide with it): the mean spacing d_P, and the local
+    // spacing added to the splat radii below
+    let nn_dist: Vec<f32> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            knn[i * stride..(i + 1) * stride]
+                .iter()
+                .filter(|&&j| j != u32::MAX)
+                .map(|&j| (pos[j as usize] - pos[i]).length())
+                .find(|d| *d > 0.0)
+                .unwrap_or(0.0)
+        })
+        .collect();
     let spacing = {
-        let (s, c) = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                knn[i * stride..(i + 1) * stride]
-                    .iter()
-                    .filter(|&&j| j != u32::MAX)
-                    .map(|&j| (pos[j as usize] - pos[i]).length() as f64)
-                    .find(|d| *d > 0.0)
-                    .map_or((0.0, 0usize), |d| (d, 1))
-            })
-            .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let (s, c) = nn_dist
+            .iter()
+            .filter(|d| **d > 0.0)
+            .fold((0.0f64, 0usize), |(s, c), d| (s + *d as f64, c + 1));
         if c > 0 {
             s / c as f64
         } else {
@@ -390,17 +397,6 @@ pub fn fit_cloud(
     // disc, and every surface point lies within about one spacing of an
     // input point, so the discs then cover the surface between the samples
     // too (no pinholes in the rendering).
-    let nn_dist: Vec<f32> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            knn[i * stride..(i + 1) * stride]
-                .iter()
-                .filter(|&&j| j != u32::MAX)
-                .map(|&j| (pos[j as usize] - pos[i]).length())
-                .find(|d| *d > 0.0)
-                .unwrap_or(0.0)
-        })
-        .collect();
     let local_spacing = |i: usize| -> f64 {
         let row = &knn[i * stride..(i + 1) * stride];
         let (sum, cnt) = row

@@ -340,6 +340,22 @@ pub fn intersect_local_before(
     found
 }
 
+/// pbrt's stable quadratic on eight lanes: for a x² + b x + c, the
+/// discriminant Δ, q = −½(b + sign(b)√Δ) and the roots (q/a, c/q). Lanes
+/// with Δ < 0, a = 0 or q = 0 give NaN or ±∞ roots: callers mask them.
+#[inline]
+fn quadratic8(
+    a: wide::f32x8,
+    b: wide::f32x8,
+    c: wide::f32x8,
+) -> (wide::f32x8, wide::f32x8, wide::f32x8, wide::f32x8) {
+    use wide::{f32x8, CmpLt};
+    let disc = b * b - f32x8::splat(4.0) * a * c;
+    let sq = disc.max(f32x8::ZERO).sqrt();
+    let q = f32x8::splat(-0.5) * (b + b.cmp_lt(f32x8::ZERO).blend(-sq, sq));
+    (disc, q, q / a, c / q)
+}
+
 /// The local ray directions `row + (x + l) · step` of eight pixels, by axis.
 #[inline]
 fn lane_dirs(row: Vec3, step: Vec3, x: f32) -> (wide::f32x8, wide::f32x8, wide::f32x8) {
@@ -380,7 +396,7 @@ pub fn quadric8(
     x: f32,
     t_max: &[f32; 8],
 ) -> (u32, u32, [[f32; 8]; 3]) {
-    use wide::{f32x8, CmpGe, CmpGt, CmpLe, CmpLt};
+    use wide::{f32x8, CmpGe, CmpGt, CmpLe};
     let (dx, dy, dz) = lane_dirs(row, step, x);
     let sp = |v: f32| f32x8::splat(v);
     let steep = dz.abs().cmp_gt(sp(1e-3) * (dx.abs() + dy.abs() + dz.abs()));
@@ -398,12 +414,10 @@ pub fn quadric8(
         - dz;
     let a2 = c3 * dx * dx + c4 * dx * dy + c5 * dy * dy;
     let linear = a2.abs().cmp_le(sp(1e-6) * (a1.abs() + a0.abs()));
-    let disc = a1 * a1 - sp(4.0) * a2 * a0;
-    let sq = disc.max(f32x8::ZERO).sqrt();
-    let q = sp(-0.5) * (a1 + a1.cmp_lt(f32x8::ZERO).blend(-sq, sq));
+    let (disc, _, q0, q1) = quadratic8(a2, a1, a0);
     let lin_root = -a0 / a1;
-    let r0 = linear.blend(lin_root, q / a2);
-    let r1 = linear.blend(lin_root, a0 / q);
+    let r0 = linear.blend(lin_root, q0);
+    let r1 = linear.blend(lin_root, q1);
     let lo = r0.min(r1);
     let hi = r0.max(r1);
     let tmax = f32x8::new(*t_max);
@@ -443,14 +457,13 @@ pub fn quadric8(
 #[inline]
 pub fn cubic8(
     c: &[f32; MAX_COEFFS],
-    pr_o: Vec3,
+    o: Vec3,
     row: Vec3,
     step: Vec3,
     x: f32,
     t_max: &[f32; 8],
 ) -> (u32, u32, [[f32; 8]; 3]) {
     use wide::{f32x8, CmpGe, CmpGt, CmpLe, CmpLt};
-    let o = pr_o;
     let (dx, dy, dz) = lane_dirs(row, step, x);
     let sp = |v: f32| f32x8::splat(v);
     let zero = f32x8::ZERO;
@@ -487,12 +500,10 @@ pub fn cubic8(
     let fd = |s: f32x8| (sp(3.0) * a3 * s + sp(2.0) * a2) * s + a1;
     // the quadric root nearest the eye in the disc, as a start
     let linear = q2.abs().cmp_le(sp(1e-6) * (q1.abs() + q0.abs()));
-    let disc = q1 * q1 - sp(4.0) * q2 * q0;
-    let sq = disc.max(zero).sqrt();
-    let qq = sp(-0.5) * (q1 + q1.cmp_lt(zero).blend(-sq, sq));
+    let (disc, _, s0, s1) = quadratic8(q2, q1, q0);
     let lin_root = -q0 / q1;
-    let r0 = linear.blend(lin_root, qq / q2);
-    let r1 = linear.blend(lin_root, q0 / qq);
+    let r0 = linear.blend(lin_root, s0);
+    let r1 = linear.blend(lin_root, s1);
     let (lo, hi) = (r0.min(r1), r0.max(r1));
     let inside = |s: f32x8| {
         let (u, v) = (ux + s * dx, vx + s * dy);
@@ -514,22 +525,15 @@ pub fn cubic8(
     let qa = dx2 + dy2;
     let qb = sp(2.0) * (ux * dx + vx * dy);
     let qc = ux2 + vx2 - sp(1.0);
-    let cd = qb * qb - sp(4.0) * qa * qc;
-    let csq = cd.max(zero).sqrt();
-    let cq = sp(-0.5) * (qb + qb.cmp_lt(zero).blend(-csq, csq));
-    let entry = (cq / qa).min(qc / cq).max(-tc);
+    let (cd, _, c0, c1) = quadratic8(qa, qb, qc);
+    let entry = c0.min(c1).max(-tc);
     let before = sv - sp(1e-3) * (sv - entry).abs();
     let fe = f(entry);
     // F′'s roots: where F could turn back across zero before sv
     let (ca, cb) = (sp(3.0) * a3, sp(2.0) * a2);
-    let dd = cb * cb - sp(4.0) * ca * a1;
-    let dsq = dd.max(zero).sqrt();
-    let dq = sp(-0.5) * (cb + cb.cmp_lt(zero).blend(-dsq, dsq));
+    let (dd, _, d0, d1) = quadratic8(ca, cb, a1);
     let lin_d = ca.abs().cmp_le(sp(1e-7) * (cb.abs() + a1.abs()));
-    let (e0, e1) = (
-        lin_d.blend(-a1 / cb, dq / ca),
-        lin_d.blend(-a1 / cb, a1 / dq),
-    );
+    let (e0, e1) = (lin_d.blend(-a1 / cb, d0), lin_d.blend(-a1 / cb, d1));
     let crit_real = lin_d | dd.cmp_ge(zero);
     let clear = |e: f32x8| {
         let between = crit_real & e.cmp_gt(entry) & e.cmp_lt(before);
@@ -547,7 +551,7 @@ pub fn cubic8(
         & t.cmp_le(tmax);
     // a sure miss: the ray misses the disc, or F keeps one sign over the
     // whole stretch in the disc (ends and critical points in between)
-    let exit = (cq / qa).max(qc / cq).min(tmax - tc);
+    let exit = c0.max(c1).min(tmax - tc);
     let in_disc = cd.cmp_ge(zero) & entry.cmp_le(exit);
     let fx = f(exit);
     let keeps = |e: f32x8| {
@@ -603,7 +607,7 @@ fn row_span(pr: &Prep, row: Vec3) -> Option<(usize, usize)> {
 /// parallel to the axis pass), so the exact test decides.
 #[inline]
 fn cylinder_mask(pr: &Prep, hb: f32, row: Vec3, x: f32) -> u32 {
-    use wide::{f32x8, CmpEq, CmpGe, CmpLe, CmpLt};
+    use wide::{f32x8, CmpEq, CmpGe, CmpLe};
     let (dx, dy, dz) = lane_dirs(row, pr.dx, x);
     let (ox, oy, oz) = (
         f32x8::splat(pr.o.x),
@@ -613,13 +617,7 @@ fn cylinder_mask(pr: &Prep, hb: f32, row: Vec3, x: f32) -> u32 {
     let c = f32x8::splat(pr.cyl_c);
     let a = dx * dx + dy * dy;
     let b = f32x8::splat(2.0) * (ox * dx + oy * dy);
-    let disc = b * b - f32x8::splat(4.0) * a * c;
-    let sq = disc.max(f32x8::ZERO).sqrt();
-    // q = −½ (b + sign(b) √disc); roots q/a and c/q
-    let sgn = b.cmp_lt(f32x8::ZERO).blend(-sq, sq);
-    let q = f32x8::splat(-0.5) * (b + sgn);
-    let r0 = q / a;
-    let r1 = c / q;
+    let (disc, q, r0, r1) = quadratic8(a, b, c);
     let mut t0 = r0.min(r1);
     let mut t1 = r0.max(r1);
     let slab = f32x8::splat(hb * 1.0001 + 1e-6);

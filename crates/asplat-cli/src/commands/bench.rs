@@ -10,6 +10,7 @@
 //! * `scaling`: a 2-million-point synthetic cloud fitted by a child process:
 //!   seconds per point against the bunny's, and peak memory per point.
 use crate::data::data_dir;
+use crate::report::median;
 use anyhow::{bail, Context, Result};
 use asplat_core::neighbors::{all_knn, NeighborIndex};
 use asplat_core::pipeline::NoProgress;
@@ -38,16 +39,6 @@ pub struct BenchArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 fn timed<T>(reps: usize, mut f: impl FnMut() -> T) -> (Vec<f64>, T) {

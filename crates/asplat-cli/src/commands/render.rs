@@ -2,7 +2,7 @@
 use crate::commands::fit::fit_and_measure;
 use crate::input;
 use crate::progress::Bars;
-use crate::report::check_writable;
+use crate::report::{check_writable, median};
 use anyhow::{bail, Context, Result};
 use asplat_core::{FitConfig, PointCloud, Selection, SplatSet};
 use asplat_io::Loaded;
@@ -177,19 +177,6 @@ pub fn draw(
                 ..Default::default()
             }
         }
-    }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
     }
 }
 

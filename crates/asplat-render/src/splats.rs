@@ -377,6 +377,41 @@ fn lane_dirs(row: Vec3, step: Vec3, x: f32) -> (wide::f32x8, wide::f32x8, wide::
     )
 }
 
+/// Eight local rays and where they cross the splat plane w = 0.
+struct PlaneCrossing {
+    dx: wide::f32x8,
+    dy: wide::f32x8,
+    dz: wide::f32x8,
+    /// lanes not too close to parallel to the plane for the re-centred form
+    steep: wide::f32x8,
+    /// ray parameter of the crossing
+    tc: wide::f32x8,
+    /// crossing point (u, v)
+    ux: wide::f32x8,
+    vx: wide::f32x8,
+}
+
+/// The rays `row + (x + l) · step` from `o`, re-centred on their plane
+/// crossing t_c = −o_z/d_z (shared by [`quadric8`] and [`cubic8`]).
+#[inline]
+fn plane_crossing8(o: Vec3, row: Vec3, step: Vec3, x: f32) -> PlaneCrossing {
+    use wide::{f32x8, CmpGt};
+    let (dx, dy, dz) = lane_dirs(row, step, x);
+    let steep = dz
+        .abs()
+        .cmp_gt(f32x8::splat(1e-3) * (dx.abs() + dy.abs() + dz.abs()));
+    let tc = f32x8::splat(-o.z) / steep.blend(dz, f32x8::splat(1.0));
+    PlaneCrossing {
+        dx,
+        dy,
+        dz,
+        steep,
+        tc,
+        ux: f32x8::splat(o.x) + dx * tc,
+        vx: f32x8::splat(o.y) + dy * tc,
+    }
+}
+
 /// Eight rays against one splat of degree ≤ 2 at once (SIMD): the local
 /// rays `row + (x + l) · step` for l = 0..8 from `o`. Returns, per lane, the
 /// hit (t, u, v) in `out` and two masks: lanes that hit (nearest root with
@@ -396,14 +431,17 @@ pub fn quadric8(
     x: f32,
     t_max: &[f32; 8],
 ) -> (u32, u32, [[f32; 8]; 3]) {
-    use wide::{f32x8, CmpGe, CmpGt, CmpLe};
-    let (dx, dy, dz) = lane_dirs(row, step, x);
+    use wide::{f32x8, CmpGe, CmpLe};
+    let PlaneCrossing {
+        dx,
+        dy,
+        dz,
+        steep,
+        tc,
+        ux,
+        vx,
+    } = plane_crossing8(o, row, step, x);
     let sp = |v: f32| f32x8::splat(v);
-    let steep = dz.abs().cmp_gt(sp(1e-3) * (dx.abs() + dy.abs() + dz.abs()));
-    let dzs = steep.blend(dz, sp(1.0));
-    let tc = sp(-o.z) / dzs;
-    let ux = sp(o.x) + dx * tc;
-    let vx = sp(o.y) + dy * tc;
     let (c0, c1, c2, c3, c4, c5) = (sp(c[0]), sp(c[1]), sp(c[2]), sp(c[3]), sp(c[4]), sp(c[5]));
     let a0 = c0 + c1 * ux + c2 * vx + c3 * ux * ux + c4 * ux * vx + c5 * vx * vx;
     let a1 = c1 * dx
@@ -464,14 +502,17 @@ pub fn cubic8(
     t_max: &[f32; 8],
 ) -> (u32, u32, [[f32; 8]; 3]) {
     use wide::{f32x8, CmpGe, CmpGt, CmpLe, CmpLt};
-    let (dx, dy, dz) = lane_dirs(row, step, x);
+    let PlaneCrossing {
+        dx,
+        dy,
+        dz,
+        steep,
+        tc,
+        ux,
+        vx,
+    } = plane_crossing8(o, row, step, x);
     let sp = |v: f32| f32x8::splat(v);
     let zero = f32x8::ZERO;
-    let steep = dz.abs().cmp_gt(sp(1e-3) * (dx.abs() + dy.abs() + dz.abs()));
-    let dzs = steep.blend(dz, sp(1.0));
-    let tc = sp(-o.z) / dzs;
-    let ux = sp(o.x) + dx * tc;
-    let vx = sp(o.y) + dy * tc;
     let k: [f32x8; 10] = std::array::from_fn(|i| sp(c[i]));
     let (ux2, vx2, dx2, dy2) = (ux * ux, vx * vx, dx * dx, dy * dy);
     // quadric part

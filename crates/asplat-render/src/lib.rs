@@ -14,4 +14,6 @@ pub mod roots;
 pub mod splats;
 
 pub use camera::{Camera, UpAxis, View};
-pub use splats::{FrameStats, Image, RenderConfig, SplatRenderer};
+pub use splats::{
+    auto_delta, pack_splats, FrameStats, Image, PackedSplat, RenderConfig, SplatRenderer,
+};

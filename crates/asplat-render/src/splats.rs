@@ -115,19 +115,64 @@ pub struct FrameStats {
     pub covered_pixels: u64,
 }
 
-/// A splat prepared for tracing.
+/// A splat prepared for tracing, as every back end packs it: its frame,
+/// the coefficients of the patch scaled to the unit disc and a bound of
+/// its height there.
 #[derive(Debug, Clone, Copy)]
-struct Packed {
-    origin: Vec3,
-    u: Vec3,
-    v: Vec3,
-    n: Vec3,
-    r: f32,
-    /// coefficients of g'(u, v) = g(Ru, Rv)/R
-    c: [f32; MAX_COEFFS],
-    /// bound of |g'| over the unit disc
-    hb: f32,
-    color: Vec3,
+pub struct PackedSplat {
+    /// Origin o.
+    pub origin: Vec3,
+    /// Unit tangent u.
+    pub u: Vec3,
+    /// Unit tangent v = n × u.
+    pub v: Vec3,
+    /// Unit normal n.
+    pub n: Vec3,
+    /// Disc radius R.
+    pub r: f32,
+    /// Coefficients of g'(u, v) = g(Ru, Rv)/R (the unit-disc patch).
+    pub c: [f32; MAX_COEFFS],
+    /// Bound of |g'| over the unit disc.
+    pub hb: f32,
+    /// Colour in [0, 1].
+    pub color: Vec3,
+}
+
+/// Packs every splat of `set` (see [`PackedSplat`]).
+pub fn pack_splats(set: &SplatSet) -> Vec<PackedSplat> {
+    let m = set.degree;
+    set.splats
+        .iter()
+        .map(|s| {
+            let r = s.radius;
+            let mut c = [0.0f32; MAX_COEFFS];
+            for i in 0..num_coeffs(m) {
+                let (a, b) = exponents(i);
+                // g'(u, v) = g(Ru, Rv)/R: c'_ab = c_ab R^(a+b−1)
+                c[i] = (s.coeffs[i] as f64 * (r as f64).powi(a as i32 + b as i32 - 1)) as f32;
+            }
+            let hb = height_bound(&c);
+            // the fit keeps slopes below 72°, so a patch never needs a
+            // slab taller than ~its radius; cap the bound as a safety net
+            let hb = hb.min(3.0);
+            PackedSplat {
+                origin: s.origin,
+                u: s.u,
+                v: s.v(),
+                n: s.normal,
+                r,
+                c,
+                hb,
+                color: Vec3::new(s.color[0] as f32, s.color[1] as f32, s.color[2] as f32) / 255.0,
+            }
+        })
+        .collect()
+}
+
+/// The default depth offset δ of pass 1 (SPEC §5): half the mean splat
+/// radius over the distance from the eye to the model's centre.
+pub fn auto_delta(mean_radius: f32, center: Vec3, eye: Vec3) -> f32 {
+    0.5 * mean_radius / (center - eye).length().max(f32::MIN_POSITIVE)
 }
 
 /// Per-frame set-up of one splat for the current camera.
@@ -804,7 +849,7 @@ fn height_bound(c: &[f32; MAX_COEFFS]) -> f32 {
 pub struct SplatRenderer {
     degree: usize,
     has_color: bool,
-    packed: Vec<Packed>,
+    packed: Vec<PackedSplat>,
     prep: Vec<Prep>,
     bins: Vec<Vec<u32>>,
     work: Vec<BandWork>,
@@ -828,39 +873,11 @@ struct BandWork {
 impl SplatRenderer {
     /// Prepares `set` for rendering.
     pub fn new(set: &SplatSet) -> Self {
-        let m = set.degree;
-        let packed: Vec<Packed> = set
-            .splats
-            .iter()
-            .map(|s| {
-                let r = s.radius;
-                let mut c = [0.0f32; MAX_COEFFS];
-                for i in 0..num_coeffs(m) {
-                    let (a, b) = exponents(i);
-                    // g'(u, v) = g(Ru, Rv)/R: c'_ab = c_ab R^(a+b−1)
-                    c[i] = (s.coeffs[i] as f64 * (r as f64).powi(a as i32 + b as i32 - 1)) as f32;
-                }
-                let hb = height_bound(&c);
-                // the fit keeps slopes below 72°, so a patch never needs a
-                // slab taller than ~its radius; cap the bound as a safety net
-                let hb = hb.min(3.0);
-                Packed {
-                    origin: s.origin,
-                    u: s.u,
-                    v: s.v(),
-                    n: s.normal,
-                    r,
-                    c,
-                    hb,
-                    color: Vec3::new(s.color[0] as f32, s.color[1] as f32, s.color[2] as f32)
-                        / 255.0,
-                }
-            })
-            .collect();
+        let packed = pack_splats(set);
         let mean_radius = packed.iter().map(|p| p.r).sum::<f32>() / packed.len().max(1) as f32;
         let (lo, hi) = set.bbox();
         Self {
-            degree: m,
+            degree: set.degree,
             has_color: set.has_color,
             packed,
             prep: Vec::new(),
@@ -884,9 +901,8 @@ impl SplatRenderer {
 
     /// The δ used for `cam` under `cfg`.
     pub fn delta(&self, cam: &Camera, cfg: &RenderConfig) -> f32 {
-        cfg.delta.unwrap_or_else(|| {
-            0.5 * self.mean_radius / (self.center - cam.eye).length().max(f32::MIN_POSITIVE)
-        })
+        cfg.delta
+            .unwrap_or_else(|| auto_delta(self.mean_radius, self.center, cam.eye))
     }
 
     /// Renders one frame into `img` (resized as needed).

@@ -1,0 +1,984 @@
+//! The two-pass GPU splat renderer (paper §3–4, SPEC §5) and its targets.
+//!
+//! Splats are packed once ([`asplat_render::pack_splats`], the CPU's own
+//! packing) into a storage buffer and drawn as instanced screen quads;
+//! `splats.wgsl` holds the passes. Per frame only the uniforms change.
+use crate::context::GpuContext;
+use crate::GpuError;
+use asplat_core::SplatSet;
+use asplat_render::{auto_delta, pack_splats, Camera, Image, RenderConfig};
+use glam::Vec3;
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+const SHADER: &str = include_str!("splats.wgsl");
+const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Headless colour target: unorm, no sRGB curve, like the CPU's bytes.
+const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const NORMAL: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Uniforms {
+    eye: [f32; 3],
+    delta: f32,
+    forward: [f32; 3],
+    inv_s2: f32,
+    right: [f32; 3],
+    tan_half: f32,
+    up: [f32; 3],
+    aspect: f32,
+    size: [f32; 2],
+    znear: f32,
+    zfar: f32,
+    base_color: [f32; 3],
+    flags: u32,
+    degree: u32,
+    normal_len: f32,
+    pad: [f32; 2],
+}
+
+/// The splat as `splats.wgsl` reads it (std430, 144 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct GpuSplat {
+    origin: [f32; 3],
+    r: f32,
+    u: [f32; 3],
+    hb: f32,
+    v: [f32; 3],
+    pad0: f32,
+    n: [f32; 3],
+    pad1: f32,
+    color: [f32; 4],
+    c: [f32; 16],
+}
+
+/// Viewer extras on top of [`RenderConfig`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Overlays {
+    /// Draw each disc's rim dark.
+    pub outlines: bool,
+    /// Draw each splat's normal as a line of this many radii (0 = off).
+    pub normal_len: f32,
+}
+
+/// What one headless frame cost.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GpuFrame {
+    /// Wall-clock milliseconds from encoding to the GPU's completion.
+    pub wall_ms: f64,
+    /// GPU milliseconds between the first pass's start and the last's end
+    /// (timestamp queries), where the adapter has them.
+    pub gpu_ms: Option<f64>,
+}
+
+struct Targets {
+    size: (u32, u32),
+    depth: wgpu::Texture,
+    depth_view: wgpu::TextureView,
+    accum_color_view: wgpu::TextureView,
+    accum_normal_view: wgpu::TextureView,
+    accum_group: wgpu::BindGroup,
+    /// headless outputs
+    color: wgpu::Texture,
+    color_view: wgpu::TextureView,
+    normal: wgpu::Texture,
+    normal_view: wgpu::TextureView,
+}
+
+struct Timer {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    read: wgpu::Buffer,
+    period_ns: f32,
+}
+
+/// The GPU splat renderer: one model on one device.
+pub struct GpuRenderer {
+    ctx: Arc<GpuContext>,
+    degree: usize,
+    has_color: bool,
+    count: u32,
+    mean_radius: f32,
+    center: Vec3,
+    radius: f32,
+    uniforms: wgpu::Buffer,
+    group: wgpu::BindGroup,
+    accum_layout: wgpu::BindGroupLayout,
+    final_layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    accum_format: wgpu::TextureFormat,
+    depth_pass: wgpu::RenderPipeline,
+    accum_pass: wgpu::RenderPipeline,
+    nearest_pass: wgpu::RenderPipeline,
+    final_headless: wgpu::RenderPipeline,
+    final_window: HashMap<wgpu::TextureFormat, (wgpu::RenderPipeline, wgpu::RenderPipeline)>,
+    targets: Option<Targets>,
+    timer: Option<Timer>,
+}
+
+fn accum_blend() -> wgpu::BlendState {
+    let add = wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    };
+    wgpu::BlendState {
+        color: add,
+        alpha: add,
+    }
+}
+
+impl GpuRenderer {
+    /// Uploads `set` and builds the pipelines.
+    pub fn new(ctx: Arc<GpuContext>, set: &SplatSet) -> Result<Self, GpuError> {
+        let device = &ctx.device;
+        let packed = pack_splats(set);
+        let mut data: Vec<GpuSplat> = packed
+            .iter()
+            .map(|p| {
+                let mut c = [0.0f32; 16];
+                c[..p.c.len()].copy_from_slice(&p.c);
+                GpuSplat {
+                    origin: p.origin.to_array(),
+                    r: p.r,
+                    u: p.u.to_array(),
+                    hb: p.hb,
+                    v: p.v.to_array(),
+                    pad0: 0.0,
+                    n: p.n.to_array(),
+                    pad1: 0.0,
+                    color: [p.color.x, p.color.y, p.color.z, 1.0],
+                    c,
+                }
+            })
+            .collect();
+        let bytes = std::mem::size_of_val(data.as_slice()) as u64;
+        let limit = device.limits().max_storage_buffer_binding_size as u64;
+        if bytes > limit {
+            return Err(GpuError::TooBig {
+                splats: data.len(),
+                bytes,
+                limit,
+            });
+        }
+        let count = data.len() as u32;
+        if data.is_empty() {
+            data.push(bytemuck::Zeroable::zeroed());
+        }
+        let splat_buf = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("splats"),
+                contents: bytemuck::cast_slice(&data),
+                usage: wgpu::BufferUsages::STORAGE,
+            },
+        );
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("uniforms"),
+            size: std::mem::size_of::<Uniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("splat data"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: vf,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: vf,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let tex_entry = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let accum_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("accumulators"),
+            entries: &[tex_entry(0), tex_entry(1)],
+        });
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("splat data"),
+            layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: splat_buf.as_entire_binding(),
+                },
+            ],
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("splats.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let splat_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("splat passes"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let final_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("final pass"),
+            bind_group_layouts: &[Some(&layout), Some(&accum_layout)],
+            immediate_size: 0,
+        });
+        let accum_format = if device
+            .features()
+            .contains(wgpu::Features::FLOAT32_BLENDABLE)
+        {
+            wgpu::TextureFormat::Rgba32Float
+        } else {
+            wgpu::TextureFormat::Rgba16Float
+        };
+        let quads = wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleStrip,
+            cull_mode: None,
+            ..Default::default()
+        };
+        let depth_pass = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("pass 1: offset depth"),
+            layout: Some(&splat_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_splat"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: quads,
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_depth"),
+                compilation_options: Default::default(),
+                targets: &[],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let accum_targets = [
+            Some(wgpu::ColorTargetState {
+                format: accum_format,
+                blend: Some(accum_blend()),
+                write_mask: wgpu::ColorWrites::ALL,
+            }),
+            Some(wgpu::ColorTargetState {
+                format: accum_format,
+                blend: Some(accum_blend()),
+                write_mask: wgpu::ColorWrites::ALL,
+            }),
+        ];
+        let accum_pipeline = |label, compare| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&splat_layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_splat"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: quads,
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(compare),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_accum"),
+                    compilation_options: Default::default(),
+                    targets: &accum_targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        // blending keeps every hit no farther than the offset depth; without
+        // it only the nearest hit, which pass 1 wrote exactly
+        let accum_pass = accum_pipeline("pass 2: accumulate", wgpu::CompareFunction::LessEqual);
+        let nearest_pass = accum_pipeline("pass 2: nearest", wgpu::CompareFunction::Equal);
+        let final_headless = Self::final_pipeline(
+            device,
+            &module,
+            &final_layout,
+            "fs_final",
+            &[
+                Some(wgpu::ColorTargetState {
+                    format: COLOR,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                }),
+                Some(wgpu::ColorTargetState {
+                    format: NORMAL,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                }),
+            ],
+            false,
+        );
+        let timer = device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+            .then(|| Timer {
+                set: device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("frame timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2,
+                }),
+                resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamps"),
+                    size: 16,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                read: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamps readback"),
+                    size: 16,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                period_ns: ctx.queue.get_timestamp_period(),
+            });
+        let mean_radius = packed.iter().map(|p| p.r).sum::<f32>() / packed.len().max(1) as f32;
+        let (lo, hi) = set.bbox();
+        let max_r = packed.iter().map(|p| p.r).fold(0.0f32, f32::max);
+        Ok(Self {
+            degree: set.degree,
+            has_color: set.has_color,
+            count,
+            mean_radius,
+            center: (lo + hi) * 0.5,
+            radius: (hi - lo).length() * 0.5 + 2.0 * max_r,
+            uniforms,
+            group,
+            accum_layout,
+            final_layout,
+            module,
+            accum_format,
+            depth_pass,
+            accum_pass,
+            nearest_pass,
+            final_headless,
+            final_window: HashMap::new(),
+            targets: None,
+            timer,
+            ctx,
+        })
+    }
+
+    fn final_pipeline(
+        device: &wgpu::Device,
+        module: &wgpu::ShaderModule,
+        layout: &wgpu::PipelineLayout,
+        entry: &str,
+        targets: &[Option<wgpu::ColorTargetState>],
+        depth_attached: bool,
+    ) -> wgpu::RenderPipeline {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(entry),
+            layout: Some(layout),
+            vertex: wgpu::VertexState {
+                module,
+                entry_point: Some("vs_full"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            // a window's final pass keeps the depth attached (read-only)
+            // for the overlays drawn after it
+            depth_stencil: depth_attached.then(|| wgpu::DepthStencilState {
+                format: DEPTH,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(wgpu::CompareFunction::Always),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+
+    /// The window pipelines (final pass, normal lines) for `format`.
+    fn window_pipelines(
+        &mut self,
+        format: wgpu::TextureFormat,
+    ) -> &(wgpu::RenderPipeline, wgpu::RenderPipeline) {
+        let device = &self.ctx.device;
+        let (module, layout) = (&self.module, &self.final_layout);
+        self.final_window.entry(format).or_insert_with(|| {
+            let target = [Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })];
+            let fin = Self::final_pipeline(device, module, layout, "fs_final_color", &target, true);
+            let lines = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("normal lines"),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some("vs_normal"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::LineList,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some("fs_line"),
+                    compilation_options: Default::default(),
+                    targets: &target,
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+            (fin, lines)
+        })
+    }
+
+    /// The device context.
+    pub fn context(&self) -> &Arc<GpuContext> {
+        &self.ctx
+    }
+
+    /// Number of splats.
+    pub fn len(&self) -> usize {
+        self.count as usize
+    }
+
+    /// True when there are no splats.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Polynomial degree of the splats.
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// The δ used for `cam` under `cfg` (as the CPU renderer's).
+    pub fn delta(&self, cam: &Camera, cfg: &RenderConfig) -> f32 {
+        cfg.delta
+            .unwrap_or_else(|| auto_delta(self.mean_radius, self.center, cam.eye))
+    }
+
+    /// Whether the accumulators are f32 (else f16, where the adapter
+    /// cannot blend f32 targets).
+    pub fn accumulates_f32(&self) -> bool {
+        self.accum_format == wgpu::TextureFormat::Rgba32Float
+    }
+
+    fn ensure_targets(&mut self, w: u32, h: u32) {
+        if self.targets.as_ref().is_some_and(|t| t.size == (w, h)) {
+            return;
+        }
+        let device = &self.ctx.device;
+        let tex = |label, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        use wgpu::TextureUsages as Tu;
+        let depth = tex("depth", DEPTH, Tu::RENDER_ATTACHMENT | Tu::COPY_SRC);
+        let ac = tex(
+            "accum colour",
+            self.accum_format,
+            Tu::RENDER_ATTACHMENT | Tu::TEXTURE_BINDING,
+        );
+        let an = tex(
+            "accum normal",
+            self.accum_format,
+            Tu::RENDER_ATTACHMENT | Tu::TEXTURE_BINDING,
+        );
+        let color = tex("colour", COLOR, Tu::RENDER_ATTACHMENT | Tu::COPY_SRC);
+        let normal = tex("normal", NORMAL, Tu::RENDER_ATTACHMENT | Tu::COPY_SRC);
+        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let (acv, anv) = (view(&ac), view(&an));
+        let accum_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("accumulators"),
+            layout: &self.accum_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&acv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&anv),
+                },
+            ],
+        });
+        self.targets = Some(Targets {
+            size: (w, h),
+            depth_view: view(&depth),
+            depth,
+            accum_color_view: acv,
+            accum_normal_view: anv,
+            accum_group,
+            color_view: view(&color),
+            color,
+            normal_view: view(&normal),
+            normal,
+        });
+    }
+
+    /// The depth range of the frame: the model's bounding sphere (with
+    /// room for δ), clipped in front of the eye.
+    fn depth_range(&self, cam: &Camera, delta: f32) -> (f32, f32) {
+        let dc = (self.center - cam.eye).dot(cam.forward);
+        let far = (dc + self.radius) * (1.0 + delta) * 1.01 + 1e-6;
+        let near = (dc - self.radius).max(far * 1e-5);
+        (near, far)
+    }
+
+    fn write_uniforms(&self, cam: &Camera, cfg: &RenderConfig, over: &Overlays) -> f32 {
+        let delta = self.delta(cam, cfg);
+        let (znear, zfar) = self.depth_range(cam, delta);
+        let mut flags = 0u32;
+        if cfg.blend {
+            flags |= 1;
+        }
+        if cfg.cull_back {
+            flags |= 2;
+        }
+        if self.has_color {
+            flags |= 4;
+        }
+        if over.outlines {
+            flags |= 8;
+        }
+        let u = Uniforms {
+            eye: cam.eye.to_array(),
+            delta,
+            forward: cam.forward.to_array(),
+            inv_s2: 1.0 / (cfg.blend_width * cfg.blend_width),
+            right: cam.right.to_array(),
+            tan_half: cam.tan_half,
+            up: cam.up.to_array(),
+            aspect: cam.width as f32 / cam.height as f32,
+            size: [cam.width as f32, cam.height as f32],
+            znear,
+            zfar,
+            base_color: cfg.base_color.to_array(),
+            flags,
+            degree: self.degree as u32,
+            normal_len: over.normal_len,
+            pad: [0.0; 2],
+        };
+        self.ctx
+            .queue
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
+        delta
+    }
+
+    /// Records passes 1 and 2 into `enc` (targets sized for `cam`).
+    fn encode_splats(&self, enc: &mut wgpu::CommandEncoder, cfg: &RenderConfig, timed: bool) {
+        let t = self
+            .targets
+            .as_ref()
+            .expect("targets are made before encoding");
+        let ts = |begin: bool| {
+            self.timer
+                .as_ref()
+                .filter(|_| timed)
+                .map(|tm| wgpu::RenderPassTimestampWrites {
+                    query_set: &tm.set,
+                    beginning_of_pass_write_index: begin.then_some(0),
+                    end_of_pass_write_index: (!begin).then_some(1),
+                })
+        };
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("pass 1"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &t.depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: ts(true),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if self.count > 0 {
+                pass.set_pipeline(&self.depth_pass);
+                pass.set_bind_group(0, &self.group, &[]);
+                pass.draw(0..4, 0..self.count);
+            }
+        }
+        let clear = wgpu::Operations {
+            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            store: wgpu::StoreOp::Store,
+        };
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("pass 2"),
+            color_attachments: &[
+                Some(wgpu::RenderPassColorAttachment {
+                    view: &t.accum_color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: clear,
+                }),
+                Some(wgpu::RenderPassColorAttachment {
+                    view: &t.accum_normal_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: clear,
+                }),
+            ],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth_view,
+                depth_ops: None,
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if self.count > 0 {
+            pass.set_pipeline(if cfg.blend {
+                &self.accum_pass
+            } else {
+                &self.nearest_pass
+            });
+            pass.set_bind_group(0, &self.group, &[]);
+            pass.draw(0..4, 0..self.count);
+        }
+    }
+
+    /// Renders one frame offscreen and waits for it; read it with
+    /// [`Self::read_image`].
+    pub fn render(&mut self, cam: &Camera, cfg: &RenderConfig) -> Result<GpuFrame, GpuError> {
+        let start = Instant::now();
+        self.ensure_targets(cam.width, cam.height);
+        self.write_uniforms(cam, cfg, &Overlays::default());
+        let device = &self.ctx.device;
+        let mut enc = device.create_command_encoder(&Default::default());
+        self.encode_splats(&mut enc, cfg, true);
+        let t = self.targets.as_ref().expect("made above");
+        {
+            let keep = wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                store: wgpu::StoreOp::Store,
+            };
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("final"),
+                color_attachments: &[
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &t.color_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: keep,
+                    }),
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &t.normal_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: keep,
+                    }),
+                ],
+                depth_stencil_attachment: None,
+                timestamp_writes: self
+                    .timer
+                    .as_ref()
+                    .map(|tm| wgpu::RenderPassTimestampWrites {
+                        query_set: &tm.set,
+                        beginning_of_pass_write_index: None,
+                        end_of_pass_write_index: Some(1),
+                    }),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.final_headless);
+            pass.set_bind_group(0, &self.group, &[]);
+            pass.set_bind_group(1, &t.accum_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        if let Some(tm) = &self.timer {
+            enc.resolve_query_set(&tm.set, 0..2, &tm.resolve, 0);
+            enc.copy_buffer_to_buffer(&tm.resolve, 0, &tm.read, 0, 16);
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        let gpu_ms = match &self.timer {
+            Some(tm) => {
+                let raw = read_buffer(device, &tm.read, 16)?;
+                let a = u64::from_le_bytes(raw[0..8].try_into().expect("8 bytes"));
+                let b = u64::from_le_bytes(raw[8..16].try_into().expect("8 bytes"));
+                Some(b.wrapping_sub(a) as f64 * tm.period_ns as f64 * 1e-6)
+            }
+            None => {
+                wait(device)?;
+                None
+            }
+        };
+        Ok(GpuFrame {
+            wall_ms: start.elapsed().as_secs_f64() * 1e3,
+            gpu_ms,
+        })
+    }
+
+    /// Reads the last [`Self::render`] into `img`: colour always, depth
+    /// and normals when asked (they cost a copy each).
+    pub fn read_image(
+        &self,
+        cam: &Camera,
+        cfg: &RenderConfig,
+        img: &mut Image,
+        depth: bool,
+        normals: bool,
+    ) -> Result<(), GpuError> {
+        let t = self
+            .targets
+            .as_ref()
+            .ok_or_else(|| GpuError::Device("nothing rendered yet".into()))?;
+        let (w, h) = t.size;
+        let n = w as usize * h as usize;
+        *img = Image::new(w, h);
+        let rgba = read_texture(&self.ctx, &t.color, 4, wgpu::TextureAspect::All)?;
+        for i in 0..n {
+            img.rgb[3 * i..3 * i + 3].copy_from_slice(&rgba[4 * i..4 * i + 3]);
+        }
+        let covered = |i: usize| img.rgb[3 * i..3 * i + 3] != [0, 0, 0];
+        let cov: Vec<bool> = (0..n).map(covered).collect();
+        if depth {
+            let delta = self.delta(cam, cfg);
+            let (znear, zfar) = self.depth_range(cam, delta);
+            let raw = read_texture(&self.ctx, &t.depth, 4, wgpu::TextureAspect::DepthOnly)?;
+            let push = if cfg.blend { 1.0 + delta } else { 1.0 };
+            for i in 0..n {
+                if cov[i] {
+                    let d = f32::from_le_bytes(raw[4 * i..4 * i + 4].try_into().expect("4 bytes"));
+                    img.depth[i] = (znear + d * (zfar - znear)) / push;
+                }
+            }
+        } else {
+            for i in 0..n {
+                if cov[i] {
+                    img.depth[i] = 1.0;
+                }
+            }
+        }
+        if normals {
+            let raw = read_texture(&self.ctx, &t.normal, 8, wgpu::TextureAspect::All)?;
+            let half: &[u16] = bytemuck::cast_slice(&raw);
+            for i in 0..n {
+                if cov[i] {
+                    let f = |k: usize| f16_to_f32(half[4 * i + k]);
+                    img.normal[i] = Vec3::new(f(0), f(1), f(2)).normalize_or_zero();
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Records a whole frame for a window: passes 1–2 into the renderer's
+    /// own targets, then the final pass (and the overlays) into `view`, a
+    /// texture of `format` the size of `cam`.
+    pub fn encode_to_view(
+        &mut self,
+        enc: &mut wgpu::CommandEncoder,
+        cam: &Camera,
+        cfg: &RenderConfig,
+        over: &Overlays,
+        view: &wgpu::TextureView,
+        format: wgpu::TextureFormat,
+    ) {
+        self.ensure_targets(cam.width, cam.height);
+        self.write_uniforms(cam, cfg, over);
+        self.encode_splats(enc, cfg, false);
+        self.window_pipelines(format);
+        let (fin, lines) = &self.final_window[&format];
+        let t = self.targets.as_ref().expect("made above");
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("final (window)"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth_view,
+                depth_ops: None,
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(fin);
+        pass.set_bind_group(0, &self.group, &[]);
+        pass.set_bind_group(1, &t.accum_group, &[]);
+        pass.draw(0..3, 0..1);
+        if over.normal_len > 0.0 && self.count > 0 {
+            pass.set_pipeline(lines);
+            pass.draw(0..2, 0..self.count);
+        }
+    }
+}
+
+fn wait(device: &wgpu::Device) -> Result<(), GpuError> {
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map(|_| ())
+        .map_err(|e| GpuError::Device(e.to_string()))
+}
+
+fn read_buffer(device: &wgpu::Device, buf: &wgpu::Buffer, len: u64) -> Result<Vec<u8>, GpuError> {
+    let slice = buf.slice(0..len);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    wait(device)?;
+    rx.recv()
+        .map_err(|e| GpuError::Device(e.to_string()))?
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+    let out = slice
+        .get_mapped_range()
+        .map_err(|e| GpuError::Device(e.to_string()))?
+        .to_vec();
+    buf.unmap();
+    Ok(out)
+}
+
+/// Copies a whole 2D texture of `bpp` bytes per pixel to the host, rows
+/// unpadded.
+pub(crate) fn read_texture(
+    ctx: &GpuContext,
+    tex: &wgpu::Texture,
+    bpp: u32,
+    aspect: wgpu::TextureAspect,
+) -> Result<Vec<u8>, GpuError> {
+    let (w, h) = (tex.width(), tex.height());
+    let row = w * bpp;
+    let padded =
+        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buf = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: padded as u64 * h as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: tex,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buf,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
+        tex.size(),
+    );
+    ctx.queue.submit([enc.finish()]);
+    let raw = read_buffer(&ctx.device, &buf, padded as u64 * h as u64)?;
+    let mut out = Vec::with_capacity((row * h) as usize);
+    for y in 0..h as usize {
+        out.extend_from_slice(&raw[y * padded as usize..y * padded as usize + row as usize]);
+    }
+    Ok(out)
+}
+
+/// IEEE half to f32 (normals come back as f16).
+fn f16_to_f32(h: u16) -> f32 {
+    let s = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let e = ((h >> 10) & 0x1f) as i32;
+    let m = (h & 0x3ff) as f32;
+    s * match e {
+        0 => m * (2.0f32).powi(-24),
+        31 => f32::INFINITY,
+        _ => (1.0 + m / 1024.0) * (2.0f32).powi(e - 15),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn halves_decode() {
+        assert_eq!(super::f16_to_f32(0x3c00), 1.0);
+        assert_eq!(super::f16_to_f32(0xc000), -2.0);
+        assert_eq!(super::f16_to_f32(0x3800), 0.5);
+        assert_eq!(super::f16_to_f32(0), 0.0);
+        assert!((super::f16_to_f32(0x3555) - 1.0 / 3.0).abs() < 1e-3);
+    }
+}

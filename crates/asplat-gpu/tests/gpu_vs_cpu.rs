@@ -1,0 +1,201 @@
+//! The GPU renderer against the CPU one: same splat file, same view, the
+//! same picture (PSNR ≥ 40 dB, hole fractions within 0.1 %).
+//!
+//! Needs an adapter: a GPU, or Mesa's lavapipe (`source
+//! ../shared/ci/gpu-sw.sh`). Without one the tests say they were skipped,
+//! unless `ASPLAT_REQUIRE_GPU=1`, which makes a missing adapter a failure
+//! (CI sets it).
+use asplat_core::pipeline::NoProgress;
+use asplat_core::{fit_cloud, synth, FitConfig, PointCloud, Selection, SplatSet};
+use asplat_gpu::{AdapterChoice, GpuContext, GpuRenderer};
+use asplat_render::compare::compare;
+use asplat_render::mesh::{render_mesh, vertex_normals};
+use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, View};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+fn context() -> Option<Arc<GpuContext>> {
+    match GpuContext::new(AdapterChoice::Any) {
+        Ok(c) => {
+            eprintln!("adapter: {}", c.describe());
+            Some(Arc::new(c))
+        }
+        Err(e) => {
+            if std::env::var("ASPLAT_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("ASPLAT_REQUIRE_GPU=1 but {e}");
+            }
+            eprintln!("SKIPPED: {e} (install lavapipe: source ../shared/ci/gpu-sw.sh)");
+            None
+        }
+    }
+}
+
+fn data(file: &str) -> Option<PathBuf> {
+    let dir = std::env::var("ASPLAT_DATA")
+        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
+    let p = Path::new(&dir).join(file);
+    if p.exists() {
+        Some(p)
+    } else {
+        eprintln!("SKIPPED: {} not found (set ASPLAT_DATA)", p.display());
+        None
+    }
+}
+
+fn fit(cloud: &PointCloud, degree: usize) -> SplatSet {
+    let cfg = FitConfig {
+        degree,
+        selection: Selection::HoleFree { quality: 1.0 },
+        ..FitConfig::default()
+    };
+    fit_cloud(cloud, &cfg, &NoProgress).unwrap().splats
+}
+
+/// Renders `set` on both back ends from three views and checks they agree;
+/// hole fractions are measured against `mesh`'s picture where given.
+fn agree(
+    ctx: &Arc<GpuContext>,
+    name: &str,
+    set: &SplatSet,
+    cfg: &RenderConfig,
+    mesh: Option<&PointCloud>,
+) {
+    let mut cpu = SplatRenderer::new(set);
+    let mut gpu = GpuRenderer::new(ctx.clone(), set).unwrap();
+    let (lo, hi) = set.bbox();
+    for (az, el) in [(0.0, 15.0), (120.0, 15.0), (240.0, 30.0)] {
+        let view = View {
+            azimuth: az,
+            elevation: el,
+            ..View::default()
+        };
+        let cam = Camera::framing(lo, hi, &view, 256, 256);
+        let mut a = Image::default();
+        cpu.render(&cam, cfg, &mut a);
+        let mut b = Image::default();
+        gpu.render(&cam, cfg).unwrap();
+        gpu.read_image(&cam, cfg, &mut b, true, true).unwrap();
+        let c = compare(&a.rgb, &b.rgb, 256, 256);
+        let n = (256 * 256) as f64;
+        let (ca, cb) = (a.covered() as f64 / n, b.covered() as f64 / n);
+        eprintln!(
+            "{name} degree {} az {az}: PSNR {:.2} dB, SSIM {:.4}, covered CPU {:.4} GPU {:.4}",
+            set.degree, c.psnr, c.ssim, ca, cb
+        );
+        if let Ok(dir) = std::env::var("ASPLAT_GPU_TEST_DUMP") {
+            let f = |k: &str| {
+                format!(
+                    "{dir}/{}_{}_{az}_{k}.png",
+                    name.replace(' ', "_"),
+                    set.degree
+                )
+            };
+            asplat_io::write_png(Path::new(&f("cpu")), 256, 256, &a.rgb).unwrap();
+            asplat_io::write_png(Path::new(&f("gpu")), 256, 256, &b.rgb).unwrap();
+        }
+        assert!(c.psnr >= 40.0, "{name} az {az}: PSNR {:.2} dB", c.psnr);
+        let reference = match mesh {
+            Some(m) => {
+                let nrm = vertex_normals(&m.positions, &m.faces);
+                render_mesh(&m.positions, &nrm, &m.faces, &cam, cfg.base_color).rgb
+            }
+            None => a.rgb.clone(),
+        };
+        let ha = compare(&reference, &a.rgb, 256, 256).hole_fraction;
+        let hb = compare(&reference, &b.rgb, 256, 256).hole_fraction;
+        eprintln!("  holes CPU {ha:.5} GPU {hb:.5}");
+        assert!(
+            (ha - hb).abs() <= 0.001,
+            "{name} az {az}: holes {ha} vs {hb}"
+        );
+        assert!(
+            (ca - cb).abs() <= 0.001,
+            "{name} az {az}: coverage {ca} vs {cb}"
+        );
+        // depth and normals agree where both see surface
+        let mut worst_depth = 0.0f32;
+        let mut bad_normals = 0;
+        for i in 0..a.depth.len() {
+            if a.depth[i].is_finite() && b.depth[i].is_finite() {
+                worst_depth = worst_depth.max((a.depth[i] - b.depth[i]).abs() / a.depth[i]);
+                if a.normal[i].dot(b.normal[i]) < 0.99 {
+                    bad_normals += 1;
+                }
+            }
+        }
+        assert!(worst_depth < 0.05, "{name}: depth differs by {worst_depth}");
+        assert!(
+            bad_normals as f64 <= 0.002 * n,
+            "{name}: {bad_normals} normals differ"
+        );
+    }
+}
+
+#[test]
+fn sphere_renders_alike_on_gpu_and_cpu_for_every_degree() {
+    let Some(ctx) = context() else { return };
+    let cloud = synth::sphere(20_000, 1.0, 5);
+    for degree in 1..=4 {
+        agree(
+            &ctx,
+            "sphere",
+            &fit(&cloud, degree),
+            &RenderConfig::default(),
+            None,
+        );
+    }
+}
+
+#[test]
+fn sphere_without_blending_or_culling_renders_alike() {
+    let Some(ctx) = context() else { return };
+    let set = fit(&synth::sphere(20_000, 1.0, 5), 2);
+    let cfg = RenderConfig {
+        blend: false,
+        cull_back: false,
+        ..RenderConfig::default()
+    };
+    agree(&ctx, "sphere (nearest hit)", &set, &cfg, None);
+}
+
+#[test]
+fn bunny_and_igea_render_alike_on_gpu_and_cpu() {
+    let Some(ctx) = context() else { return };
+    for (file, degrees) in [("bunny.ply", &[2usize, 3][..]), ("igea.ply", &[2][..])] {
+        let Some(p) = data(file) else { return };
+        let (cloud, _) = asplat_io::read_cloud(&p).unwrap();
+        for &d in degrees {
+            agree(
+                &ctx,
+                file,
+                &fit(&cloud, d),
+                &RenderConfig::default(),
+                Some(&cloud),
+            );
+        }
+    }
+}
+
+#[test]
+fn an_empty_set_renders_background() {
+    let Some(ctx) = context() else { return };
+    let set = SplatSet {
+        degree: 2,
+        ..SplatSet::default()
+    };
+    let mut gpu = GpuRenderer::new(ctx, &set).unwrap();
+    let cam = Camera::framing(
+        glam::Vec3::splat(-1.0),
+        glam::Vec3::splat(1.0),
+        &View::default(),
+        64,
+        48,
+    );
+    let cfg = RenderConfig::default();
+    gpu.render(&cam, &cfg).unwrap();
+    let mut img = Image::default();
+    gpu.read_image(&cam, &cfg, &mut img, true, false).unwrap();
+    assert_eq!((img.width, img.height), (64, 48));
+    assert!(img.rgb.iter().all(|&b| b == 0));
+    assert_eq!(img.covered(), 0);
+}

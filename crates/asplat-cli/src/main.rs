@@ -31,6 +31,8 @@ enum Command {
     Info(commands::info::InfoArgs),
     /// Fit built-in procedural models (no input file needed) and summarise.
     Demo(commands::demo::DemoArgs),
+    /// Open the interactive viewer (GPU; lavapipe where there is none).
+    View(commands::view::ViewArgs),
     /// Run the benchmarks on the shared models and synthetic clouds.
     Bench(commands::bench::BenchArgs),
 }
@@ -44,6 +46,7 @@ fn main() {
         Command::Compare(a) => commands::compare::run(a),
         Command::Demo(a) => commands::demo::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::View(a) => commands::view::run(a),
     };
     if let Err(e) = res {
         // one line: the context chain joined

@@ -27,16 +27,4 @@ pub enum GpuError {
     /// The device failed (creation, a lost device, a readback).
     #[error("GPU device: {0}")]
     Device(String),
-    /// The model does not fit one storage buffer of this adapter.
-    #[error(
-        "{splats} splats need {bytes} bytes, over this adapter's storage-buffer limit of {limit}"
-    )]
-    TooBig {
-        /// splats
-        splats: usize,
-        /// bytes needed
-        bytes: u64,
-        /// the adapter's limit
-        limit: u64,
-    },
 }

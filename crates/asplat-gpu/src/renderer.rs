@@ -36,23 +36,19 @@ struct Uniforms {
     flags: u32,
     degree: u32,
     normal_len: f32,
-    pad: [f32; 2],
+    stride: u32,
+    ncoef: u32,
 }
 
-/// The splat as `splats.wgsl` reads it (std430, 144 bytes).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct GpuSplat {
-    origin: [f32; 3],
-    r: f32,
-    u: [f32; 3],
-    hb: f32,
-    v: [f32; 3],
-    pad0: f32,
-    n: [f32; 3],
-    pad1: f32,
-    color: [f32; 4],
-    c: [f32; 16],
+/// Floats per splat before its coefficients in the storage layout of
+/// `splats.wgsl`: o, R, u, H, n and the packed colour.
+const HEADER: usize = 12;
+
+/// One storage buffer of splats and its bind group (a model bigger than
+/// the adapter's largest binding is split).
+struct Chunk {
+    group: wgpu::BindGroup,
+    count: u32,
 }
 
 /// Viewer extras on top of [`RenderConfig`].
@@ -104,8 +100,10 @@ pub struct GpuRenderer {
     mean_radius: f32,
     center: Vec3,
     radius: f32,
+    stride: u32,
+    ncoef: u32,
     uniforms: wgpu::Buffer,
-    group: wgpu::BindGroup,
+    chunks: Vec<Chunk>,
     accum_layout: wgpu::BindGroupLayout,
     final_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
@@ -136,46 +134,25 @@ impl GpuRenderer {
     pub fn new(ctx: Arc<GpuContext>, set: &SplatSet) -> Result<Self, GpuError> {
         let device = &ctx.device;
         let packed = pack_splats(set);
-        let mut data: Vec<GpuSplat> = packed
-            .iter()
-            .map(|p| {
-                let mut c = [0.0f32; 16];
-                c[..p.c.len()].copy_from_slice(&p.c);
-                GpuSplat {
-                    origin: p.origin.to_array(),
-                    r: p.r,
-                    u: p.u.to_array(),
-                    hb: p.hb,
-                    v: p.v.to_array(),
-                    pad0: 0.0,
-                    n: p.n.to_array(),
-                    pad1: 0.0,
-                    color: [p.color.x, p.color.y, p.color.z, 1.0],
-                    c,
-                }
-            })
-            .collect();
-        let bytes = std::mem::size_of_val(data.as_slice()) as u64;
-        let limit = device.limits().max_storage_buffer_binding_size as u64;
-        if bytes > limit {
-            return Err(GpuError::TooBig {
-                splats: data.len(),
-                bytes,
-                limit,
-            });
+        let ncoef = asplat_core::poly::num_coeffs(set.degree);
+        let stride = HEADER + ncoef;
+        let mut data: Vec<f32> = Vec::with_capacity(packed.len() * stride);
+        for p in &packed {
+            let rgb = (p.color * 255.0)
+                .round()
+                .clamp(Vec3::ZERO, Vec3::splat(255.0));
+            let bits = rgb.x as u32 | (rgb.y as u32) << 8 | (rgb.z as u32) << 16 | 255 << 24;
+            data.extend_from_slice(&[p.origin.x, p.origin.y, p.origin.z, p.r]);
+            data.extend_from_slice(&[p.u.x, p.u.y, p.u.z, p.hb]);
+            data.extend_from_slice(&[p.n.x, p.n.y, p.n.z, f32::from_bits(bits)]);
+            data.extend_from_slice(&p.c[..ncoef]);
         }
-        let count = data.len() as u32;
+        let count = packed.len() as u32;
+        let limit = device.limits().max_storage_buffer_binding_size;
+        let per_chunk = ((limit / (4 * stride as u64)) as usize).max(1);
         if data.is_empty() {
-            data.push(bytemuck::Zeroable::zeroed());
+            data.resize(stride, 0.0);
         }
-        let splat_buf = wgpu::util::DeviceExt::create_buffer_init(
-            device,
-            &wgpu::util::BufferInitDescriptor {
-                label: Some("splats"),
-                contents: bytemuck::cast_slice(&data),
-                usage: wgpu::BufferUsages::STORAGE,
-            },
-        );
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("uniforms"),
             size: std::mem::size_of::<Uniforms>() as u64,
@@ -222,20 +199,41 @@ impl GpuRenderer {
             label: Some("accumulators"),
             entries: &[tex_entry(0), tex_entry(1)],
         });
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("splat data"),
-            layout: &layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: splat_buf.as_entire_binding(),
-                },
-            ],
-        });
+        let chunks: Vec<Chunk> = data
+            .chunks(per_chunk * stride)
+            .map(|part| {
+                let buf = wgpu::util::DeviceExt::create_buffer_init(
+                    device,
+                    &wgpu::util::BufferInitDescriptor {
+                        label: Some("splats"),
+                        contents: bytemuck::cast_slice(part),
+                        usage: wgpu::BufferUsages::STORAGE,
+                    },
+                );
+                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("splat data"),
+                    layout: &layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: uniforms.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: buf.as_entire_binding(),
+                        },
+                    ],
+                });
+                Chunk {
+                    group,
+                    count: if count == 0 {
+                        0
+                    } else {
+                        (part.len() / stride) as u32
+                    },
+                }
+            })
+            .collect();
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("splats.wgsl"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
@@ -387,8 +385,10 @@ impl GpuRenderer {
             mean_radius,
             center: (lo + hi) * 0.5,
             radius: (hi - lo).length() * 0.5 + 2.0 * max_r,
+            stride: stride as u32,
+            ncoef: ncoef as u32,
             uniforms,
-            group,
+            chunks,
             accum_layout,
             final_layout,
             module,
@@ -629,7 +629,8 @@ impl GpuRenderer {
             flags,
             degree: self.degree as u32,
             normal_len: over.normal_len,
-            pad: [0.0; 2],
+            stride: self.stride,
+            ncoef: self.ncoef,
         };
         self.ctx
             .queue
@@ -669,11 +670,8 @@ impl GpuRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            if self.count > 0 {
-                pass.set_pipeline(&self.depth_pass);
-                pass.set_bind_group(0, &self.group, &[]);
-                pass.draw(0..4, 0..self.count);
-            }
+            pass.set_pipeline(&self.depth_pass);
+            self.draw_chunks(&mut pass, 4);
         }
         let clear = wgpu::Operations {
             load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
@@ -704,14 +702,21 @@ impl GpuRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        if self.count > 0 {
-            pass.set_pipeline(if cfg.blend {
-                &self.accum_pass
-            } else {
-                &self.nearest_pass
-            });
-            pass.set_bind_group(0, &self.group, &[]);
-            pass.draw(0..4, 0..self.count);
+        pass.set_pipeline(if cfg.blend {
+            &self.accum_pass
+        } else {
+            &self.nearest_pass
+        });
+        self.draw_chunks(&mut pass, 4);
+    }
+
+    /// Draws every chunk's splats, `verts` vertices per instance.
+    fn draw_chunks(&self, pass: &mut wgpu::RenderPass<'_>, verts: u32) {
+        for c in &self.chunks {
+            if c.count > 0 {
+                pass.set_bind_group(0, &c.group, &[]);
+                pass.draw(0..verts, 0..c.count);
+            }
         }
     }
 
@@ -759,7 +764,7 @@ impl GpuRenderer {
                 multiview_mask: None,
             });
             pass.set_pipeline(&self.final_headless);
-            pass.set_bind_group(0, &self.group, &[]);
+            pass.set_bind_group(0, &self.chunks[0].group, &[]);
             pass.set_bind_group(1, &t.accum_group, &[]);
             pass.draw(0..3, 0..1);
         }
@@ -879,13 +884,48 @@ impl GpuRenderer {
             multiview_mask: None,
         });
         pass.set_pipeline(fin);
-        pass.set_bind_group(0, &self.group, &[]);
+        pass.set_bind_group(0, &self.chunks[0].group, &[]);
         pass.set_bind_group(1, &t.accum_group, &[]);
         pass.draw(0..3, 0..1);
-        if over.normal_len > 0.0 && self.count > 0 {
+        if over.normal_len > 0.0 {
             pass.set_pipeline(lines);
-            pass.draw(0..2, 0..self.count);
+            self.draw_chunks(&mut pass, 2);
         }
+    }
+}
+
+impl GpuRenderer {
+    /// What a window shows (window background and overlays included), as
+    /// RGB8 rows: the viewer's screenshot.
+    pub fn snapshot(
+        &mut self,
+        cam: &Camera,
+        cfg: &RenderConfig,
+        over: &Overlays,
+    ) -> Result<Vec<u8>, GpuError> {
+        let tex = self.ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("snapshot"),
+            size: wgpu::Extent3d {
+                width: cam.width,
+                height: cam.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = tex.create_view(&Default::default());
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        self.encode_to_view(&mut enc, cam, cfg, over, &view, COLOR);
+        self.ctx.queue.submit([enc.finish()]);
+        let rgba = read_texture(&self.ctx, &tex, 4, wgpu::TextureAspect::All)?;
+        Ok(rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect())
     }
 }
 

@@ -19,10 +19,13 @@ struct Splat {
     n: vec3<f32>,
     pad1: f32,
     color: vec4<f32>,
-    // coefficients of g'(u, v) = g(Ru, Rv)/R in asplat_core::poly order
-    c: array<vec4<f32>, 4>,
+    // where its coefficients of g'(u, v) = g(Ru, Rv)/R (asplat_core::poly
+    // order) start in `store`
+    base: u32,
 };
 
+// The splats as stored: a flat f32 array, `stride` = 12 + K floats each
+// (o, R, u, H, n, packed RGB8, then the K coefficients; v = n × u).
 struct Uniforms {
     eye: vec3<f32>,
     delta: f32,
@@ -40,20 +43,38 @@ struct Uniforms {
     flags: u32,
     degree: u32,
     normal_len: f32,
-    pad0: f32,
-    pad1: f32,
+    stride: u32,
+    ncoef: u32,
 };
 
 @group(0) @binding(0) var<uniform> U: Uniforms;
-@group(0) @binding(1) var<storage, read> splats: array<Splat>;
+@group(0) @binding(1) var<storage, read> store: array<f32>;
+
+fn load_splat(id: u32) -> Splat {
+    var s: Splat;
+    let b = id * U.stride;
+    s.origin = vec3<f32>(store[b], store[b + 1u], store[b + 2u]);
+    s.r = store[b + 3u];
+    s.u = vec3<f32>(store[b + 4u], store[b + 5u], store[b + 6u]);
+    s.hb = store[b + 7u];
+    s.n = vec3<f32>(store[b + 8u], store[b + 9u], store[b + 10u]);
+    s.v = cross(s.n, s.u);
+    s.color = unpack4x8unorm(bitcast<u32>(store[b + 11u]));
+    s.base = b + 12u;
+    return s;
+}
 
 const BLEND: u32 = 1u;
 const CULL: u32 = 2u;
 const COLORS: u32 = 4u;
 const OUTLINES: u32 = 8u;
 
+// coefficient i (zero past the degree's K)
 fn coef(s: Splat, i: u32) -> f32 {
-    return s.c[i / 4u][i % 4u];
+    if i < U.ncoef {
+        return store[s.base + i];
+    }
+    return 0.0;
 }
 
 // ---------------------------------------------------------------- vertex
@@ -79,7 +100,7 @@ fn project(p: vec3<f32>) -> vec3<f32> {
 fn vs_splat(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> QuadOut {
     var out: QuadOut;
     out.id = ii;
-    let s = splats[ii];
+    let s = load_splat(ii);
     let to_eye = U.eye - s.origin;
     out.o = vec3<f32>(dot(to_eye, s.u), dot(to_eye, s.v), dot(to_eye, s.n)) / s.r;
     // a degenerate quad outside the clip volume draws nothing
@@ -109,10 +130,12 @@ fn vs_splat(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) ->
         lo = vec2<f32>(0.0, 0.0);
         hi = U.size;
     }
-    // inclusive pixel box [floor(lo), ceil(hi)], i.e. framebuffer x from
-    // floor(lo) to ceil(hi) + 1, clipped to the screen
-    let b0 = max(floor(lo), vec2<f32>(0.0, 0.0));
-    let b1 = min(ceil(hi) + 1.0, U.size);
+    // every hit projects inside [lo, hi] (pixel centres at integers), so
+    // the pixels to trace are ceil(lo) ..= floor(hi), with a hair of
+    // margin for rounding: framebuffer x from ceil(lo) to floor(hi) + 1,
+    // clipped to the screen (a splat between pixel centres draws nothing)
+    let b0 = max(ceil(lo - 1e-3), vec2<f32>(0.0, 0.0));
+    let b1 = min(floor(hi + 1e-3) + 1.0, U.size);
     if b0.x >= b1.x || b0.y >= b1.y {
         return out;
     }
@@ -557,7 +580,7 @@ fn encode_depth(t: f32) -> f32 {
 }
 
 fn trace(q: QuadOut) -> Hit {
-    let s = splats[q.id];
+    let s = load_splat(q.id);
     let dw = ray_dir(q.pos.xy);
     let d = vec3<f32>(dot(dw, s.u), dot(dw, s.v), dot(dw, s.n)) / s.r;
     return intersect(s, q.o, d);
@@ -592,7 +615,7 @@ fn fs_accum(q: QuadOut) -> AccumOut {
     if !h.ok {
         discard;
     }
-    let s = splats[q.id];
+    let s = load_splat(q.id);
     let g = grad(s, h.u, h.v);
     let nn = s.n - s.u * g.x - s.v * g.y;
     let ln = length(nn);
@@ -731,7 +754,7 @@ fn clip_of(p: vec3<f32>) -> vec4<f32> {
 
 @vertex
 fn vs_normal(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> LineOut {
-    let s = splats[ii];
+    let s = load_splat(ii);
     var out: LineOut;
     let p = s.origin + s.n * (f32(vi) * U.normal_len * s.r);
     out.pos = clip_of(p);

@@ -5,3 +5,4 @@ pub mod demo;
 pub mod fit;
 pub mod info;
 pub mod render;
+pub mod view;

@@ -5,12 +5,14 @@ use crate::progress::Bars;
 use crate::report::{check_writable, median};
 use anyhow::{bail, Context, Result};
 use asplat_core::{FitConfig, PointCloud, Selection, SplatSet};
+use asplat_gpu::{AdapterChoice, GpuContext, GpuRenderer};
 use asplat_io::Loaded;
 use asplat_render::mesh::{render_mesh, vertex_normals};
 use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, UpAxis, View};
 use glam::Vec3;
 use serde_json::json;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Arguments of `asplat render`.
@@ -77,6 +79,35 @@ pub struct RenderArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Renderer: cpu, gpu (any adapter, lavapipe included) or auto (a
+    /// hardware GPU when there is one, else the CPU).
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    pub backend: Backend,
+}
+
+/// Which renderer draws splats.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// The CPU ray tracer.
+    Cpu,
+    /// The wgpu ray tracer on any adapter.
+    Gpu,
+    /// A hardware GPU if present, else the CPU.
+    Auto,
+}
+
+/// Opens the GPU renderer for `set` as `backend` asks; None = use the CPU.
+pub fn gpu_for(backend: Backend, set: &SplatSet) -> Result<Option<GpuRenderer>> {
+    let choice = match backend {
+        Backend::Cpu => return Ok(None),
+        Backend::Gpu => AdapterChoice::Any,
+        Backend::Auto => AdapterChoice::Hardware,
+    };
+    match GpuContext::new(choice) {
+        Ok(ctx) => Ok(Some(GpuRenderer::new(Arc::new(ctx), set)?)),
+        Err(_) if backend == Backend::Auto => Ok(None),
+        Err(e) => Err(e).context("--backend gpu"),
+    }
 }
 
 /// What is drawn.
@@ -281,15 +312,34 @@ pub fn run(a: RenderArgs) -> Result<()> {
     } else {
         vec![(view, a.output.clone())]
     };
+    let mut gpu = match &scene {
+        Scene::Splats(_, set) => gpu_for(a.backend, set)?,
+        Scene::Mesh { .. } => None,
+    };
     let mut times = Vec::new();
+    let mut gpu_times = Vec::new();
     let mut stats = asplat_render::FrameStats::default();
     for (v, path) in &views {
         let cam = Camera::framing(bb.0, bb.1, v, a.width, a.height);
-        stats = draw(&mut scene, &cam, &cfg, &mut img);
-        for _ in 0..a.frames {
-            let t = Instant::now();
+        if let Some(g) = &mut gpu {
+            g.render(&cam, &cfg)?;
+            for _ in 0..a.frames {
+                let f = g.render(&cam, &cfg)?;
+                times.push(f.wall_ms / 1e3);
+                gpu_times.extend(f.gpu_ms.map(|ms| ms / 1e3));
+            }
+            g.read_image(&cam, &cfg, &mut img, a.depth.is_some(), a.normals.is_some())?;
+            stats = asplat_render::FrameStats {
+                covered_pixels: img.covered() as u64,
+                ..Default::default()
+            };
+        } else {
             stats = draw(&mut scene, &cam, &cfg, &mut img);
-            times.push(t.elapsed().as_secs_f64());
+            for _ in 0..a.frames {
+                let t = Instant::now();
+                stats = draw(&mut scene, &cam, &cfg, &mut img);
+                times.push(t.elapsed().as_secs_f64());
+            }
         }
         asplat_io::write_png(path, img.width, img.height, &img.rgb)?;
     }
@@ -319,9 +369,12 @@ pub fn run(a: RenderArgs) -> Result<()> {
         "ms_min": if times.is_empty() { None } else { Some(ms_min) },
         "ms_max": if times.is_empty() { None } else { Some(ms_max) },
         "fps": if times.is_empty() { None } else { Some(1e3 / ms_med) },
-        "tests_per_frame": stats.tests,
-        "hits_per_frame": stats.hits,
-        "tests_per_second": if times.is_empty() { None } else { Some(stats.tests as f64 / (ms_med / 1e3)) },
+        "backend": if gpu.is_some() { "gpu" } else { "cpu" },
+        "adapter": gpu.as_ref().map(|g| g.context().describe()),
+        "gpu_ms_median": if gpu_times.is_empty() { None } else { Some(median(gpu_times.clone()) * 1e3) },
+        "tests_per_frame": if gpu.is_some() { None } else { Some(stats.tests) },
+        "hits_per_frame": if gpu.is_some() { None } else { Some(stats.hits) },
+        "tests_per_second": if times.is_empty() || gpu.is_some() { None } else { Some(stats.tests as f64 / (ms_med / 1e3)) },
         "covered_pixels": stats.covered_pixels,
         "delta": delta,
         "blend_width": a.blend_width,
@@ -339,13 +392,17 @@ pub fn run(a: RenderArgs) -> Result<()> {
             a.height,
             stats.covered_pixels
         );
+        if let Some(g) = &gpu {
+            print!(" on {}", g.context().describe());
+        }
         if !times.is_empty() {
-            print!(
-                "; {:.2} ms/frame median ({:.0} fps), {:.1} M tests/s",
-                ms_med,
-                1e3 / ms_med,
-                stats.tests as f64 / ms_med / 1e3
-            );
+            print!("; {:.2} ms/frame median ({:.0} fps)", ms_med, 1e3 / ms_med);
+            if gpu.is_none() {
+                print!(", {:.1} M tests/s", stats.tests as f64 / ms_med / 1e3);
+            }
+            if !gpu_times.is_empty() {
+                print!(", GPU {:.2} ms", median(gpu_times.clone()) * 1e3);
+            }
         }
         println!();
     }

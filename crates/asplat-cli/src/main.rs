@@ -33,6 +33,8 @@ enum Command {
     Demo(commands::demo::DemoArgs),
     /// Open the interactive viewer (GPU; lavapipe where there is none).
     View(commands::view::ViewArgs),
+    /// Reproduce the paper's experiments on models: a report folder.
+    Eval(commands::eval::EvalArgs),
     /// Run the benchmarks on the shared models and synthetic clouds.
     Bench(commands::bench::BenchArgs),
 }
@@ -47,6 +49,7 @@ fn main() {
         Command::Demo(a) => commands::demo::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::View(a) => commands::view::run(a),
+        Command::Eval(a) => commands::eval::run(a),
     };
     if let Err(e) = res {
         // one line: the context chain joined

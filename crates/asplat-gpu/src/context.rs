@@ -31,8 +31,7 @@ pub struct GpuContext {
 impl GpuContext {
     /// Opens the best adapter that `choice` allows.
     pub fn new(choice: AdapterChoice) -> Result<Self, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance = wgpu::Instance::new(instance_descriptor());
         Self::with_instance(instance, choice, None)
     }
 
@@ -89,4 +88,15 @@ impl GpuContext {
             self.info.name, self.info.device_type, self.info.backend
         )
     }
+}
+
+/// The instance set-up: Vulkan, Metal or DX12 (GL only when `WGPU_BACKEND`
+/// asks for it: probing it prints EGL noise on headless machines), with
+/// wgpu's environment variables applied.
+pub fn instance_descriptor() -> wgpu::InstanceDescriptor {
+    wgpu::InstanceDescriptor {
+        backends: wgpu::Backends::PRIMARY,
+        ..wgpu::InstanceDescriptor::new_without_display_handle()
+    }
+    .with_env()
 }

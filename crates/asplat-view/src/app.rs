@@ -150,8 +150,7 @@ impl App {
             el.create_window(attrs)
                 .map_err(|e| format!("cannot open a window: {e}"))?,
         );
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance = wgpu::Instance::new(asplat_gpu::context::instance_descriptor());
         let surface = instance
             .create_surface(window.clone())
             .map_err(|e| format!("cannot draw into the window: {e}"))?;

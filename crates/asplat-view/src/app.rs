@@ -75,7 +75,16 @@ struct Gfx {
     egui_ctx: egui::Context,
     egui_state: egui_winit::State,
     egui_renderer: egui_wgpu::Renderer,
+    /// The last splat picture, kept so that a frame where only the panel
+    /// changes costs no ray tracing (a window whose surface can be copied
+    /// into; else every frame is traced into the surface)
+    scene: Option<wgpu::Texture>,
+    can_copy: bool,
 }
+
+/// What a splat picture depends on: when it is unchanged, the cached
+/// picture is shown again.
+type SceneKey = (Orbit, RenderConfig, Overlays, (u32, u32), u64);
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Drag {
@@ -101,6 +110,11 @@ struct App {
     frame_times: VecDeque<f32>,
     last_frame: Option<Instant>,
     frames_with_model: u64,
+    /// bumped when a model is opened
+    generation: u64,
+    last_scene: Option<SceneKey>,
+    /// trace every frame (for timing) instead of only on change
+    continuous: bool,
     shots: u32,
     message: String,
     error: Option<String>,
@@ -127,6 +141,9 @@ pub fn run(opts: ViewerOptions, loader: Loader) -> Result<(), String> {
         frame_times: VecDeque::new(),
         last_frame: None,
         frames_with_model: 0,
+        generation: 0,
+        last_scene: None,
+        continuous: false,
         shots: 0,
         message: String::new(),
         error: None,
@@ -166,8 +183,13 @@ impl App {
             .or_else(|| caps.formats.first().copied())
             .ok_or("the window offers no surface format")?;
         let size = window.inner_size();
+        let can_copy = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
         let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            usage: if can_copy {
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST
+            } else {
+                wgpu::TextureUsages::RENDER_ATTACHMENT
+            },
             format,
             width: size.width.max(1),
             height: size.height.max(1),
@@ -205,6 +227,8 @@ impl App {
             egui_ctx,
             egui_state,
             egui_renderer,
+            scene: None,
+            can_copy,
         });
         Ok(())
     }
@@ -255,6 +279,7 @@ impl App {
                     orbit: Orbit::new(bbox, up),
                 });
                 self.frames_with_model = 0;
+                self.generation += 1;
             }
             Err(e) => {
                 self.message = format!("{}: {e}", path.display());
@@ -345,12 +370,13 @@ impl App {
                     v.sort_by(f32::total_cmp);
                     let med = v[v.len() / 2];
                     ui.label(format!(
-                        "{:.1} fps, {:.2} ms/frame (median of {})",
+                        "{:.1} fps, {:.2} ms per traced frame (median of {})",
                         1e3 / med,
                         med,
                         v.len()
                     ));
                 }
+                ui.checkbox(&mut self.continuous, "trace every frame (timing)");
                 ui.separator();
                 ui.checkbox(&mut self.cfg.blend, "blend overlapping splats (B)");
                 ui.checkbox(&mut self.over.outlines, "splat outlines (O)");
@@ -391,14 +417,10 @@ impl App {
     fn redraw(&mut self, el: &ActiveEventLoop) {
         self.poll_loading();
         let now = Instant::now();
-        if let Some(t) = self.last_frame.replace(now) {
-            if self.model.is_some() {
-                self.frame_times.push_back((now - t).as_secs_f32() * 1e3);
-                if self.frame_times.len() > 60 {
-                    self.frame_times.pop_front();
-                }
-            }
-        }
+        let interval = self
+            .last_frame
+            .replace(now)
+            .map(|t| (now - t).as_secs_f32() * 1e3);
         let (mut shot, mut reset) = (false, false);
         let gfx = self.gfx.take().expect("redraw comes after resume");
         let raw = {
@@ -409,6 +431,10 @@ impl App {
         };
         let egui_ctx = self.gfx.as_ref().expect("just put back").egui_ctx.clone();
         let out = egui_ctx.run_pass(raw, |ctx| self.panel(ctx, &mut shot, &mut reset));
+        let egui_wants_more = out
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .is_some_and(|v| v.repaint_delay.is_zero());
         if reset {
             if let Some(m) = &mut self.model {
                 m.orbit.reset();
@@ -438,10 +464,63 @@ impl App {
         let queue = &gfx.ctx.queue;
         let mut enc = device.create_command_encoder(&Default::default());
         let (w, h) = (gfx.config.width, gfx.config.height);
+        let mut traced_ms = None;
         if let Some(m) = &mut self.model {
             let cam = m.orbit.camera(w, h);
-            m.renderer
-                .encode_to_view(&mut enc, &cam, &cfg, &over, &view, gfx.config.format);
+            let key = (m.orbit, cfg, over, (w, h), self.generation);
+            let dirty = self.continuous || self.last_scene != Some(key);
+            if gfx.can_copy {
+                if gfx
+                    .scene
+                    .as_ref()
+                    .is_none_or(|t| (t.width(), t.height()) != (w, h))
+                {
+                    gfx.scene = Some(device.create_texture(&wgpu::TextureDescriptor {
+                        label: Some("scene"),
+                        size: wgpu::Extent3d {
+                            width: w,
+                            height: h,
+                            depth_or_array_layers: 1,
+                        },
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format: gfx.config.format,
+                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                            | wgpu::TextureUsages::COPY_SRC,
+                        view_formats: &[],
+                    }));
+                    self.last_scene = None;
+                }
+                let scene = gfx.scene.as_ref().expect("made above");
+                if dirty || self.last_scene.is_none() {
+                    // trace on its own submission, timed to its completion
+                    let t0 = Instant::now();
+                    let mut e = device.create_command_encoder(&Default::default());
+                    let sv = scene.create_view(&Default::default());
+                    m.renderer
+                        .encode_to_view(&mut e, &cam, &cfg, &over, &sv, gfx.config.format);
+                    queue.submit([e.finish()]);
+                    let _ = device.poll(wgpu::PollType::wait_indefinitely());
+                    traced_ms = Some(t0.elapsed().as_secs_f32() * 1e3);
+                    self.last_scene = Some(key);
+                }
+                enc.copy_texture_to_texture(
+                    scene.as_image_copy(),
+                    frame.texture.as_image_copy(),
+                    scene.size(),
+                );
+            } else {
+                m.renderer
+                    .encode_to_view(&mut enc, &cam, &cfg, &over, &view, gfx.config.format);
+                traced_ms = interval;
+            }
+        }
+        if let Some(ms) = traced_ms {
+            self.frame_times.push_back(ms);
+            if self.frame_times.len() > 60 {
+                self.frame_times.pop_front();
+            }
         }
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: [w, h],
@@ -492,7 +571,9 @@ impl App {
         queue.submit([enc.finish()]);
         gfx.window.pre_present_notify();
         queue.present(frame);
-        gfx.window.request_redraw();
+        if egui_wants_more {
+            gfx.window.request_redraw();
+        }
         if self.model.is_some() {
             self.frames_with_model += 1;
         }
@@ -545,6 +626,9 @@ impl ApplicationHandler for App {
     fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(gfx) = &mut self.gfx else { return };
         let resp = gfx.egui_state.on_window_event(&gfx.window, &event);
+        if !matches!(event, WindowEvent::RedrawRequested) {
+            gfx.window.request_redraw();
+        }
         match &event {
             WindowEvent::CloseRequested => {
                 el.exit();
@@ -628,13 +712,22 @@ impl ApplicationHandler for App {
         }
     }
 
-    fn about_to_wait(&mut self, _el: &ActiveEventLoop) {
-        // keep the panel's progress bar moving while a load runs
-        if self.loading.is_some() {
+    fn about_to_wait(&mut self, el: &ActiveEventLoop) {
+        // redraw continuously only while something moves by itself: a load
+        // (its progress bar), timing mode, or a scripted screenshot;
+        // otherwise wait for input, which requests a redraw
+        let busy = self.loading.is_some()
+            || self.continuous
+            || (self.opts.screenshot.is_some() && self.frames_with_model < 4);
+        if busy {
             if let Some(g) = &self.gfx {
                 g.window.request_redraw();
             }
-            std::thread::sleep(Duration::from_millis(5));
+            el.set_control_flow(ControlFlow::WaitUntil(
+                Instant::now() + Duration::from_millis(5),
+            ));
+        } else {
+            el.set_control_flow(ControlFlow::Wait);
         }
     }
 }

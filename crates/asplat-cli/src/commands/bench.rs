@@ -14,7 +14,7 @@ use crate::report::median;
 use anyhow::{bail, Context, Result};
 use asplat_core::neighbors::{all_knn, NeighborIndex};
 use asplat_core::pipeline::NoProgress;
-use asplat_core::{fit_cloud, FitConfig, Selection};
+use asplat_core::{fit_cloud, FitConfig, PointCloud, Selection};
 use asplat_render::compare::compare;
 use asplat_render::mesh::{render_mesh, vertex_normals};
 use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, View};
@@ -30,7 +30,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 9)]
     pub reps: usize,
     /// Only these benchmarks (mls-all, fit-process, lop, scaling, models,
-    /// render-scaling).
+    /// render-scaling, gpu).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Points of the synthetic cloud of the scaling benchmark.
@@ -312,10 +312,121 @@ pub fn run(a: BenchArgs) -> Result<()> {
         }
         report.insert("render_scaling".into(), Value::Array(rows));
     }
+    if want("gpu") {
+        report.insert("gpu".into(), gpu_table(&dir, a.reps.max(10), &say)?);
+    }
     if a.json {
         println!("{}", serde_json::to_string(&Value::Object(report))?);
     }
     Ok(())
+}
+
+/// The paper's Table 2 fps (GTX 280, 512²): quadric, cubic.
+const PAPER_FPS: [(&str, u32, u32); 7] = [
+    ("bunny", 401, 190),
+    ("horse", 460, 220),
+    ("igea", 221, 148),
+    ("dragon", 198, 119),
+    ("armadillo", 350, 186),
+    ("angel", 390, 191),
+    ("sphere", 540, 341),
+];
+
+/// The GPU renderer on every shared model (and the paper's sphere), hole-free
+/// quadrics and cubics at s = 1, at 512² and 1920×1080, three views each,
+/// beside the CPU renderer at 512² in the same run. GPU time is the
+/// timestamp-query span of the passes where the adapter has them (else the
+/// wall time of a submitted frame).
+fn gpu_table(dir: &Path, reps: usize, say: &dyn Fn(String)) -> Result<Value> {
+    let ctx = match asplat_gpu::GpuContext::new(asplat_gpu::AdapterChoice::Any) {
+        Ok(c) => std::sync::Arc::new(c),
+        Err(e) => {
+            say(format!("gpu: skipped ({e})"));
+            return Ok(Value::Null);
+        }
+    };
+    say(format!("gpu: {}", ctx.describe()));
+    say("model | degree | splats | GPU 512² ms (fps) | GPU 1920x1080 ms (fps) | CPU 512² ms (fps) | paper fps (GTX 280, 512²)".into());
+    let mut clouds: Vec<(String, PointCloud)> = Vec::new();
+    for f in [
+        "bunny.ply",
+        "horse.zip",
+        "igea.ply",
+        "dragon_res3.ply",
+        "armadillo.obj",
+        "angel.ifs",
+    ] {
+        clouds.push((f.into(), asplat_io::read_cloud(&dir.join(f))?.0));
+    }
+    clouds.push((
+        "sphere (3,200 points)".into(),
+        asplat_core::synth::sphere(3200, 1.0, 1),
+    ));
+    let views = [(0.0f32, 15.0f32), (120.0, 15.0), (240.0, 30.0)];
+    let cfg = RenderConfig::default();
+    let mut rows = Vec::new();
+    for (name, cloud) in &clouds {
+        for degree in [2usize, 3] {
+            let fc = FitConfig {
+                degree,
+                selection: Selection::HoleFree { quality: 1.0 },
+                ..FitConfig::default()
+            };
+            let set = fit_cloud(cloud, &fc, &NoProgress)?.splats;
+            let (lo, hi) = set.bbox();
+            let mut gpu = asplat_gpu::GpuRenderer::new(ctx.clone(), &set)?;
+            let mut cpu = SplatRenderer::new(&set);
+            let mut per = |w: u32, h: u32| -> Result<(f64, f64)> {
+                let (mut g, mut wall) = (Vec::new(), Vec::new());
+                for &(az, el) in &views {
+                    let view = View {
+                        azimuth: az,
+                        elevation: el,
+                        ..View::default()
+                    };
+                    let cam = Camera::framing(lo, hi, &view, w, h);
+                    gpu.render(&cam, &cfg)?;
+                    for _ in 0..reps {
+                        let f = gpu.render(&cam, &cfg)?;
+                        g.push(f.gpu_ms.unwrap_or(f.wall_ms));
+                        wall.push(f.wall_ms);
+                    }
+                }
+                Ok((median(g), median(wall)))
+            };
+            let (g512, w512) = per(512, 512)?;
+            let (g1080, w1080) = per(1920, 1080)?;
+            let mut img = Image::default();
+            let mut c = Vec::new();
+            for &(az, el) in &views {
+                let cam = view_cam(lo, hi, az, el);
+                let (t, _) = timed(reps, || cpu.render(&cam, &cfg, &mut img));
+                c.push(median(t) * 1e3);
+            }
+            let c512 = median(c);
+            let paper = PAPER_FPS.iter().find(|p| name.starts_with(p.0)).map(|p| {
+                if degree == 2 {
+                    p.1
+                } else {
+                    p.2
+                }
+            });
+            say(format!(
+                "{name} | {degree} | {} | {g512:.3} ({:.0}) | {g1080:.3} ({:.0}) | {c512:.2} ({:.0}) | {}",
+                set.len(),
+                1e3 / g512,
+                1e3 / g1080,
+                1e3 / c512,
+                paper.map_or("–".into(), |p| p.to_string())
+            ));
+            rows.push(json!({
+                "model": name, "degree": degree, "splats": set.len(),
+                "gpu_ms_512": g512, "gpu_wall_ms_512": w512, "gpu_ms_1080p": g1080, "gpu_wall_ms_1080p": w1080,
+                "cpu_ms_512": c512, "paper_fps": paper, "adapter": ctx.describe(),
+            }));
+        }
+    }
+    Ok(Value::Array(rows))
 }
 
 /// The 512² camera of a view (azimuth, elevation) framing (lo, hi).

@@ -1,19 +1,14 @@
 //! The `asplat` binary end to end: its JSON interface and its errors.
+mod common;
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn asplat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_asplat"))
-        .args(args)
-        .output()
-        .expect("run asplat")
-}
+use common::asplat;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("asplat-cli-tests-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    common::tmp_in("cli-tests", name)
 }
 
 fn json_of(o: &Output) -> Value {

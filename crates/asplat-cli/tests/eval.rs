@@ -1,15 +1,14 @@
 //! `asplat eval --quick` on small shared models: the report's files exist,
 //! its numbers are what `asplat fit / render / compare` give by hand on the
 //! same settings, and a rerun keeps finished models.
+mod common;
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn asplat(args: &[&str]) -> Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_asplat"))
-        .args(args)
-        .output()
-        .expect("run asplat");
+    let o = common::asplat(args);
     assert!(
         o.status.success(),
         "asplat {args:?} failed: {}",
@@ -23,9 +22,7 @@ fn json(o: &Output) -> Value {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("asplat-eval-tests-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    common::tmp_in("eval-tests", name)
 }
 
 fn s(p: &Path) -> &str {

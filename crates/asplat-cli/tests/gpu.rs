@@ -4,21 +4,16 @@
 //! They need an adapter (a GPU, or lavapipe: `source ../shared/ci/gpu-sw.sh`)
 //! and, for the viewer, `xvfb-run`. Without them they say SKIPPED, unless
 //! `ASPLAT_REQUIRE_GPU=1` (CI), which makes that a failure.
+mod common;
+
 use serde_json::Value;
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn asplat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_asplat"))
-        .args(args)
-        .output()
-        .expect("run asplat")
-}
+use common::asplat;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("asplat-gpu-tests-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    common::tmp_in("gpu-tests", name)
 }
 
 fn required() -> bool {

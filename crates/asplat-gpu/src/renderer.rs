@@ -261,74 +261,55 @@ impl GpuRenderer {
             cull_mode: None,
             ..Default::default()
         };
-        let depth_pass = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("pass 1: offset depth"),
-            layout: Some(&splat_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_splat"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: quads,
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_depth"),
-                compilation_options: Default::default(),
-                targets: &[],
-            }),
-            multiview_mask: None,
-            cache: None,
+        let splat_pipeline =
+            |label: &str,
+             fs: &str,
+             write: bool,
+             compare: wgpu::CompareFunction,
+             targets: &[Option<wgpu::ColorTargetState>]| {
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(&splat_layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some("vs_splat"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: quads,
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: DEPTH,
+                        depth_write_enabled: Some(write),
+                        depth_compare: Some(compare),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }),
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some(fs),
+                        compilation_options: Default::default(),
+                        targets,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            };
+        let depth_pass = splat_pipeline(
+            "pass 1: offset depth",
+            "fs_depth",
+            true,
+            wgpu::CompareFunction::Less,
+            &[],
+        );
+        let accum_target = Some(wgpu::ColorTargetState {
+            format: accum_format,
+            blend: Some(accum_blend()),
+            write_mask: wgpu::ColorWrites::ALL,
         });
-        let accum_targets = [
-            Some(wgpu::ColorTargetState {
-                format: accum_format,
-                blend: Some(accum_blend()),
-                write_mask: wgpu::ColorWrites::ALL,
-            }),
-            Some(wgpu::ColorTargetState {
-                format: accum_format,
-                blend: Some(accum_blend()),
-                write_mask: wgpu::ColorWrites::ALL,
-            }),
-        ];
-        let accum_pipeline = |label, compare| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&splat_layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_splat"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: quads,
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(compare),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_accum"),
-                    compilation_options: Default::default(),
-                    targets: &accum_targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
+        let accum_targets = [accum_target.clone(), accum_target];
+        let accum_pipeline =
+            |label, compare| splat_pipeline(label, "fs_accum", false, compare, &accum_targets);
         // blending keeps every hit no farther than the offset depth; without
         // it only the nearest hit, which pass 1 wrote exactly
         let accum_pass = accum_pipeline("pass 2: accumulate", wgpu::CompareFunction::LessEqual);
@@ -528,22 +509,7 @@ impl GpuRenderer {
             return;
         }
         let device = &self.ctx.device;
-        let tex = |label, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
+        let tex = |label, format, usage| texture_2d(device, label, (w, h), format, usage);
         use wgpu::TextureUsages as Tu;
         let depth = tex("depth", DEPTH, Tu::RENDER_ATTACHMENT | Tu::COPY_SRC);
         let ac = tex(
@@ -903,20 +869,13 @@ impl GpuRenderer {
         cfg: &RenderConfig,
         over: &Overlays,
     ) -> Result<Vec<u8>, GpuError> {
-        let tex = self.ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("snapshot"),
-            size: wgpu::Extent3d {
-                width: cam.width,
-                height: cam.height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOR,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let tex = texture_2d(
+            &self.ctx.device,
+            "snapshot",
+            (cam.width, cam.height),
+            COLOR,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
         let view = tex.create_view(&Default::default());
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
         self.encode_to_view(&mut enc, cam, cfg, over, &view, COLOR);
@@ -927,6 +886,30 @@ impl GpuRenderer {
             .flat_map(|p| [p[0], p[1], p[2]])
             .collect())
     }
+}
+
+/// A plain 2D texture (one mip level, one sample).
+pub fn texture_2d(
+    device: &wgpu::Device,
+    label: &str,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
 }
 
 fn wait(device: &wgpu::Device) -> Result<(), GpuError> {

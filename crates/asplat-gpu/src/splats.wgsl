@@ -207,14 +207,9 @@ fn feval(x: f32) -> vec2<f32> {
     return vec2<f32>(p, d);
 }
 
-// real roots of a x² + b x + c, ascending; count in .z (pbrt's stable form)
-fn quad_roots(a: f32, b: f32, c: f32) -> vec3<f32> {
-    if abs(a) <= 1e-7 * (abs(b) + abs(c)) {
-        if b == 0.0 {
-            return vec3<f32>(0.0, 0.0, 0.0);
-        }
-        return vec3<f32>(-c / b, 0.0, 1.0);
-    }
+// pbrt's stable quadratic: the real roots of a x² + b x + c (a ≠ 0),
+// ascending; .z = 2 when real, 0 when the discriminant is negative
+fn stable_quadratic(a: f32, b: f32, c: f32) -> vec3<f32> {
     let disc = b * b - 4.0 * a * c;
     if disc < 0.0 {
         return vec3<f32>(0.0, 0.0, 0.0);
@@ -227,6 +222,18 @@ fn quad_roots(a: f32, b: f32, c: f32) -> vec3<f32> {
         r1 = c / q;
     }
     return vec3<f32>(min(r0, r1), max(r0, r1), 2.0);
+}
+
+// real roots of a x² + b x + c, ascending, count in .z (a nearly-zero a
+// leaves the linear root)
+fn quad_roots(a: f32, b: f32, c: f32) -> vec3<f32> {
+    if abs(a) <= 1e-7 * (abs(b) + abs(c)) {
+        if b == 0.0 {
+            return vec3<f32>(0.0, 0.0, 0.0);
+        }
+        return vec3<f32>(-c / b, 0.0, 1.0);
+    }
+    return stable_quadratic(a, b, c);
 }
 
 // real roots of a x³ + b x² + c x + d (a ≠ 0), ascending, count in .w
@@ -366,19 +373,12 @@ fn intersect(s: Splat, o: vec3<f32>, d: vec3<f32>) -> Hit {
             return none;
         }
     } else {
-        let disc = b * b - 4.0 * a * cyl_c;
-        if disc < 0.0 {
+        let r = stable_quadratic(a, b, cyl_c);
+        if r.z < 2.0 {
             return none;
         }
-        let q = -0.5 * (b + select(-sqrt(disc), sqrt(disc), b >= 0.0));
-        var r0 = 0.0;
-        var r1 = 0.0;
-        if q != 0.0 {
-            r0 = q / a;
-            r1 = cyl_c / q;
-        }
-        t0 = min(r0, r1);
-        t1 = max(r0, r1);
+        t0 = r.x;
+        t1 = r.y;
     }
     // and inside the slab |w| ≤ hb
     let slab = s.hb * 1.0001 + 1e-6;
@@ -420,22 +420,15 @@ fn intersect(s: Splat, o: vec3<f32>, d: vec3<f32>) -> Hit {
             }
             return accept(-a0 / a1);
         }
-        let disc = a1 * a1 - 4.0 * a2 * a0;
-        if disc < 0.0 {
+        let r = stable_quadratic(a2, a1, a0);
+        if r.z < 2.0 {
             return none;
         }
-        let q = -0.5 * (a1 + select(-sqrt(disc), sqrt(disc), a1 >= 0.0));
-        var r0 = 0.0;
-        var r1 = 0.0;
-        if q != 0.0 {
-            r0 = q / a2;
-            r1 = a0 / q;
-        }
-        let h = accept(min(r0, r1));
+        let h = accept(r.x);
         if h.ok {
             return h;
         }
-        return accept(max(r0, r1));
+        return accept(r.y);
     }
     // F(s) = g'(ux + s uy, vx + s vy) − (p0.z + s dd.z): expand the powers
     // of the two linear forms and sum the monomials (degree 3–4)

@@ -475,21 +475,13 @@ impl App {
                     .as_ref()
                     .is_none_or(|t| (t.width(), t.height()) != (w, h))
                 {
-                    gfx.scene = Some(device.create_texture(&wgpu::TextureDescriptor {
-                        label: Some("scene"),
-                        size: wgpu::Extent3d {
-                            width: w,
-                            height: h,
-                            depth_or_array_layers: 1,
-                        },
-                        mip_level_count: 1,
-                        sample_count: 1,
-                        dimension: wgpu::TextureDimension::D2,
-                        format: gfx.config.format,
-                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                            | wgpu::TextureUsages::COPY_SRC,
-                        view_formats: &[],
-                    }));
+                    gfx.scene = Some(asplat_gpu::renderer::texture_2d(
+                        device,
+                        "scene",
+                        (w, h),
+                        gfx.config.format,
+                        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                    ));
                     self.last_scene = None;
                 }
                 let scene = gfx.scene.as_ref().expect("made above");

@@ -321,6 +321,16 @@ pub fn run(a: BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// The shared models the tables run on (the paper's, where shared/ has them).
+const SHARED_MODELS: [&str; 6] = [
+    "bunny.ply",
+    "horse.zip",
+    "igea.ply",
+    "dragon_res3.ply",
+    "armadillo.obj",
+    "angel.ifs",
+];
+
 /// The paper's Table 2 fps (GTX 280, 512²): quadric, cubic.
 const PAPER_FPS: [(&str, u32, u32); 7] = [
     ("bunny", 401, 190),
@@ -348,14 +358,7 @@ fn gpu_table(dir: &Path, reps: usize, say: &dyn Fn(String)) -> Result<Value> {
     say(format!("gpu: {}", ctx.describe()));
     say("model | degree | splats | GPU 512² ms (fps) | GPU 1920x1080 ms (fps) | CPU 512² ms (fps) | paper fps (GTX 280, 512²)".into());
     let mut clouds: Vec<(String, PointCloud)> = Vec::new();
-    for f in [
-        "bunny.ply",
-        "horse.zip",
-        "igea.ply",
-        "dragon_res3.ply",
-        "armadillo.obj",
-        "angel.ifs",
-    ] {
+    for f in SHARED_MODELS {
         clouds.push((f.into(), asplat_io::read_cloud(&dir.join(f))?.0));
     }
     clouds.push((
@@ -443,14 +446,7 @@ fn view_cam(lo: glam::Vec3, hi: glam::Vec3, az: f32, el: f32) -> Camera {
 /// at s = 0.25 and LOP at 5 and 10 %, each with its error figures, and
 /// rendered at 512² from three views against the mesh reference.
 fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value> {
-    let models = [
-        "bunny.ply",
-        "horse.zip",
-        "igea.ply",
-        "dragon_res3.ply",
-        "armadillo.obj",
-        "angel.ifs",
-    ];
+    let models = SHARED_MODELS;
     /// How a representation picks its splats: quality s, or a share of
     /// the points for LOP.
     #[derive(Clone, Copy)]

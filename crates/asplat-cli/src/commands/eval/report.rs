@@ -19,9 +19,15 @@ const PAPER: [(&str, u32, f64, u32, u32, u32); 10] = [
     ("sphere", 112, 3.5, 540, 341, 440),
 ];
 
+/// The paper's row for a model of the same name (the shared dragon is
+/// `dragon_res3`; decimated variants such as `bunny_res2` have none).
 fn paper(name: &str) -> Option<(&'static str, u32, f64, u32, u32, u32)> {
     let n = name.to_ascii_lowercase();
-    PAPER.iter().copied().find(|p| n.starts_with(p.0))
+    let n = n
+        .strip_suffix("_res3")
+        .filter(|b| *b == "dragon")
+        .unwrap_or(&n);
+    PAPER.iter().copied().find(|p| n == p.0)
 }
 
 fn reps(m: &Value) -> &[Value] {

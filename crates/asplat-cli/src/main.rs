@@ -39,7 +39,29 @@ enum Command {
     Bench(commands::bench::BenchArgs),
 }
 
+/// Without a session (no `XDG_RUNTIME_DIR`, no `WAYLAND_DISPLAY`: a
+/// headless machine, CI), libwayland, which the Vulkan drivers load while
+/// wgpu probes adapters, prints "XDG_RUNTIME_DIR is invalid" on stderr.
+/// Pointing it at an empty private folder of our own keeps stderr to our
+/// own one-line messages; there is no compositor to reach either way.
+#[cfg(unix)]
+fn quiet_headless_wayland() -> Option<std::path::PathBuf> {
+    use std::os::unix::fs::DirBuilderExt;
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some()
+        || std::env::var_os("WAYLAND_DISPLAY").is_some()
+    {
+        return None;
+    }
+    let dir = std::env::temp_dir().join(format!("asplat-runtime-{}", std::process::id()));
+    std::fs::DirBuilder::new().mode(0o700).create(&dir).ok()?;
+    // single-threaded here: nothing else reads the environment yet
+    std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    Some(dir)
+}
+
 fn main() {
+    #[cfg(unix)]
+    let runtime_dir = quiet_headless_wayland();
     let cli = Cli::parse();
     let res = match cli.command {
         Command::Fit(a) => commands::fit::run(a),
@@ -51,6 +73,10 @@ fn main() {
         Command::View(a) => commands::view::run(a),
         Command::Eval(a) => commands::eval::run(a),
     };
+    #[cfg(unix)]
+    if let Some(d) = runtime_dir {
+        let _ = std::fs::remove_dir_all(d);
+    }
     if let Err(e) = res {
         // one line: the context chain joined
         let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();

@@ -35,12 +35,15 @@ fn fails_cleanly(args: &[&str], out: &Path, must_mention: &[&str]) {
         "no output file may be left: {}",
         out.display()
     );
+    // the failed command's own temporary file (`.NAME.tmp-PID`; other tests
+    // write theirs into the same folder at the same time)
     let dir = out.parent().unwrap();
+    let prefix = format!(".{}.tmp-", out.file_name().unwrap().to_string_lossy());
     let stray: Vec<_> = std::fs::read_dir(dir)
         .into_iter()
         .flatten()
         .flatten()
-        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
         .collect();
     assert!(stray.is_empty(), "temporary files left: {stray:?}");
 }
@@ -301,4 +304,49 @@ fn shared_models_hole_free_at_s1() {
             v["max_error_rel"]
         );
     }
+}
+
+#[test]
+fn view_and_eval_fail_cleanly_on_bad_input() {
+    let shot = tmp("view-never.png");
+    let missing = tmp("view-missing.ply");
+    fails_cleanly(
+        &[
+            "view",
+            missing.to_str().unwrap(),
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ],
+        &shot,
+        &["view-missing.ply", "no such file"],
+    );
+    let report = tmp("eval-never");
+    let readme = report.join("README.md");
+    fails_cleanly(
+        &[
+            "eval",
+            missing.to_str().unwrap(),
+            "-o",
+            report.to_str().unwrap(),
+        ],
+        &readme,
+        &["view-missing.ply"],
+    );
+    // a model that fails to read stops the run before any report is written
+    let trunc = tmp("eval-trunc.ply");
+    let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\nproperty float z\nend_header\n".to_vec();
+    bytes.extend(vec![0u8; 12 * 60]);
+    std::fs::write(&trunc, bytes).unwrap();
+    fails_cleanly(
+        &[
+            "eval",
+            "--quick",
+            trunc.to_str().unwrap(),
+            "-o",
+            report.to_str().unwrap(),
+        ],
+        &readme,
+        &["eval-trunc.ply", "truncated"],
+    );
+    assert!(!report.join("results.json").exists());
 }

@@ -3,7 +3,11 @@
 //!
 //! * With normals in the file: each fitted normal is flipped to agree with
 //!   the file's normal at that point (zero file normals are ignored there and
-//!   filled by propagation).
+//!   filled by propagation). A file whose normals are inside out (at all
+//!   six axis-extreme points they point inward, as the shared horse's do:
+//!   its faces are wound inward) is turned outward as a whole, since the
+//!   renderers cull splats facing away; a partly inward file, or an open
+//!   scan whose extremes do not all agree, is kept as it is.
 //! * Without: Hoppe et al. (1992) propagation over a minimum spanning tree
 //!   of the k-nearest-neighbour graph with edge cost 1 − |n_i · n_j|, so the
 //!   orientation travels across flat regions first and crosses creases
@@ -47,6 +51,7 @@ pub fn orient_normals(
             }
         }
         if fixed.iter().all(|f| *f) {
+            turn_outward_if_inside_out(positions, normals, &mut flipped);
             return flipped;
         }
     }
@@ -167,5 +172,40 @@ pub fn orient_normals(
             }
         }
     }
+    if reference.is_some() {
+        turn_outward_if_inside_out(positions, normals, &mut flipped);
+    }
     flipped
+}
+
+/// Flips every normal when the normals at the six axis-extreme points (the
+/// lowest and highest point along x, y and z) all point inward: each more
+/// than 75° from its outward axis (outward component below −0.25) and on
+/// average more than 53° (mean below −0.6). The surface is then oriented
+/// inside out. An open scan fails the test at some extreme (its rim's
+/// normals are sideways there), so its own orientation is kept.
+fn turn_outward_if_inside_out(positions: &[Vec3], normals: &mut [Vec3], flipped: &mut [bool]) {
+    if positions.is_empty() {
+        return;
+    }
+    let mut all_inward = true;
+    let mut sum = 0.0f32;
+    for axis in 0..3 {
+        for sign in [1.0f32, -1.0] {
+            let i = (0..positions.len())
+                .max_by(|&a, &b| {
+                    (sign * positions[a][axis]).total_cmp(&(sign * positions[b][axis]))
+                })
+                .expect("not empty");
+            let out = sign * normals[i][axis];
+            all_inward &= out < -0.25;
+            sum += out;
+        }
+    }
+    if all_inward && sum / 6.0 < -0.6 {
+        for (n, f) in normals.iter_mut().zip(flipped.iter_mut()) {
+            *n = -*n;
+            *f = !*f;
+        }
+    }
 }

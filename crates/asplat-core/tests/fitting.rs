@@ -237,3 +237,31 @@ fn degenerate_clouds_are_errors_not_panics() {
     let out = fit_cloud(&c, &FitConfig::default(), &NoProgress).unwrap();
     assert_eq!(evaluate(&c.positions, &out.splats).uncovered, 0);
 }
+
+#[test]
+fn inside_out_file_normals_are_turned_outward_but_an_open_cap_keeps_its_own() {
+    // a closed sphere whose file normals all point inward (a mesh wound
+    // inside out, like the shared horse)
+    let mut cloud = synth::sphere(4000, 2.0, 7);
+    cloud.normals = cloud.normals.map(|n| n.iter().map(|v| -*v).collect());
+    let out = fit(&cloud, 2, Selection::HoleFree { quality: 1.0 });
+    assert!(out
+        .splats
+        .splats
+        .iter()
+        .all(|s| s.normal.dot(s.origin.normalize()) > 0.999));
+    // an open cap (z > 0.3) with inward normals: its rim's normals are
+    // not inward along −z, so the file's orientation is kept
+    let mut cap = synth::sphere(8000, 2.0, 7);
+    let keep: Vec<usize> = (0..cap.len())
+        .filter(|&i| cap.positions[i].z > 0.6)
+        .collect();
+    cap.positions = keep.iter().map(|&i| cap.positions[i]).collect();
+    cap.normals = cap.normals.map(|n| keep.iter().map(|&i| -n[i]).collect());
+    let out = fit(&cap, 2, Selection::HoleFree { quality: 1.0 });
+    assert!(out
+        .splats
+        .splats
+        .iter()
+        .all(|s| s.normal.dot(s.origin.normalize()) < -0.99));
+}

@@ -193,18 +193,29 @@ fn names(files: &[PathBuf]) -> Vec<String> {
         .collect()
 }
 
-/// What makes stored results reusable: the plan and the input file.
+/// Size and modification time (seconds) of a file, where readable.
+fn stamp(path: &Path) -> (Option<u64>, Option<u64>) {
+    let meta = std::fs::metadata(path).ok();
+    (
+        meta.as_ref().map(|m| m.len()),
+        meta.and_then(|m| m.modified().ok())
+            .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+            .map(|d| d.as_secs()),
+    )
+}
+
+/// What makes stored results reusable: the plan, the input file and the
+/// program that measured them (a rebuilt `asplat` measures again).
 fn fingerprint(plan: &Plan, file: &Path, gpu: bool) -> Value {
-    let meta = std::fs::metadata(file).ok();
+    let (bytes, modified) = stamp(file);
+    let exe = std::env::current_exe().ok().map(|e| stamp(&e));
     serde_json::json!({
         "version": env!("CARGO_PKG_VERSION"),
         "plan": plan.to_json(),
         "gpu": gpu,
-        "file_bytes": meta.as_ref().map(|m| m.len()),
-        "file_modified": meta
-            .and_then(|m| m.modified().ok())
-            .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-            .map(|d| d.as_secs()),
+        "file_bytes": bytes,
+        "file_modified": modified,
+        "program": exe.map(|(b, m)| serde_json::json!([b, m])),
     })
 }
 

@@ -169,9 +169,7 @@ fn bad_inputs_fail_with_one_line_and_no_output() {
     );
 
     let trunc = tmp("trunc.ply");
-    let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\nproperty float z\nend_header\n".to_vec();
-    bytes.extend(vec![0u8; 12 * 60]);
-    std::fs::write(&trunc, bytes).unwrap();
+    write_truncated_ply(&trunc);
     fails_cleanly(
         &["fit", trunc.to_str().unwrap(), "-o", o],
         &out,
@@ -306,6 +304,13 @@ fn shared_models_hole_free_at_s1() {
     }
 }
 
+/// A binary PLY whose header promises 100 vertices and whose body holds 60.
+fn write_truncated_ply(path: &Path) {
+    let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\nproperty float z\nend_header\n".to_vec();
+    bytes.extend(vec![0u8; 12 * 60]);
+    std::fs::write(path, bytes).unwrap();
+}
+
 #[test]
 fn view_and_eval_fail_cleanly_on_bad_input() {
     let shot = tmp("view-never.png");
@@ -334,9 +339,7 @@ fn view_and_eval_fail_cleanly_on_bad_input() {
     );
     // a model that fails to read stops the run before any report is written
     let trunc = tmp("eval-trunc.ply");
-    let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\nproperty float z\nend_header\n".to_vec();
-    bytes.extend(vec![0u8; 12 * 60]);
-    std::fs::write(&trunc, bytes).unwrap();
+    write_truncated_ply(&trunc);
     fails_cleanly(
         &[
             "eval",

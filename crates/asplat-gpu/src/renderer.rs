@@ -639,31 +639,10 @@ impl GpuRenderer {
             pass.set_pipeline(&self.depth_pass);
             self.draw_chunks(&mut pass, 4);
         }
-        let clear = wgpu::Operations {
-            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-            store: wgpu::StoreOp::Store,
-        };
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("pass 2"),
-            color_attachments: &[
-                Some(wgpu::RenderPassColorAttachment {
-                    view: &t.accum_color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: clear,
-                }),
-                Some(wgpu::RenderPassColorAttachment {
-                    view: &t.accum_normal_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: clear,
-                }),
-            ],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &t.depth_view,
-                depth_ops: None,
-                stencil_ops: None,
-            }),
+            color_attachments: &[cleared(&t.accum_color_view), cleared(&t.accum_normal_view)],
+            depth_stencil_attachment: read_only(&t.depth_view),
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,
@@ -697,26 +676,9 @@ impl GpuRenderer {
         self.encode_splats(&mut enc, cfg, true);
         let t = self.targets.as_ref().expect("made above");
         {
-            let keep = wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                store: wgpu::StoreOp::Store,
-            };
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("final"),
-                color_attachments: &[
-                    Some(wgpu::RenderPassColorAttachment {
-                        view: &t.color_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: keep,
-                    }),
-                    Some(wgpu::RenderPassColorAttachment {
-                        view: &t.normal_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: keep,
-                    }),
-                ],
+                color_attachments: &[cleared(&t.color_view), cleared(&t.normal_view)],
                 depth_stencil_attachment: None,
                 timestamp_writes: self
                     .timer
@@ -840,11 +802,7 @@ impl GpuRenderer {
                     store: wgpu::StoreOp::Store,
                 },
             })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &t.depth_view,
-                depth_ops: None,
-                stencil_ops: None,
-            }),
+            depth_stencil_attachment: read_only(&t.depth_view),
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,
@@ -909,6 +867,28 @@ pub fn texture_2d(
         format,
         usage,
         view_formats: &[],
+    })
+}
+
+/// A colour attachment cleared to transparent black and stored.
+fn cleared(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorAttachment<'_>> {
+    Some(wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            store: wgpu::StoreOp::Store,
+        },
+    })
+}
+
+/// The depth buffer attached read-only (tested against, never written).
+fn read_only(view: &wgpu::TextureView) -> Option<wgpu::RenderPassDepthStencilAttachment<'_>> {
+    Some(wgpu::RenderPassDepthStencilAttachment {
+        view,
+        depth_ops: None,
+        stencil_ops: None,
     })
 }
 

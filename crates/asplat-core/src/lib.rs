@@ -7,6 +7,7 @@
 //! |---|---|---|
 //! | [`poly`] | §2.2 | bivariate polynomials g(u, v) of degree 1–4, coefficient order |
 //! | [`linalg`] | – | small dense f64 solvers (Cholesky, 3×3 symmetric eigen) |
+//! | [`math`] | – | fast e^x for the Gaussian weights |
 //! | [`neighbors`] | §2.1 | k-nearest and radius queries (kiddo) |
 //! | [`mls`] | §2.1, §2.3.1 | weighted plane, local feature size h, polynomial fit |
 //! | [`orient`] | – | consistent normal orientation over the neighbour graph |
@@ -20,6 +21,7 @@ pub mod cloud;
 pub mod error;
 pub mod frame;
 pub mod linalg;
+pub mod math;
 pub mod metrics;
 pub mod mls;
 pub mod neighbors;

@@ -76,11 +76,6 @@ impl GpuContext {
         })
     }
 
-    /// True on a software rasteriser (lavapipe, llvmpipe, WARP …).
-    pub fn is_software(&self) -> bool {
-        self.info.device_type == wgpu::DeviceType::Cpu
-    }
-
     /// "name (type, backend)".
     pub fn describe(&self) -> String {
         format!(

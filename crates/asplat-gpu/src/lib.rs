@@ -9,12 +9,18 @@
 //! the two agree pixel for pixel up to f32 rounding.
 //!
 //! * [`context`]: adapter and device (lavapipe works where no GPU is);
-//! * [`renderer`]: the passes, headless frames and window frames.
+//! * [`pipelines`]: the shader module (`shaders/*.wgsl`), layouts, splat
+//!   storage and the passes' pipelines, built once per model;
+//! * [`renderer`]: the passes, headless frames and window frames;
+//! * [`backend`]: [`asplat_render::Backend`] for the GPU renderer.
 #![warn(missing_docs)]
 
+pub mod backend;
 pub mod context;
+pub mod pipelines;
 pub mod renderer;
 
+pub use backend::{open_backend, BackendChoice, Device};
 pub use context::{AdapterChoice, GpuContext};
 pub use renderer::{GpuFrame, GpuRenderer, Overlays};
 

@@ -1,22 +1,22 @@
 //! The two-pass GPU splat renderer (paper §3–4, SPEC §5) and its targets.
 //!
-//! Splats are packed once ([`asplat_render::pack_splats`], the CPU's own
+//! Splats are packed once ([`asplat_render::PackedScene`], the CPU's own
 //! packing) into a storage buffer and drawn as instanced screen quads;
-//! `splats.wgsl` holds the passes. Per frame only the uniforms change.
+//! `shaders/` holds the passes, [`crate::pipelines`] builds them. Per frame
+//! only the uniforms change.
 use crate::context::GpuContext;
+use crate::pipelines::{
+    final_pipeline, flags, storage_data, upload_chunks, Chunk, Layouts, Pipelines, COLOR, DEPTH,
+    HEADER, NORMAL,
+};
 use crate::GpuError;
 use asplat_core::SplatSet;
-use asplat_render::{auto_delta, pack_splats, Camera, Image, RenderConfig};
+use asplat_render::scene::SceneBounds;
+use asplat_render::{Camera, Image, PackedScene, RenderConfig};
 use glam::Vec3;
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Instant;
-
-const SHADER: &str = include_str!("splats.wgsl");
-const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Headless colour target: unorm, no sRGB curve, like the CPU's bytes.
-const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-const NORMAL: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -38,17 +38,6 @@ struct Uniforms {
     normal_len: f32,
     stride: u32,
     ncoef: u32,
-}
-
-/// Floats per splat before its coefficients in the storage layout of
-/// `splats.wgsl`: o, R, u, H, n and the packed colour.
-const HEADER: usize = 12;
-
-/// One storage buffer of splats and its bind group (a model bigger than
-/// the adapter's largest binding is split).
-struct Chunk {
-    group: wgpu::BindGroup,
-    count: u32,
 }
 
 /// Viewer extras on top of [`RenderConfig`].
@@ -91,249 +80,19 @@ struct Timer {
     period_ns: f32,
 }
 
-/// The GPU splat renderer: one model on one device.
-pub struct GpuRenderer {
-    ctx: Arc<GpuContext>,
-    degree: usize,
-    has_color: bool,
-    count: u32,
-    mean_radius: f32,
-    center: Vec3,
-    radius: f32,
-    stride: u32,
-    ncoef: u32,
-    uniforms: wgpu::Buffer,
-    chunks: Vec<Chunk>,
-    accum_layout: wgpu::BindGroupLayout,
-    final_layout: wgpu::PipelineLayout,
-    module: wgpu::ShaderModule,
-    accum_format: wgpu::TextureFormat,
-    depth_pass: wgpu::RenderPipeline,
-    accum_pass: wgpu::RenderPipeline,
-    nearest_pass: wgpu::RenderPipeline,
-    final_headless: wgpu::RenderPipeline,
-    final_window: HashMap<wgpu::TextureFormat, (wgpu::RenderPipeline, wgpu::RenderPipeline)>,
-    targets: Option<Targets>,
-    timer: Option<Timer>,
-}
-
-fn accum_blend() -> wgpu::BlendState {
-    let add = wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::One,
-        dst_factor: wgpu::BlendFactor::One,
-        operation: wgpu::BlendOperation::Add,
-    };
-    wgpu::BlendState {
-        color: add,
-        alpha: add,
-    }
-}
-
-impl GpuRenderer {
-    /// Uploads `set` and builds the pipelines.
-    pub fn new(ctx: Arc<GpuContext>, set: &SplatSet) -> Result<Self, GpuError> {
+impl Timer {
+    /// Timestamp queries around the frame, where the adapter has them.
+    fn new(ctx: &GpuContext) -> Option<Self> {
         let device = &ctx.device;
-        let packed = pack_splats(set);
-        let ncoef = asplat_core::poly::num_coeffs(set.degree);
-        let stride = HEADER + ncoef;
-        let mut data: Vec<f32> = Vec::with_capacity(packed.len() * stride);
-        for p in &packed {
-            let rgb = (p.color * 255.0)
-                .round()
-                .clamp(Vec3::ZERO, Vec3::splat(255.0));
-            let bits = rgb.x as u32 | (rgb.y as u32) << 8 | (rgb.z as u32) << 16 | 255 << 24;
-            data.extend_from_slice(&[p.origin.x, p.origin.y, p.origin.z, p.r]);
-            data.extend_from_slice(&[p.u.x, p.u.y, p.u.z, p.hb]);
-            data.extend_from_slice(&[p.n.x, p.n.y, p.n.z, f32::from_bits(bits)]);
-            data.extend_from_slice(&p.c[..ncoef]);
-        }
-        let count = packed.len() as u32;
-        let limit = device.limits().max_storage_buffer_binding_size;
-        let per_chunk = ((limit / (4 * stride as u64)) as usize).max(1);
-        if data.is_empty() {
-            data.resize(stride, 0.0);
-        }
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("uniforms"),
-            size: std::mem::size_of::<Uniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("splat data"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: vf,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: vf,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Storage { read_only: true },
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-            ],
-        });
-        let tex_entry = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
-        let accum_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("accumulators"),
-            entries: &[tex_entry(0), tex_entry(1)],
-        });
-        let chunks: Vec<Chunk> = data
-            .chunks(per_chunk * stride)
-            .map(|part| {
-                let buf = wgpu::util::DeviceExt::create_buffer_init(
-                    device,
-                    &wgpu::util::BufferInitDescriptor {
-                        label: Some("splats"),
-                        contents: bytemuck::cast_slice(part),
-                        usage: wgpu::BufferUsages::STORAGE,
-                    },
-                );
-                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("splat data"),
-                    layout: &layout,
-                    entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: uniforms.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: buf.as_entire_binding(),
-                        },
-                    ],
-                });
-                Chunk {
-                    group,
-                    count: if count == 0 {
-                        0
-                    } else {
-                        (part.len() / stride) as u32
-                    },
-                }
+        let buffer = |label, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 16,
+                usage,
+                mapped_at_creation: false,
             })
-            .collect();
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("splats.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
-        let splat_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("splat passes"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let final_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("final pass"),
-            bind_group_layouts: &[Some(&layout), Some(&accum_layout)],
-            immediate_size: 0,
-        });
-        let accum_format = if device
-            .features()
-            .contains(wgpu::Features::FLOAT32_BLENDABLE)
-        {
-            wgpu::TextureFormat::Rgba32Float
-        } else {
-            wgpu::TextureFormat::Rgba16Float
         };
-        let quads = wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleStrip,
-            cull_mode: None,
-            ..Default::default()
-        };
-        let splat_pipeline =
-            |label: &str,
-             fs: &str,
-             write: bool,
-             compare: wgpu::CompareFunction,
-             targets: &[Option<wgpu::ColorTargetState>]| {
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some(label),
-                    layout: Some(&splat_layout),
-                    vertex: wgpu::VertexState {
-                        module: &module,
-                        entry_point: Some("vs_splat"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: quads,
-                    depth_stencil: Some(wgpu::DepthStencilState {
-                        format: DEPTH,
-                        depth_write_enabled: Some(write),
-                        depth_compare: Some(compare),
-                        stencil: Default::default(),
-                        bias: Default::default(),
-                    }),
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some(fs),
-                        compilation_options: Default::default(),
-                        targets,
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
-            };
-        let depth_pass = splat_pipeline(
-            "pass 1: offset depth",
-            "fs_depth",
-            true,
-            wgpu::CompareFunction::Less,
-            &[],
-        );
-        let accum_target = Some(wgpu::ColorTargetState {
-            format: accum_format,
-            blend: Some(accum_blend()),
-            write_mask: wgpu::ColorWrites::ALL,
-        });
-        let accum_targets = [accum_target.clone(), accum_target];
-        let accum_pipeline =
-            |label, compare| splat_pipeline(label, "fs_accum", false, compare, &accum_targets);
-        // blending keeps every hit no farther than the offset depth; without
-        // it only the nearest hit, which pass 1 wrote exactly
-        let accum_pass = accum_pipeline("pass 2: accumulate", wgpu::CompareFunction::LessEqual);
-        let nearest_pass = accum_pipeline("pass 2: nearest", wgpu::CompareFunction::Equal);
-        let final_headless = Self::final_pipeline(
-            device,
-            &module,
-            &final_layout,
-            "fs_final",
-            &[
-                Some(wgpu::ColorTargetState {
-                    format: COLOR,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                }),
-                Some(wgpu::ColorTargetState {
-                    format: NORMAL,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                }),
-            ],
-            false,
-        );
-        let timer = device
+        device
             .features()
             .contains(wgpu::Features::TIMESTAMP_QUERY)
             .then(|| Timer {
@@ -342,85 +101,77 @@ impl GpuRenderer {
                     ty: wgpu::QueryType::Timestamp,
                     count: 2,
                 }),
-                resolve: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("timestamps"),
-                    size: 16,
-                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                }),
-                read: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("timestamps readback"),
-                    size: 16,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                }),
+                resolve: buffer(
+                    "timestamps",
+                    wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                ),
+                read: buffer(
+                    "timestamps readback",
+                    wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                ),
                 period_ns: ctx.queue.get_timestamp_period(),
-            });
-        let mean_radius = packed.iter().map(|p| p.r).sum::<f32>() / packed.len().max(1) as f32;
+            })
+    }
+}
+
+/// The GPU splat renderer: one model on one device.
+pub struct GpuRenderer {
+    ctx: Arc<GpuContext>,
+    degree: usize,
+    has_color: bool,
+    count: u32,
+    bounds: SceneBounds,
+    /// bounding-sphere radius of the splats (their discs included)
+    radius: f32,
+    stride: u32,
+    ncoef: u32,
+    uniforms: wgpu::Buffer,
+    chunks: Vec<Chunk>,
+    layouts: Layouts,
+    pipes: Pipelines,
+    final_window: HashMap<wgpu::TextureFormat, (wgpu::RenderPipeline, wgpu::RenderPipeline)>,
+    targets: Option<Targets>,
+    timer: Option<Timer>,
+}
+
+impl GpuRenderer {
+    /// Uploads `set` and builds the pipelines.
+    pub fn new(ctx: Arc<GpuContext>, set: &SplatSet) -> Result<Self, GpuError> {
+        let device = &ctx.device;
+        let scene = PackedScene::new(set);
+        let ncoef = asplat_core::poly::num_coeffs(set.degree);
+        let stride = HEADER + ncoef;
+        let data = storage_data(&scene, ncoef);
+        let count = scene.len() as u32;
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("uniforms"),
+            size: std::mem::size_of::<Uniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let layouts = Layouts::new(device);
+        let chunks = upload_chunks(device, &layouts.splat_data, &uniforms, &data, stride, count);
+        drop(data);
+        let pipes = Pipelines::new(device, &layouts);
+        let timer = Timer::new(&ctx);
         let (lo, hi) = set.bbox();
-        let max_r = packed.iter().map(|p| p.r).fold(0.0f32, f32::max);
+        let max_r = scene.splats.iter().map(|p| p.r).fold(0.0f32, f32::max);
         Ok(Self {
             degree: set.degree,
             has_color: set.has_color,
             count,
-            mean_radius,
-            center: (lo + hi) * 0.5,
+            bounds: scene.bounds,
             radius: (hi - lo).length() * 0.5 + 2.0 * max_r,
             stride: stride as u32,
             ncoef: ncoef as u32,
             uniforms,
             chunks,
-            accum_layout,
-            final_layout,
-            module,
-            accum_format,
-            depth_pass,
-            accum_pass,
-            nearest_pass,
-            final_headless,
+            layouts,
+            pipes,
             final_window: HashMap::new(),
             targets: None,
             timer,
             ctx,
-        })
-    }
-
-    fn final_pipeline(
-        device: &wgpu::Device,
-        module: &wgpu::ShaderModule,
-        layout: &wgpu::PipelineLayout,
-        entry: &str,
-        targets: &[Option<wgpu::ColorTargetState>],
-        depth_attached: bool,
-    ) -> wgpu::RenderPipeline {
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(entry),
-            layout: Some(layout),
-            vertex: wgpu::VertexState {
-                module,
-                entry_point: Some("vs_full"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            // a window's final pass keeps the depth attached (read-only)
-            // for the overlays drawn after it
-            depth_stencil: depth_attached.then(|| wgpu::DepthStencilState {
-                format: DEPTH,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::Always),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                targets,
-            }),
-            multiview_mask: None,
-            cache: None,
         })
     }
 
@@ -430,14 +181,14 @@ impl GpuRenderer {
         format: wgpu::TextureFormat,
     ) -> &(wgpu::RenderPipeline, wgpu::RenderPipeline) {
         let device = &self.ctx.device;
-        let (module, layout) = (&self.module, &self.final_layout);
+        let (module, layout) = (&self.pipes.module, &self.pipes.final_layout);
         self.final_window.entry(format).or_insert_with(|| {
             let target = [Some(wgpu::ColorTargetState {
                 format,
                 blend: None,
                 write_mask: wgpu::ColorWrites::ALL,
             })];
-            let fin = Self::final_pipeline(device, module, layout, "fs_final_color", &target, true);
+            let fin = final_pipeline(device, module, layout, "fs_final_color", &target, true);
             let lines = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("normal lines"),
                 layout: Some(layout),
@@ -494,14 +245,7 @@ impl GpuRenderer {
 
     /// The δ used for `cam` under `cfg` (as the CPU renderer's).
     pub fn delta(&self, cam: &Camera, cfg: &RenderConfig) -> f32 {
-        cfg.delta
-            .unwrap_or_else(|| auto_delta(self.mean_radius, self.center, cam.eye))
-    }
-
-    /// Whether the accumulators are f32 (else f16, where the adapter
-    /// cannot blend f32 targets).
-    pub fn accumulates_f32(&self) -> bool {
-        self.accum_format == wgpu::TextureFormat::Rgba32Float
+        self.bounds.delta(cam, cfg)
     }
 
     fn ensure_targets(&mut self, w: u32, h: u32) {
@@ -514,12 +258,12 @@ impl GpuRenderer {
         let depth = tex("depth", DEPTH, Tu::RENDER_ATTACHMENT | Tu::COPY_SRC);
         let ac = tex(
             "accum colour",
-            self.accum_format,
+            self.pipes.accum_format,
             Tu::RENDER_ATTACHMENT | Tu::TEXTURE_BINDING,
         );
         let an = tex(
             "accum normal",
-            self.accum_format,
+            self.pipes.accum_format,
             Tu::RENDER_ATTACHMENT | Tu::TEXTURE_BINDING,
         );
         let color = tex("colour", COLOR, Tu::RENDER_ATTACHMENT | Tu::COPY_SRC);
@@ -528,7 +272,7 @@ impl GpuRenderer {
         let (acv, anv) = (view(&ac), view(&an));
         let accum_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("accumulators"),
-            layout: &self.accum_layout,
+            layout: &self.layouts.accum,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
@@ -557,7 +301,7 @@ impl GpuRenderer {
     /// The depth range of the frame: the model's bounding sphere (with
     /// room for δ), clipped in front of the eye.
     fn depth_range(&self, cam: &Camera, delta: f32) -> (f32, f32) {
-        let dc = (self.center - cam.eye).dot(cam.forward);
+        let dc = (self.bounds.center - cam.eye).dot(cam.forward);
         let far = (dc + self.radius) * (1.0 + delta) * 1.01 + 1e-6;
         let near = (dc - self.radius).max(far * 1e-5);
         (near, far)
@@ -566,19 +310,15 @@ impl GpuRenderer {
     fn write_uniforms(&self, cam: &Camera, cfg: &RenderConfig, over: &Overlays) -> f32 {
         let delta = self.delta(cam, cfg);
         let (znear, zfar) = self.depth_range(cam, delta);
-        let mut flags = 0u32;
-        if cfg.blend {
-            flags |= 1;
-        }
-        if cfg.cull_back {
-            flags |= 2;
-        }
-        if self.has_color {
-            flags |= 4;
-        }
-        if over.outlines {
-            flags |= 8;
-        }
+        let bits = [
+            (cfg.blend, flags::BLEND),
+            (cfg.cull_back, flags::CULL),
+            (self.has_color, flags::COLORS),
+            (over.outlines, flags::OUTLINES),
+        ]
+        .iter()
+        .filter(|f| f.0)
+        .fold(0u32, |a, f| a | f.1);
         let u = Uniforms {
             eye: cam.eye.to_array(),
             delta,
@@ -592,7 +332,7 @@ impl GpuRenderer {
             znear,
             zfar,
             base_color: cfg.base_color.to_array(),
-            flags,
+            flags: bits,
             degree: self.degree as u32,
             normal_len: over.normal_len,
             stride: self.stride,
@@ -636,7 +376,7 @@ impl GpuRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.depth_pass);
+            pass.set_pipeline(&self.pipes.depth_pass);
             self.draw_chunks(&mut pass, 4);
         }
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -648,9 +388,9 @@ impl GpuRenderer {
             multiview_mask: None,
         });
         pass.set_pipeline(if cfg.blend {
-            &self.accum_pass
+            &self.pipes.accum_pass
         } else {
-            &self.nearest_pass
+            &self.pipes.nearest_pass
         });
         self.draw_chunks(&mut pass, 4);
     }
@@ -691,7 +431,7 @@ impl GpuRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.final_headless);
+            pass.set_pipeline(&self.pipes.final_headless);
             pass.set_bind_group(0, &self.chunks[0].group, &[]);
             pass.set_bind_group(1, &t.accum_group, &[]);
             pass.draw(0..3, 0..1);

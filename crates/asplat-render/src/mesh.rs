@@ -2,7 +2,7 @@
 //! (area-weighted face normals), the same camera and shading as the splat
 //! renderer, so a mesh's picture is the ground truth for its splats'.
 use crate::camera::{shade, Camera};
-use crate::splats::Image;
+use crate::image::{write_rgb8, Image};
 use glam::Vec3;
 
 /// Smooth per-vertex normals: the sum of the adjacent faces' area-weighted
@@ -66,9 +66,7 @@ pub fn render_mesh(
                 let view = cam.ray_dir(px, py).normalize();
                 img.normal[p] = if n.dot(view) > 0.0 { -n } else { n };
                 let col = shade(color, n, view);
-                for k in 0..3 {
-                    img.rgb[3 * p + k] = ((col[k]).clamp(0.0, 1.0) * 255.0).round().max(1.0) as u8;
-                }
+                write_rgb8(&mut img.rgb[3 * p..3 * p + 3], col);
             }
         }
     }

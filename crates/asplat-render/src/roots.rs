@@ -1,5 +1,7 @@
-//! Real roots of polynomials of degree 1–4 in closed form (paper §3:
-//! "degree 2: closed form; degree 3: Blinn's method; degree 4: Ferrari's").
+//! Real roots of polynomials of degree 1–4 (paper §3 names closed forms:
+//! "degree 2: closed form; degree 3: Blinn's method; degree 4: Ferrari's";
+//! here degrees 1–2 are closed forms and degrees 3–4 are bracketed at the
+//! critical points, which are closed forms one degree lower).
 //!
 //! Coefficients are given lowest power first: `c[0] + c[1] t + … + c[m] t^m`.
 //! Every root found is polished by Newton steps on the original polynomial,
@@ -13,8 +15,10 @@
 //!   Cardano with the cube roots chosen to avoid cancellation, the
 //!   arrangement Blinn recommends ("How to Solve a Cubic Equation", IEEE
 //!   CG&A 2006–07);
-//! * quartic: Ferrari: depress, take the largest real root of the resolvent
-//!   cubic, split into two quadratics.
+//! * degrees 3–4 in [`roots_in`]: cut at the roots of F′ (the cubic form
+//!   above for a quartic's F′), one safeguarded Newton–bisection per
+//!   monotone piece. Ferrari's quartic measured less robust against the
+//!   oracle (`tests/solver_oracle.rs`) and was removed.
 
 /// At most four real roots, ascending.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -168,7 +172,7 @@ pub fn solve(c: &[f64]) -> Roots {
         m -= 1;
     }
     if m <= 2 {
-        return solve_closed(c);
+        return closed(c, true);
     }
     // every real root lies within the Cauchy bound
     let c = &c[..=m];
@@ -270,11 +274,6 @@ pub fn first_root_in(
     None
 }
 
-/// The closed forms alone (see the module doc), polished, verified.
-pub fn solve_closed(c: &[f64]) -> Roots {
-    closed(c, true)
-}
-
 /// The closed forms; `verify` polishes and drops candidates that are no
 /// roots (the critical points of `first_root_in` need neither).
 fn closed(c: &[f64], verify: bool) -> Roots {
@@ -293,7 +292,8 @@ fn closed(c: &[f64], verify: bool) -> Roots {
         1 => out.push(-c[0] / c[1]),
         2 => quadratic(c[0], c[1], c[2], &mut out),
         3 => cubic_normalised(c[2] / c[3], c[1] / c[3], c[0] / c[3], &mut out),
-        _ => quartic_ferrari(c[3] / c[4], c[2] / c[4], c[1] / c[4], c[0] / c[4], &mut out),
+        // degree 4 is bracketed ([`roots_in`]), never solved in closed form
+        _ => {}
     }
     if !verify {
         out.sort();
@@ -318,57 +318,6 @@ fn closed(c: &[f64], verify: bool) -> Roots {
     }
     kept.sort();
     kept
-}
-
-fn quartic_ferrari(a: f64, b: f64, c: f64, d: f64, out: &mut Roots) {
-    // x⁴ + a x³ + b x² + c x + d; x = y − a/4: y⁴ + p y² + q y + r
-    let a4 = a / 4.0;
-    let a2 = a4 * a4;
-    let p = b - 6.0 * a2;
-    let q = c - 2.0 * b * a4 + 8.0 * a2 * a4;
-    let r = d - c * a4 + b * a2 - 3.0 * a2 * a2;
-    let mut tmp = Roots::default();
-    if q.abs() <= 1e-14 * (p.abs() + r.abs().sqrt() + 1e-300) {
-        // biquadratic: z = y²
-        quadratic(r, p, 1.0, &mut tmp);
-        for &z in tmp.as_slice() {
-            if z >= 0.0 {
-                let s = z.sqrt();
-                out.push(s - a4);
-                out.push(-s - a4);
-            } else if z > -1e-12 * (p.abs() + 1.0) {
-                out.push(-a4);
-            }
-        }
-        return;
-    }
-    // resolvent cubic: m³ + p m² + (p²/4 − r) m − q²/8 = 0, take a root m > 0
-    cubic_normalised(p, p * p / 4.0 - r, -q * q / 8.0, &mut tmp);
-    let mut mres = tmp
-        .as_slice()
-        .iter()
-        .cloned()
-        .fold(f64::NEG_INFINITY, f64::max);
-    if !(mres > 0.0) {
-        mres = 1e-300;
-    }
-    // y⁴ + p y² + q y + r = (y² + p/2 + m)² − 2m (y − q/(4m))²
-    let s = (2.0 * mres).sqrt();
-    let t = q / (2.0 * s);
-    // y² − s y + (p/2 + m + t) = 0 and y² + s y + (p/2 + m − t) = 0
-    let base = p / 2.0 + mres;
-    // the split carries the resolvent's rounding: accept near-double roots
-    // more loosely here; `solve` drops any candidate that is no root
-    let mut r1 = Roots::default();
-    quadratic_tol(base + t, -s, 1.0, 1e-7, &mut r1);
-    for &y in r1.as_slice() {
-        out.push(y - a4);
-    }
-    let mut r2 = Roots::default();
-    quadratic_tol(base - t, s, 1.0, 1e-7, &mut r2);
-    for &y in r2.as_slice() {
-        out.push(y - a4);
-    }
 }
 
 #[cfg(test)]

@@ -8,8 +8,8 @@
 //! The polynomial solver alone is checked against polynomials built from
 //! known roots, clustered ones included.
 use asplat_core::poly::{exponents, num_coeffs, MAX_COEFFS};
+use asplat_render::cpu::intersect_local;
 use asplat_render::roots::solve;
-use asplat_render::splats::intersect_local;
 use glam::Vec3;
 
 struct Rng(u64);

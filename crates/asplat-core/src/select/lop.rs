@@ -109,7 +109,7 @@ pub fn lop_project(
     let d_m = spacing * (n as f64 / m as f64).sqrt();
     let h = cfg.support * d_m;
     let inv = 4.0 / (h * h);
-    let theta = |r2: f64| crate::mls::exp_neg(-r2 * inv);
+    let theta = |r2: f64| crate::math::exp_neg(-r2 * inv);
     let cut = h;
     let slack = 0.25 * d_m;
     let mut x: Vec<DVec3> = spread_subset(points, index, m, d_m, cfg.seed)

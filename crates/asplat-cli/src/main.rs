@@ -5,6 +5,7 @@
 //! error into one line on stderr with a non-zero exit.
 mod commands;
 mod data;
+mod experiment;
 mod input;
 mod progress;
 mod report;
@@ -79,8 +80,7 @@ fn main() {
     }
     if let Err(e) = res {
         // one line: the context chain joined
-        let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();
-        eprintln!("asplat: error: {}", msg.join(": "));
+        eprintln!("asplat: error: {e:#}");
         std::process::exit(1);
     }
 }

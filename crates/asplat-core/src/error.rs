@@ -20,6 +20,9 @@ pub enum CoreError {
     /// The points lie on one straight line.
     #[error("all {0} points lie on one straight line: there is no surface to fit")]
     Collinear(usize),
+    /// The selection kept no splat (every fit failed).
+    #[error("no splat could be fitted to the {0} points")]
+    NoSplats(usize),
     /// A parameter is out of its range.
     #[error("invalid parameter: {0}")]
     InvalidParameter(String),

@@ -126,21 +126,6 @@ pub fn abs_bound(m: usize, c: &[f64], r: f64) -> f64 {
         .sum()
 }
 
-/// An upper bound of |∇g| over the disc of radius r.
-pub fn grad_bound(m: usize, c: &[f64], r: f64) -> f64 {
-    (0..num_coeffs(m))
-        .map(|i| {
-            let (a, b) = exponents(i);
-            let d = a + b;
-            if d == 0 {
-                0.0
-            } else {
-                c[i].abs() * d as f64 * r.powi(d as i32 - 1)
-            }
-        })
-        .sum()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -75,7 +75,7 @@ fn agree(
         let mut b = Image::default();
         gpu.render(&cam, cfg).unwrap();
         gpu.read_image(&cam, cfg, &mut b, true, true).unwrap();
-        let c = compare(&a.rgb, &b.rgb, 256, 256);
+        let c = compare(&a.rgb, &b.rgb, 256, 256).expect("same size");
         let n = (256 * 256) as f64;
         let (ca, cb) = (a.covered() as f64 / n, b.covered() as f64 / n);
         eprintln!(
@@ -101,8 +101,12 @@ fn agree(
             }
             None => a.rgb.clone(),
         };
-        let ha = compare(&reference, &a.rgb, 256, 256).hole_fraction;
-        let hb = compare(&reference, &b.rgb, 256, 256).hole_fraction;
+        let ha = compare(&reference, &a.rgb, 256, 256)
+            .expect("same size")
+            .hole_fraction;
+        let hb = compare(&reference, &b.rgb, 256, 256)
+            .expect("same size")
+            .hole_fraction;
         eprintln!("  holes CPU {ha:.5} GPU {hb:.5}");
         assert!(
             (ha - hb).abs() <= 0.001,

@@ -20,10 +20,36 @@ pub struct Comparison {
     pub reference_pixels: usize,
 }
 
+/// Two images that cannot be compared: their byte counts differ from
+/// width × height × 3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("images of {a} and {b} bytes cannot be compared as {width}x{height} RGB")]
+pub struct SizeMismatch {
+    /// bytes of the reference
+    pub a: usize,
+    /// bytes of the other
+    pub b: usize,
+    /// width asked for
+    pub width: usize,
+    /// height asked for
+    pub height: usize,
+}
+
 /// Compares two RGB8 images of the same size (`a` the reference).
-pub fn compare(a: &[u8], b: &[u8], width: usize, height: usize) -> Comparison {
-    assert_eq!(a.len(), 3 * width * height);
-    assert_eq!(b.len(), a.len());
+pub fn compare(
+    a: &[u8],
+    b: &[u8],
+    width: usize,
+    height: usize,
+) -> Result<Comparison, SizeMismatch> {
+    if a.len() != 3 * width * height || b.len() != a.len() {
+        return Err(SizeMismatch {
+            a: a.len(),
+            b: b.len(),
+            width,
+            height,
+        });
+    }
     let se: f64 = a
         .iter()
         .zip(b)
@@ -52,7 +78,7 @@ pub fn compare(a: &[u8], b: &[u8], width: usize, height: usize) -> Comparison {
             }
         }
     }
-    Comparison {
+    Ok(Comparison {
         psnr,
         ssim,
         hole_fraction: if surf > 0 {
@@ -61,7 +87,7 @@ pub fn compare(a: &[u8], b: &[u8], width: usize, height: usize) -> Comparison {
             0.0
         },
         reference_pixels: surf,
-    }
+    })
 }
 
 fn ssim(a: &[f64], b: &[f64], w: usize, h: usize) -> f64 {
@@ -130,17 +156,28 @@ mod tests {
     fn identical_images_are_perfect_and_holes_are_counted() {
         let (w, h) = (32, 24);
         let a: Vec<u8> = (0..w * h * 3).map(|i| ((i * 37) % 251) as u8 | 1).collect();
-        let c = compare(&a, &a, w, h);
+        let c = compare(&a, &a, w, h).unwrap();
         assert!(c.psnr.is_infinite() && (c.ssim - 1.0).abs() < 1e-12 && c.hole_fraction == 0.0);
         let mut b = a.clone();
         for p in 0..10 {
             b[3 * p..3 * p + 3].copy_from_slice(&[0, 0, 0]);
         }
-        let c = compare(&a, &b, w, h);
+        let c = compare(&a, &b, w, h).unwrap();
         assert!((c.hole_fraction - 10.0 / (w * h) as f64).abs() < 1e-12);
         assert!(c.psnr < 40.0 && c.ssim < 1.0);
         // a uniform error of one level: 10 log10(255²) = 48.13 dB
         let d: Vec<u8> = a.iter().map(|x| x - 1).collect();
-        assert!((compare(&a, &d, w, h).psnr - 48.1308).abs() < 1e-3);
+        assert!((compare(&a, &d, w, h).unwrap().psnr - 48.1308).abs() < 1e-3);
+    }
+}
+
+#[cfg(test)]
+mod size_tests {
+    #[test]
+    fn mismatched_sizes_are_an_error() {
+        let a = vec![1u8; 3 * 4 * 4];
+        let e = super::compare(&a, &a[..30], 4, 4).unwrap_err();
+        assert_eq!((e.a, e.b), (48, 30));
+        assert!(super::compare(&a, &a, 4, 5).is_err());
     }
 }

@@ -90,7 +90,7 @@ fn a_plane_renders_alike_for_every_degree() {
             .map(|(a, b)| (*a as i32 - *b as i32).abs())
             .max()
             .unwrap();
-        let c = asplat_render::compare::compare(&base.rgb, &img.rgb, 160, 120);
+        let c = asplat_render::compare::compare(&base.rgb, &img.rgb, 160, 120).expect("same size");
         assert!(
             c.psnr > 45.0,
             "degree {degree}: PSNR {} (max diff {maxdiff})",
@@ -140,7 +140,7 @@ fn blob_matches_its_golden_image() {
         std::fs::write(golden, &img.rgb).unwrap();
     }
     let want = std::fs::read(golden).expect("golden image (ASPLAT_BLESS=1 writes it)");
-    let c = asplat_render::compare::compare(&want, &img.rgb, 96, 96);
+    let c = asplat_render::compare::compare(&want, &img.rgb, 96, 96).expect("same size");
     // threshold set on this x86-64 CPU; other CPUs may round a few pixels differently
     assert!(
         c.psnr > 40.0 && c.hole_fraction < 0.002,

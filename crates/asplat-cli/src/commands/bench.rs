@@ -10,16 +10,19 @@
 //! * `scaling`: a 2-million-point synthetic cloud fitted by a child process:
 //!   seconds per point against the bunny's, and peak memory per point.
 use crate::data::data_dir;
+use crate::experiment::reference::mesh_pictures;
+use crate::experiment::{camera, paper_row, time_frames, timed, Pick, VIEWS};
 use crate::report::median;
 use anyhow::{bail, Context, Result};
 use asplat_core::neighbors::{all_knn, NeighborIndex};
 use asplat_core::pipeline::NoProgress;
 use asplat_core::{fit_cloud, FitConfig, PointCloud, Selection};
+use asplat_gpu::{BackendChoice, Device};
 use asplat_render::compare::compare;
-use asplat_render::mesh::{render_mesh, vertex_normals};
-use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, View};
+use asplat_render::{Backend, Camera, Image, RenderConfig, SplatRenderer, View};
 use serde_json::{json, Value};
-use std::path::Path;
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
@@ -41,17 +44,6 @@ pub struct BenchArgs {
     pub json: bool,
 }
 
-fn timed<T>(reps: usize, mut f: impl FnMut() -> T) -> (Vec<f64>, T) {
-    let mut last = f(); // warm-up
-    let mut t = Vec::with_capacity(reps);
-    for _ in 0..reps {
-        let s = Instant::now();
-        last = f();
-        t.push(s.elapsed().as_secs_f64());
-    }
-    (t, last)
-}
-
 /// Coefficient of variation of nearest-neighbour distances (lower = more
 /// even), the `nn_cv` column of `shared/peers/cloud_stats.py`.
 pub fn nn_cv(points: &[glam::Vec3]) -> f64 {
@@ -67,7 +59,7 @@ pub fn nn_cv(points: &[glam::Vec3]) -> f64 {
     (d.iter().map(|x| (x - m).powi(2)).sum::<f64>() / d.len() as f64).sqrt() / m
 }
 
-fn run_child(args: &[&str]) -> Result<(f64, Value)> {
+fn run_child<S: AsRef<OsStr>>(args: &[S]) -> Result<(f64, Value)> {
     let exe = std::env::current_exe()?;
     let t = Instant::now();
     let out = Command::new(&exe)
@@ -76,14 +68,27 @@ fn run_child(args: &[&str]) -> Result<(f64, Value)> {
         .context("running asplat")?;
     let wall = t.elapsed().as_secs_f64();
     if !out.status.success() {
+        let line: Vec<String> = args
+            .iter()
+            .map(|s| s.as_ref().to_string_lossy().into_owned())
+            .collect();
         bail!(
             "asplat {}: {}",
-            args.join(" "),
+            line.join(" "),
             String::from_utf8_lossy(&out.stderr).trim()
         );
     }
     let v: Value = serde_json::from_slice(&out.stdout).unwrap_or(Value::Null);
     Ok((wall, v))
+}
+
+/// What every benchmark reads: the bunny, a scratch folder, the options.
+struct Bench<'a> {
+    a: &'a BenchArgs,
+    bunny: PointCloud,
+    bunny_path: PathBuf,
+    tmp: PathBuf,
+    say: &'a dyn Fn(String),
 }
 
 /// Runs the benchmarks.
@@ -93,11 +98,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
         .context("shared data not found: set ASPLAT_DATA to the folder holding bunny.ply")?;
     let bunny_path = dir.join("bunny.ply");
     let (bunny, _) = asplat_io::read_cloud(&bunny_path)?;
-    let n = bunny.len();
     // outputs stay here for scoring with shared/peers/cloud_stats.py
     let tmp = std::env::temp_dir().join("asplat-bench");
     std::fs::create_dir_all(&tmp)?;
-    let mut report = serde_json::Map::new();
     let say = |s: String| {
         if !a.json {
             println!("{s}");
@@ -107,110 +110,143 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "asplat bench: {} threads, {} reps, bunny {} points",
         rayon::current_num_threads(),
         a.reps,
-        n
+        bunny.len()
     ));
+    let b = Bench {
+        a: &a,
+        bunny,
+        bunny_path,
+        tmp,
+        say: &say,
+    };
+    let mut report = serde_json::Map::new();
+    type Run = fn(&Bench) -> Result<Value>;
+    let benches: [(&str, &str, Run); 5] = [
+        ("mls-all", "mls_all", bench_mls_all),
+        ("fit-process", "fit_process", bench_fit_process),
+        ("lop", "lop", bench_lop),
+        ("scaling", "scaling", bench_scaling),
+        ("render-scaling", "render_scaling", bench_render_scaling),
+    ];
+    for (name, key, f) in benches {
+        if name == "render-scaling" && want("models") {
+            report.insert("models".into(), models_table(&dir, a.reps.max(20), &say)?);
+        }
+        if want(name) {
+            report.insert(key.into(), f(&b)?);
+        }
+    }
+    if want("gpu") {
+        report.insert("gpu".into(), gpu_table(&dir, a.reps.max(10), &say)?);
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&Value::Object(report))?);
+    }
+    Ok(())
+}
 
-    if want("mls-all") {
-        let cfg = FitConfig {
-            degree: 2,
-            k: 16,
-            k_normal: 16,
-            selection: Selection::All,
-            ..FitConfig::default()
-        };
-        let mut stages = Vec::new();
-        let (t, _) = timed(a.reps, || {
-            let o = fit_cloud(&bunny, &cfg, &NoProgress).unwrap();
-            stages.push(o.times);
-        });
-        let med = median(t.clone());
-        let st = |f: fn(&asplat_core::pipeline::StageTimes) -> f64| {
-            median(stages.iter().map(f).collect())
-        };
-        say(format!(
+/// `mls-all`: every bunny point fitted (degree 2, k = 16).
+fn bench_mls_all(b: &Bench) -> Result<Value> {
+    let cfg = FitConfig {
+        degree: 2,
+        k: 16,
+        k_normal: 16,
+        selection: Selection::All,
+        ..FitConfig::default()
+    };
+    let mut stages = Vec::new();
+    let (t, last) = timed(b.a.reps, || -> Result<()> {
+        stages.push(fit_cloud(&b.bunny, &cfg, &NoProgress)?.times);
+        Ok(())
+    });
+    last?;
+    let med = median(t.clone());
+    let st =
+        |f: fn(&asplat_core::pipeline::StageTimes) -> f64| median(stages.iter().map(f).collect());
+    (b.say)(format!(
             "mls-all   every bunny point, degree 2, k 16: median {:.1} ms (min {:.1}) = neighbors {:.1} + normals/orientation {:.1} + splat fits {:.1} ms; {:.2} Mpoints/s",
             med * 1e3,
             t.iter().cloned().fold(f64::INFINITY, f64::min) * 1e3,
             st(|s| s.neighbors) * 1e3,
             st(|s| s.fit) * 1e3,
             st(|s| s.select) * 1e3,
-            n as f64 / med / 1e6
+            b.bunny.len() as f64 / med / 1e6
         ));
-        report.insert(
-            "mls_all".into(),
-            json!({"median_s": med, "runs_s": t, "neighbors_s": st(|s| s.neighbors), "fit_s": st(|s| s.fit), "select_s": st(|s| s.select), "points": n}),
-        );
-    }
+    Ok(
+        json!({"median_s": med, "runs_s": t, "neighbors_s": st(|s| s.neighbors), "fit_s": st(|s| s.fit), "select_s": st(|s| s.select), "points": b.bunny.len()}),
+    )
+}
 
-    if want("fit-process") {
-        let out = tmp.join("bunny_q1.ply");
-        let args = [
-            "fit",
-            bunny_path.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--quality",
-            "1",
-            "--json",
-        ];
-        let mut walls = Vec::new();
-        let mut last = Value::Null;
-        run_child(&args)?;
-        for _ in 0..a.reps {
-            let (w, v) = run_child(&args)?;
-            walls.push(w);
-            last = v;
-        }
-        let med = median(walls.clone());
-        say(format!(
+/// `fit-process`: `asplat fit bunny.ply --quality 1` as a whole process.
+fn bench_fit_process(b: &Bench) -> Result<Value> {
+    let out = b.tmp.join("bunny_q1.ply");
+    let args: [&OsStr; 7] = [
+        "fit".as_ref(),
+        b.bunny_path.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--quality".as_ref(),
+        "1".as_ref(),
+        "--json".as_ref(),
+    ];
+    let mut walls = Vec::new();
+    let mut last = Value::Null;
+    run_child(&args)?;
+    for _ in 0..b.a.reps {
+        let (w, v) = run_child(&args)?;
+        walls.push(w);
+        last = v;
+    }
+    let med = median(walls.clone());
+    (b.say)(format!(
             "fit-process  asplat fit bunny.ply --quality 1 (whole process, incl. error check): median {:.1} ms; {} splats ({:.2} %)",
             med * 1e3,
             last["splats"],
             last["percent"].as_f64().unwrap_or(0.0)
         ));
-        report.insert(
-            "fit_process".into(),
-            json!({"median_s": med, "runs_s": walls, "splats": last["splats"]}),
-        );
-    }
+    Ok(json!({"median_s": med, "runs_s": walls, "splats": last["splats"]}))
+}
 
-    if want("lop") {
-        let m = (n as f64 * 0.05).round() as usize;
-        let cfg = FitConfig {
-            degree: 2,
-            selection: Selection::Count(m),
-            ..FitConfig::default()
-        };
-        let mut lop_times = Vec::new();
-        let mut lop_only = Vec::new();
-        let (t, out) = timed(a.reps, || {
-            let o = fit_cloud(&bunny, &cfg, &NoProgress).unwrap();
-            lop_times.push(o.times.select);
-            lop_only.push(o.lop_seconds.unwrap_or(0.0));
-            o
-        });
-        let lop_only_s = median(lop_only);
-        let med = median(t.clone());
-        // evenness of the LOP points D (what CGAL's WLOP outputs) and of the
-        // splat centres on their patches
-        let cv = nn_cv(out.lop_points.as_deref().unwrap_or(&[]));
-        let centres: Vec<glam::Vec3> = out
-            .splats
-            .splats
-            .iter()
-            .map(|s| s.surface_point(2, 0.0, 0.0).as_vec3())
-            .collect();
-        let cv_centres = nn_cv(&centres);
-        let lop_s = median(lop_times.clone());
-        let mut rng = asplat_core::synth::SplitMix::new(1);
-        let mut idx: Vec<usize> = (0..n).collect();
-        for i in (1..n).rev() {
-            idx.swap(i, (rng.next_f64() * (i + 1) as f64) as usize);
-        }
-        let random: Vec<glam::Vec3> = idx[..m].iter().map(|&i| bunny.positions[i]).collect();
-        let cv_rand = nn_cv(&random);
-        let e = asplat_core::metrics::evaluate(&bunny.positions, &out.splats);
-        say(format!(
+/// `lop`: LOP to 5 % of the bunny, with the spacing evenness.
+fn bench_lop(b: &Bench) -> Result<Value> {
+    let n = b.bunny.len();
+    let m = (n as f64 * 0.05).round() as usize;
+    let cfg = FitConfig {
+        degree: 2,
+        selection: Selection::Count(m),
+        ..FitConfig::default()
+    };
+    let mut lop_times = Vec::new();
+    let mut lop_only = Vec::new();
+    let (t, out) = timed(b.a.reps, || -> Result<_> {
+        let o = fit_cloud(&b.bunny, &cfg, &NoProgress)?;
+        lop_times.push(o.times.select);
+        lop_only.push(o.lop_seconds.unwrap_or(0.0));
+        Ok(o)
+    });
+    let out = out?;
+    let lop_only_s = median(lop_only);
+    let med = median(t.clone());
+    // evenness of the LOP points D (what CGAL's WLOP outputs) and of the
+    // splat centres on their patches
+    let cv = nn_cv(out.lop_points.as_deref().unwrap_or(&[]));
+    let centres: Vec<glam::Vec3> = out
+        .splats
+        .splats
+        .iter()
+        .map(|s| s.surface_point(2, 0.0, 0.0).as_vec3())
+        .collect();
+    let cv_centres = nn_cv(&centres);
+    let lop_s = median(lop_times.clone());
+    let mut rng = asplat_core::synth::SplitMix::new(1);
+    let mut idx: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        idx.swap(i, (rng.next_f64() * (i + 1) as f64) as usize);
+    }
+    let random: Vec<glam::Vec3> = idx[..m].iter().map(|&i| b.bunny.positions[i]).collect();
+    let cv_rand = nn_cv(&random);
+    let e = asplat_core::metrics::evaluate(&b.bunny.positions, &out.splats);
+    (b.say)(format!(
             "lop       5 % of the bunny (M = {m}): LOP alone median {:.1} ms ({} iterations); whole fit {:.1} ms, of which LOP + splat fits {:.1} ms; nn_cv of D {:.3}, of splat centres {:.3} (random subset {:.3}); uncovered {}",
             lop_only_s * 1e3,
             out.lop_iterations.unwrap_or(0),
@@ -221,104 +257,96 @@ pub fn run(a: BenchArgs) -> Result<()> {
             cv_rand,
             e.uncovered
         ));
-        let xyz = tmp.join("bunny_lop5.xyz");
-        let text: String = out
-            .lop_points
-            .as_deref()
-            .unwrap_or(&[])
-            .iter()
-            .map(|p| format!("{} {} {}\n", p.x, p.y, p.z))
-            .collect();
-        std::fs::write(&xyz, text)?;
-        let lop_ply = tmp.join("bunny_lop5.ply");
-        asplat_io::write_splats(&lop_ply, &out.splats)?;
-        report.insert(
-            "lop".into(),
-            json!({"median_s": med, "runs_s": t, "lop_and_splats_median_s": lop_s, "lop_only_median_s": lop_only_s, "m": m, "iterations": out.lop_iterations, "nn_cv": cv, "nn_cv_centres": cv_centres, "nn_cv_random": cv_rand, "uncovered": e.uncovered, "file": lop_ply, "points_xyz": xyz}),
-        );
-    }
+    let xyz = b.tmp.join("bunny_lop5.xyz");
+    let text: String = out
+        .lop_points
+        .as_deref()
+        .unwrap_or(&[])
+        .iter()
+        .map(|p| format!("{} {} {}\n", p.x, p.y, p.z))
+        .collect();
+    std::fs::write(&xyz, text)?;
+    let lop_ply = b.tmp.join("bunny_lop5.ply");
+    asplat_io::write_splats(&lop_ply, &out.splats)?;
+    Ok(
+        json!({"median_s": med, "runs_s": t, "lop_and_splats_median_s": lop_s, "lop_only_median_s": lop_only_s, "m": m, "iterations": out.lop_iterations, "nn_cv": cv, "nn_cv_centres": cv_centres, "nn_cv_random": cv_rand, "uncovered": e.uncovered, "file": lop_ply, "points_xyz": xyz}),
+    )
+}
 
-    if want("scaling") {
-        let fit_seconds = |v: &Value| -> f64 {
-            let s = &v["seconds"];
-            s["neighbors"].as_f64().unwrap_or(0.0)
-                + s["fit"].as_f64().unwrap_or(0.0)
-                + s["select"].as_f64().unwrap_or(0.0)
-        };
-        let out = tmp.join("scale.ply");
-        let spec = format!("synth:blob-bare:{}", a.scale_points);
-        let mut small = Vec::new();
-        for _ in 0..3 {
-            let (_, v) = run_child(&[
-                "fit",
-                bunny_path.to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-                "--json",
-                "--no-error",
-            ])?;
-            small.push(fit_seconds(&v) / n as f64);
-        }
-        let (wall, v) = run_child(&[
-            "fit",
-            &spec,
-            "-o",
-            out.to_str().unwrap(),
-            "--json",
-            "--no-error",
-        ])?;
-        let big = fit_seconds(&v) / a.scale_points as f64;
-        let rss = v["peak_rss_bytes"].as_f64().unwrap_or(f64::NAN);
-        let small = median(small);
-        say(format!(
+/// `scaling`: a big synthetic cloud fitted by a child process.
+fn bench_scaling(b: &Bench) -> Result<Value> {
+    let fit_seconds = |v: &Value| -> f64 {
+        let s = &v["seconds"];
+        s["neighbors"].as_f64().unwrap_or(0.0)
+            + s["fit"].as_f64().unwrap_or(0.0)
+            + s["select"].as_f64().unwrap_or(0.0)
+    };
+    let out = b.tmp.join("scale.ply");
+    let spec = format!("synth:blob-bare:{}", b.a.scale_points);
+    let mut small = Vec::new();
+    for _ in 0..3 {
+        let args: [&OsStr; 6] = [
+            "fit".as_ref(),
+            b.bunny_path.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+            "--json".as_ref(),
+            "--no-error".as_ref(),
+        ];
+        let (_, v) = run_child(&args)?;
+        small.push(fit_seconds(&v) / b.bunny.len() as f64);
+    }
+    let args: [&OsStr; 6] = [
+        "fit".as_ref(),
+        spec.as_ref(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--json".as_ref(),
+        "--no-error".as_ref(),
+    ];
+    let (wall, v) = run_child(&args)?;
+    let big = fit_seconds(&v) / b.a.scale_points as f64;
+    let rss = v["peak_rss_bytes"].as_f64().unwrap_or(f64::NAN);
+    let small = median(small);
+    (b.say)(format!(
             "scaling   {} points: {:.2} µs/point vs bunny {:.2} µs/point (ratio {:.2}); peak RSS {:.0} MiB = {:.0} bytes/point; wall {:.1} s",
-            a.scale_points,
+            b.a.scale_points,
             big * 1e6,
             small * 1e6,
             big / small,
             rss / 1048576.0,
-            rss / a.scale_points as f64,
+            rss / b.a.scale_points as f64,
             wall
         ));
-        report.insert(
-            "scaling".into(),
-            json!({"points": a.scale_points, "us_per_point": big * 1e6, "bunny_us_per_point": small * 1e6, "ratio": big / small, "peak_rss_bytes": rss, "bytes_per_point": rss / a.scale_points as f64, "splats": v["splats"]}),
-        );
-    }
-    if want("models") {
-        report.insert("models".into(), models_table(&dir, a.reps.max(20), &say)?);
-    }
-    if want("render-scaling") {
-        let (bunny_q, _) = (fit_cloud(&bunny, &FitConfig::default(), &NoProgress)?, ());
-        let set = bunny_q.splats;
-        let mut r = SplatRenderer::new(&set);
-        let (lo, hi) = set.bbox();
-        let mut rows = Vec::new();
-        for size in [256u32, 512, 1024, 2048] {
-            let cam = Camera::framing(lo, hi, &View::default(), size, size);
-            let mut img = Image::default();
-            let (t, st) = timed(a.reps.max(20), || {
-                r.render(&cam, &RenderConfig::default(), &mut img)
-            });
-            let med = median(t);
-            say(format!(
+    Ok(
+        json!({"points": b.a.scale_points, "us_per_point": big * 1e6, "bunny_us_per_point": small * 1e6, "ratio": big / small, "peak_rss_bytes": rss, "bytes_per_point": rss / b.a.scale_points as f64, "splats": v["splats"]}),
+    )
+}
+
+/// `render-scaling`: the bunny quadrics at 256² to 2048².
+fn bench_render_scaling(b: &Bench) -> Result<Value> {
+    let (bunny_q, _) = (fit_cloud(&b.bunny, &FitConfig::default(), &NoProgress)?, ());
+    let set = bunny_q.splats;
+    let mut r = SplatRenderer::new(&set);
+    let (lo, hi) = set.bbox();
+    let mut rows = Vec::new();
+    for size in [256u32, 512, 1024, 2048] {
+        let cam = Camera::framing(lo, hi, &View::default(), size, size);
+        let mut img = Image::default();
+        let (t, st) = timed(b.a.reps.max(20), || {
+            r.render(&cam, &RenderConfig::default(), &mut img)
+        });
+        let med = median(t);
+        (b.say)(format!(
                 "render-scaling  bunny quadric {size}x{size}: {:.2} ms/frame ({:.0} fps), {} covered pixels, {:.1} M tests/frame",
                 med * 1e3,
                 1.0 / med,
                 st.covered_pixels,
                 st.tests as f64 / 1e6
             ));
-            rows.push(json!({"size": size, "ms": med * 1e3, "covered_pixels": st.covered_pixels, "tests": st.tests}));
-        }
-        report.insert("render_scaling".into(), Value::Array(rows));
+        rows.push(json!({"size": size, "ms": med * 1e3, "covered_pixels": st.covered_pixels, "tests": st.tests}));
     }
-    if want("gpu") {
-        report.insert("gpu".into(), gpu_table(&dir, a.reps.max(10), &say)?);
-    }
-    if a.json {
-        println!("{}", serde_json::to_string(&Value::Object(report))?);
-    }
-    Ok(())
+    Ok(Value::Array(rows))
 }
 
 /// The shared models the tables run on (the paper's, where shared/ has them).
@@ -331,89 +359,54 @@ const SHARED_MODELS: [&str; 6] = [
     "angel.ifs",
 ];
 
-/// The paper's Table 2 fps (GTX 280, 512²): quadric, cubic.
-const PAPER_FPS: [(&str, u32, u32); 7] = [
-    ("bunny", 401, 190),
-    ("horse", 460, 220),
-    ("igea", 221, 148),
-    ("dragon", 198, 119),
-    ("armadillo", 350, 186),
-    ("angel", 390, 191),
-    ("sphere", 540, 341),
-];
-
 /// The GPU renderer on every shared model (and the paper's sphere), hole-free
 /// quadrics and cubics at s = 1, at 512² and 1920×1080, three views each,
 /// beside the CPU renderer at 512² in the same run. GPU time is the
 /// timestamp-query span of the passes where the adapter has them (else the
 /// wall time of a submitted frame).
 fn gpu_table(dir: &Path, reps: usize, say: &dyn Fn(String)) -> Result<Value> {
-    let ctx = match asplat_gpu::GpuContext::new(asplat_gpu::AdapterChoice::Any) {
-        Ok(c) => std::sync::Arc::new(c),
+    let device = match Device::open(BackendChoice::Gpu) {
+        Ok(d) => d,
         Err(e) => {
             say(format!("gpu: skipped ({e})"));
             return Ok(Value::Null);
         }
     };
-    say(format!("gpu: {}", ctx.describe()));
+    let adapter = device.gpu().map(|c| c.describe()).unwrap_or_default();
+    say(format!("gpu: {adapter}"));
     say("model | degree | splats | GPU 512² ms (fps) | GPU 1920x1080 ms (fps) | CPU 512² ms (fps) | paper fps (GTX 280, 512²)".into());
-    let mut clouds: Vec<(String, PointCloud)> = Vec::new();
+    let mut clouds: Vec<(String, String, PointCloud)> = Vec::new();
     for f in SHARED_MODELS {
-        clouds.push((f.into(), asplat_io::read_cloud(&dir.join(f))?.0));
+        let stem = f.split('.').next().unwrap_or(f).to_string();
+        clouds.push((f.into(), stem, asplat_io::read_cloud(&dir.join(f))?.0));
     }
     clouds.push((
         "sphere (3,200 points)".into(),
+        "sphere".into(),
         asplat_core::synth::sphere(3200, 1.0, 1),
     ));
-    let views = [(0.0f32, 15.0f32), (120.0, 15.0), (240.0, 30.0)];
     let cfg = RenderConfig::default();
     let mut rows = Vec::new();
-    for (name, cloud) in &clouds {
+    for (name, stem, cloud) in &clouds {
         for degree in [2usize, 3] {
-            let fc = FitConfig {
-                degree,
-                selection: Selection::HoleFree { quality: 1.0 },
-                ..FitConfig::default()
-            };
-            let set = fit_cloud(cloud, &fc, &NoProgress)?.splats;
-            let (lo, hi) = set.bbox();
-            let mut gpu = asplat_gpu::GpuRenderer::new(ctx.clone(), &set)?;
-            let mut cpu = SplatRenderer::new(&set);
-            let mut per = |w: u32, h: u32| -> Result<(f64, f64)> {
+            let (set, _) = Pick::HoleFree(1.0).fit(cloud, degree)?;
+            let bb = set.bbox();
+            let mut gpu = device.backend(&set)?;
+            let mut img = Image::default();
+            // (device-or-wall median, wall median) over the three views
+            let mut per = |be: &mut dyn Backend, w: u32, h: u32| -> Result<(f64, f64)> {
                 let (mut g, mut wall) = (Vec::new(), Vec::new());
-                for &(az, el) in &views {
-                    let view = View {
-                        azimuth: az,
-                        elevation: el,
-                        ..View::default()
-                    };
-                    let cam = Camera::framing(lo, hi, &view, w, h);
-                    gpu.render(&cam, &cfg)?;
-                    for _ in 0..reps {
-                        let f = gpu.render(&cam, &cfg)?;
-                        g.push(f.gpu_ms.unwrap_or(f.wall_ms));
-                        wall.push(f.wall_ms);
-                    }
+                for &v in &VIEWS {
+                    let t = time_frames(be, &camera(bb, v, w, h), &cfg, &mut img, reps)?;
+                    g.push(t.device_or_wall_ms());
+                    wall.push(median(t.wall_ms));
                 }
                 Ok((median(g), median(wall)))
             };
-            let (g512, w512) = per(512, 512)?;
-            let (g1080, w1080) = per(1920, 1080)?;
-            let mut img = Image::default();
-            let mut c = Vec::new();
-            for &(az, el) in &views {
-                let cam = view_cam(lo, hi, az, el);
-                let (t, _) = timed(reps, || cpu.render(&cam, &cfg, &mut img));
-                c.push(median(t) * 1e3);
-            }
-            let c512 = median(c);
-            let paper = PAPER_FPS.iter().find(|p| name.starts_with(p.0)).map(|p| {
-                if degree == 2 {
-                    p.1
-                } else {
-                    p.2
-                }
-            });
+            let (g512, w512) = per(gpu.as_mut(), 512, 512)?;
+            let (g1080, w1080) = per(gpu.as_mut(), 1920, 1080)?;
+            let (_, c512) = per(&mut SplatRenderer::new(&set), 512, 512)?;
+            let paper = paper_row(stem).map(|p| if degree == 2 { p.fps[0] } else { p.fps[1] });
             say(format!(
                 "{name} | {degree} | {} | {g512:.3} ({:.0}) | {g1080:.3} ({:.0}) | {c512:.2} ({:.0}) | {}",
                 set.len(),
@@ -425,35 +418,17 @@ fn gpu_table(dir: &Path, reps: usize, say: &dyn Fn(String)) -> Result<Value> {
             rows.push(json!({
                 "model": name, "degree": degree, "splats": set.len(),
                 "gpu_ms_512": g512, "gpu_wall_ms_512": w512, "gpu_ms_1080p": g1080, "gpu_wall_ms_1080p": w1080,
-                "cpu_ms_512": c512, "paper_fps": paper, "adapter": ctx.describe(),
+                "cpu_ms_512": c512, "paper_fps": paper, "adapter": adapter,
             }));
         }
     }
     Ok(Value::Array(rows))
 }
 
-/// The 512² camera of a view (azimuth, elevation) framing (lo, hi).
-fn view_cam(lo: glam::Vec3, hi: glam::Vec3, az: f32, el: f32) -> Camera {
-    let view = View {
-        azimuth: az,
-        elevation: el,
-        ..View::default()
-    };
-    Camera::framing(lo, hi, &view, 512, 512)
-}
-
 /// The shared models' table: hole-free fits of degree 1–3 at s = 1, linear
 /// at s = 0.25 and LOP at 5 and 10 %, each with its error figures, and
 /// rendered at 512² from three views against the mesh reference.
 fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value> {
-    let models = SHARED_MODELS;
-    /// How a representation picks its splats: quality s, or a share of
-    /// the points for LOP.
-    #[derive(Clone, Copy)]
-    enum Pick {
-        HoleFree(f64),
-        Lop(f64),
-    }
     let reps: [(&str, usize, Pick); 6] = [
         ("quadric s=1", 2, Pick::HoleFree(1.0)),
         ("cubic s=1", 3, Pick::HoleFree(1.0)),
@@ -462,35 +437,17 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
         ("LOP 5% quadric", 2, Pick::Lop(0.05)),
         ("LOP 10% quadric", 2, Pick::Lop(0.10)),
     ];
-    let views = [(0.0f32, 15.0f32), (120.0, 15.0), (240.0, 30.0)];
     let mut rows = Vec::new();
     say("model | representation | points | splats | % | fit s | RMS/diag | max/diag | uncovered | ms/frame (median of views) | fps | PSNR | SSIM | holes %".into());
-    for f in models {
+    for f in SHARED_MODELS {
         let path = dir.join(f);
         let (cloud, _) = asplat_io::read_cloud(&path)?;
-        let normals = vertex_normals(&cloud.positions, &cloud.faces);
-        let (lo, hi) = cloud.bbox();
-        let refs: Vec<Image> = views
-            .iter()
-            .map(|&(az, el)| {
-                let cam = view_cam(lo, hi, az, el);
-                render_mesh(
-                    &cloud.positions,
-                    &normals,
-                    &cloud.faces,
-                    &cam,
-                    RenderConfig::default().base_color,
-                )
-            })
-            .collect();
-        for (name, degree, sel) in reps {
-            let selection = match sel {
-                Pick::HoleFree(quality) => Selection::HoleFree { quality },
-                Pick::Lop(share) => Selection::Count((cloud.len() as f64 * share).round() as usize),
-            };
+        let bb = cloud.bbox();
+        let refs = mesh_pictures(&cloud, bb, &VIEWS);
+        for (name, degree, pick) in reps {
             let cfg = FitConfig {
                 degree,
-                selection,
+                selection: pick.selection(cloud.len()),
                 ..FitConfig::default()
             };
             let t = Instant::now();
@@ -501,13 +458,11 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
             let mut img = Image::default();
             let (mut ms, mut psnr, mut ssim, mut holes) =
                 (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-            for (k, &(az, el)) in views.iter().enumerate() {
-                let cam = view_cam(lo, hi, az, el);
-                let (t, _) = timed(frames, || {
-                    r.render(&cam, &RenderConfig::default(), &mut img)
-                });
-                ms.push(median(t) * 1e3);
-                let c = compare(&refs[k].rgb, &img.rgb, 512, 512);
+            for (k, &v) in VIEWS.iter().enumerate() {
+                let cam = camera(bb, v, 512, 512);
+                let t = time_frames(&mut r, &cam, &RenderConfig::default(), &mut img, frames)?;
+                ms.push(median(t.wall_ms));
+                let c = compare(&refs[k].rgb, &img.rgb, 512, 512)?;
                 psnr.push(c.psnr);
                 ssim.push(c.ssim);
                 holes.push(c.hole_fraction);

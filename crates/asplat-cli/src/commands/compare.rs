@@ -30,7 +30,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
             a.a.display()
         );
     }
-    let c = compare(&pa, &pb, wa as usize, ha as usize);
+    let c = compare(&pa, &pb, wa as usize, ha as usize)?;
     if let Some(d) = &a.diff {
         let diff: Vec<u8> = pa
             .iter()

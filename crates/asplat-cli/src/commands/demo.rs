@@ -1,5 +1,5 @@
 //! `asplat demo`: the main job on built-in models, no input file needed.
-use crate::commands::fit::{fit_and_measure, print_text, summary_json};
+use crate::experiment::fitting::{fit_and_measure, print_text, summary_json};
 use crate::input;
 use crate::progress::Bars;
 use anyhow::{Context, Result};

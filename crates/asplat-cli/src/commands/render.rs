@@ -1,19 +1,15 @@
 //! `asplat render`: splats (or a mesh / cloud) to a PNG, timed.
-use crate::commands::fit::fit_and_measure;
+use crate::experiment::parse_up;
+use crate::experiment::scene::Scene;
 use crate::input;
-use crate::progress::Bars;
 use crate::report::{check_writable, median};
-use anyhow::{bail, Context, Result};
-use asplat_core::{FitConfig, PointCloud, Selection, SplatSet};
-use asplat_gpu::{AdapterChoice, GpuContext, GpuRenderer};
+use anyhow::{bail, Result};
+use asplat_gpu::BackendChoice;
 use asplat_io::Loaded;
-use asplat_render::mesh::{render_mesh, vertex_normals};
-use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, UpAxis, View};
+use asplat_render::{Camera, Image, RenderConfig, View};
 use glam::Vec3;
 use serde_json::json;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::time::Instant;
 
 /// Arguments of `asplat render`.
 #[derive(clap::Args, Debug, Clone)]
@@ -96,117 +92,12 @@ pub enum Backend {
     Auto,
 }
 
-/// Opens the GPU renderer for `set` as `backend` asks; None = use the CPU.
-pub fn gpu_for(backend: Backend, set: &SplatSet) -> Result<Option<GpuRenderer>> {
-    let choice = match backend {
-        Backend::Cpu => return Ok(None),
-        Backend::Gpu => AdapterChoice::Any,
-        Backend::Auto => AdapterChoice::Hardware,
-    };
-    match GpuContext::new(choice) {
-        Ok(ctx) => Ok(Some(GpuRenderer::new(Arc::new(ctx), set)?)),
-        Err(_) if backend == Backend::Auto => Ok(None),
-        Err(e) => Err(e).context("--backend gpu"),
-    }
-}
-
-/// What is drawn.
-pub enum Scene {
-    /// Splats, ray traced.
-    Splats(Box<SplatRenderer>, SplatSet),
-    /// A triangle mesh.
-    Mesh {
-        /// vertices
-        pos: Vec<Vec3>,
-        /// smooth normals
-        normals: Vec<Vec3>,
-        /// triangles
-        faces: Vec<[u32; 3]>,
-    },
-}
-
-/// Loads INPUT as a scene; also returns its bounding box.
-pub fn load_scene(spec: &str, reference: bool) -> Result<(Scene, (Vec3, Vec3))> {
-    let i = input::load(spec)?;
-    match i.loaded {
-        Loaded::Splats(set) => {
-            if reference {
-                bail!("{spec}: is a splat file; --reference draws meshes and point clouds");
-            }
-            let bb = set.bbox();
-            Ok((Scene::Splats(Box::new(SplatRenderer::new(&set)), set), bb))
-        }
-        Loaded::Points(cloud) => {
-            let bb = cloud.bbox();
-            if reference && !cloud.faces.is_empty() {
-                let normals = vertex_normals(&cloud.positions, &cloud.faces);
-                return Ok((
-                    Scene::Mesh {
-                        pos: cloud.positions,
-                        normals,
-                        faces: cloud.faces,
-                    },
-                    bb,
-                ));
-            }
-            let set = if reference {
-                surfel_reference(&cloud, spec)?
-            } else {
-                fit_default(&cloud, spec)?
-            };
-            Ok((Scene::Splats(Box::new(SplatRenderer::new(&set)), set), bb))
-        }
-    }
-}
-
-/// The reference for a cloud without faces: one flat splat (surfel) per
-/// input point, k = 16, R = h: the densest representation of its own points.
-pub fn surfel_reference(cloud: &PointCloud, spec: &str) -> Result<SplatSet> {
-    let cfg = FitConfig {
-        degree: 1,
-        k: 16,
-        selection: Selection::All,
-        ..FitConfig::default()
-    };
-    Ok(
-        fit_and_measure(cloud, &cfg, &Bars::new(cloud.len(), false), false)
-            .with_context(|| spec.to_string())?
-            .out
-            .splats,
-    )
-}
-
-fn fit_default(cloud: &PointCloud, spec: &str) -> Result<SplatSet> {
-    Ok(fit_and_measure(
-        cloud,
-        &FitConfig::default(),
-        &Bars::new(cloud.len(), false),
-        false,
-    )
-    .with_context(|| spec.to_string())?
-    .out
-    .splats)
-}
-
-/// Draws one frame.
-pub fn draw(
-    scene: &mut Scene,
-    cam: &Camera,
-    cfg: &RenderConfig,
-    img: &mut Image,
-) -> asplat_render::FrameStats {
-    match scene {
-        Scene::Splats(r, _) => r.render(cam, cfg, img),
-        Scene::Mesh {
-            pos,
-            normals,
-            faces,
-        } => {
-            *img = render_mesh(pos, normals, faces, cam, cfg.base_color);
-            asplat_render::FrameStats {
-                covered_pixels: img.covered() as u64,
-                ..Default::default()
-            }
+impl From<Backend> for BackendChoice {
+    fn from(b: Backend) -> Self {
+        match b {
+            Backend::Cpu => BackendChoice::Cpu,
+            Backend::Gpu => BackendChoice::Gpu,
+            Backend::Auto => BackendChoice::Auto,
         }
     }
 }
@@ -257,9 +148,8 @@ fn write_aux(img: &Image, depth: Option<&Path>, normals: Option<&Path>) -> Resul
 }
 
 /// Builds the view from the arguments.
-pub fn view_of(a: &RenderArgs) -> Result<View> {
-    let up =
-        UpAxis::parse(&a.up).with_context(|| format!("--up {}: expected x, y, z or -y", a.up))?;
+fn view_of(a: &RenderArgs) -> Result<View> {
+    let up = parse_up(&a.up)?;
     if !(a.fov > 1.0 && a.fov < 179.0) {
         bail!("--fov must be between 1 and 179 degrees");
     }
@@ -275,11 +165,32 @@ pub fn view_of(a: &RenderArgs) -> Result<View> {
     })
 }
 
+/// The views to draw and where each goes: one, or a turntable.
+fn views_of(a: &RenderArgs, view: View) -> Vec<(View, PathBuf)> {
+    if a.turntable == 0 {
+        return vec![(view, a.output.clone())];
+    }
+    let stem = a
+        .output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    (0..a.turntable)
+        .map(|i| {
+            let v = View {
+                azimuth: view.azimuth + 360.0 * i as f32 / a.turntable as f32,
+                ..view
+            };
+            (v, a.output.with_file_name(format!("{stem}_{i:03}.png")))
+        })
+        .collect()
+}
+
 /// Runs `asplat render`.
 pub fn run(a: RenderArgs) -> Result<()> {
     let view = view_of(&a)?;
     check_writable(&a.output)?;
-    let (mut scene, mut bb) = load_scene(&a.input, a.reference)?;
+    let (mut scene, mut bb) = Scene::load(&a.input, a.reference, a.backend.into())?;
     if let Some(f) = &a.frame_from {
         bb = match input::load(f)?.loaded {
             Loaded::Points(c) => c.bbox(),
@@ -294,69 +205,29 @@ pub fn run(a: RenderArgs) -> Result<()> {
         ..RenderConfig::default()
     };
     let mut img = Image::default();
-    let views: Vec<(View, PathBuf)> = if a.turntable > 0 {
-        let stem = a
-            .output
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        (0..a.turntable)
-            .map(|i| {
-                let v = View {
-                    azimuth: view.azimuth + 360.0 * i as f32 / a.turntable as f32,
-                    ..view
-                };
-                (v, a.output.with_file_name(format!("{stem}_{i:03}.png")))
-            })
-            .collect()
-    } else {
-        vec![(view, a.output.clone())]
-    };
-    let mut gpu = match &scene {
-        Scene::Splats(_, set) => gpu_for(a.backend, set)?,
-        Scene::Mesh { .. } => None,
-    };
     let mut times = Vec::new();
     let mut gpu_times = Vec::new();
     let mut stats = asplat_render::FrameStats::default();
-    for (v, path) in &views {
+    for (v, path) in &views_of(&a, view) {
         let cam = Camera::framing(bb.0, bb.1, v, a.width, a.height);
-        if let Some(g) = &mut gpu {
-            g.render(&cam, &cfg)?;
-            for _ in 0..a.frames {
-                let f = g.render(&cam, &cfg)?;
-                times.push(f.wall_ms / 1e3);
-                gpu_times.extend(f.gpu_ms.map(|ms| ms / 1e3));
-            }
-            g.read_image(&cam, &cfg, &mut img, a.depth.is_some(), a.normals.is_some())?;
-            stats = asplat_render::FrameStats {
-                covered_pixels: img.covered() as u64,
-                ..Default::default()
-            };
-        } else {
-            stats = draw(&mut scene, &cam, &cfg, &mut img);
-            for _ in 0..a.frames {
-                let t = Instant::now();
-                stats = draw(&mut scene, &cam, &cfg, &mut img);
-                times.push(t.elapsed().as_secs_f64());
-            }
+        stats = scene.draw(&cam, &cfg, &mut img, a.depth.is_some(), a.normals.is_some())?;
+        if a.frames > 0 {
+            let t = scene.time(&cam, &cfg, &mut img, a.frames)?;
+            times.extend(t.wall_ms.iter().map(|ms| ms / 1e3));
+            gpu_times.extend(t.gpu_ms.iter().map(|ms| ms / 1e3));
         }
         asplat_io::write_png(path, img.width, img.height, &img.rgb)?;
     }
     write_aux(&img, a.depth.as_deref(), a.normals.as_deref())?;
-    let (splats, degree) = match &scene {
-        Scene::Splats(r, s) => (r.len(), Some(s.degree)),
-        Scene::Mesh { faces, .. } => (0, None.or(Some(0)).filter(|_| faces.is_empty())),
-    };
+    let backend = scene.backend();
+    let gpu = backend.filter(|b| b.name() == "gpu");
+    let adapter = gpu.and_then(|b| b.adapter());
+    let (splats, degree) = backend.map_or((0, None), |b| (b.len(), Some(b.degree())));
     let ms_med = median(times.clone()) * 1e3;
     let ms_min = times.iter().cloned().fold(f64::INFINITY, f64::min) * 1e3;
     let ms_max = times.iter().cloned().fold(f64::NEG_INFINITY, f64::max) * 1e3;
-    let delta = match &scene {
-        Scene::Splats(r, _) => {
-            Some(r.delta(&Camera::framing(bb.0, bb.1, &view, a.width, a.height), &cfg))
-        }
-        _ => None,
-    };
+    let delta =
+        backend.map(|b| b.delta(&Camera::framing(bb.0, bb.1, &view, a.width, a.height), &cfg));
     let v = json!({
         "input": a.input,
         "output": a.output,
@@ -370,7 +241,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         "ms_max": if times.is_empty() { None } else { Some(ms_max) },
         "fps": if times.is_empty() { None } else { Some(1e3 / ms_med) },
         "backend": if gpu.is_some() { "gpu" } else { "cpu" },
-        "adapter": gpu.as_ref().map(|g| g.context().describe()),
+        "adapter": adapter,
         "gpu_ms_median": if gpu_times.is_empty() { None } else { Some(median(gpu_times.clone()) * 1e3) },
         "tests_per_frame": if gpu.is_some() { None } else { Some(stats.tests) },
         "hits_per_frame": if gpu.is_some() { None } else { Some(stats.hits) },
@@ -392,8 +263,8 @@ pub fn run(a: RenderArgs) -> Result<()> {
             a.height,
             stats.covered_pixels
         );
-        if let Some(g) = &gpu {
-            print!(" on {}", g.context().describe());
+        if let Some(ad) = &adapter {
+            print!(" on {ad}");
         }
         if !times.is_empty() {
             print!("; {:.2} ms/frame median ({:.0} fps)", ms_med, 1e3 / ms_med);

@@ -63,12 +63,7 @@ pub fn run(a: ViewArgs) -> Result<()> {
         crate::report::check_writable(s)?;
     }
     let loader: asplat_view::Loader = Arc::new(|path, progress| {
-        load(&path.to_string_lossy(), progress).map_err(|e| {
-            e.chain()
-                .map(|c| c.to_string())
-                .collect::<Vec<_>>()
-                .join(": ")
-        })
+        load(&path.to_string_lossy(), progress).map_err(|e| format!("{e:#}"))
     });
     asplat_view::run(
         asplat_view::ViewerOptions {

@@ -1,7 +1,7 @@
 //! Picture grids like the paper's figures: the reference, then each
 //! representation, with the difference to the reference (×4) below.
-use super::measure::SIZE;
 use super::plots::caption;
+use crate::experiment::SIZE;
 use anyhow::Result;
 use asplat_render::Image;
 use std::path::Path;

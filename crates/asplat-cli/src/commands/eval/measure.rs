@@ -1,80 +1,41 @@
 //! Fitting, rendering and comparing one model for `asplat eval`.
 use super::grids::{self, Tile};
 use super::Plan;
-use crate::commands::render::surfel_reference;
+use crate::experiment::reference::references;
+use crate::experiment::{camera, time_frames, Pick, SIZE, VIEWS};
 use crate::report::median;
 use anyhow::Result;
-use asplat_core::pipeline::NoProgress;
-use asplat_core::{fit_cloud, FitConfig, PointCloud, Selection, SplatSet};
-use asplat_gpu::{AdapterChoice, GpuContext, GpuRenderer};
+use asplat_core::{PointCloud, SplatSet};
+use asplat_gpu::{BackendChoice, Device};
 use asplat_render::compare::compare;
-use asplat_render::mesh::{render_mesh, vertex_normals};
-use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, View};
+use asplat_render::{Image, RenderConfig, SplatRenderer};
 use glam::Vec3;
 use indicatif::ProgressBar;
 use serde_json::{json, Value};
 use std::path::Path;
-use std::sync::Arc;
-use std::time::Instant;
 
-/// The views (azimuth, elevation) every representation is measured from.
-pub const VIEWS: [(f32, f32); 3] = [(0.0, 15.0), (120.0, 15.0), (240.0, 30.0)];
-/// Picture size of the measurements.
-pub const SIZE: u32 = 512;
-
-/// The GPU renderer's device, when one is used.
+/// The device the GPU timings use, when one is.
 pub struct Gpu {
-    ctx: Arc<GpuContext>,
+    device: Device,
 }
 
 impl Gpu {
     /// A hardware adapter, or with `any` also a software one.
     pub fn open(any: bool) -> Option<Self> {
         let choice = if any {
-            AdapterChoice::Any
+            BackendChoice::Gpu
         } else {
-            AdapterChoice::Hardware
+            BackendChoice::Auto
         };
-        GpuContext::new(choice)
-            .ok()
-            .map(|c| Self { ctx: Arc::new(c) })
+        let device = Device::open(choice).ok()?;
+        device.gpu()?;
+        Some(Self { device })
     }
 
     /// The adapter in words.
     pub fn describe(&self) -> String {
-        self.ctx.describe()
+        self.device.gpu().map(|c| c.describe()).unwrap_or_default()
     }
-}
-
-/// How a representation picks its splats.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Pick {
-    /// Hole-free selection with quality s.
-    HoleFree(f64),
-    /// LOP to this share of the points.
-    Lop(f64),
-    /// LOP to exactly this many splats (the equal-count grid).
-    Count(usize),
-}
-
-impl Pick {
-    fn label(self, degree: usize) -> String {
-        let d = ["", "linear", "quadric", "cubic", "quartic"][degree.min(4)];
-        match self {
-            Pick::HoleFree(s) => format!("{d} s={s}"),
-            Pick::Lop(p) => format!("{d} LOP {}%", (p * 100.0).round()),
-            Pick::Count(m) => format!("{d} LOP {m}"),
-        }
-    }
-}
-
-fn camera(bb: (Vec3, Vec3), (az, el): (f32, f32), size: u32) -> Camera {
-    let view = View {
-        azimuth: az,
-        elevation: el,
-        ..View::default()
-    };
-    Camera::framing(bb.0, bb.1, &view, size, size)
 }
 
 /// One fitted representation with its measurements.
@@ -96,26 +57,8 @@ struct Ctx<'a> {
     tmp: &'a Path,
 }
 
-fn fit(cloud: &PointCloud, degree: usize, pick: Pick) -> Result<(SplatSet, f64)> {
-    let selection = match pick {
-        Pick::HoleFree(quality) => Selection::HoleFree { quality },
-        Pick::Lop(share) => {
-            Selection::Count(((cloud.len() as f64 * share).round() as usize).max(1))
-        }
-        Pick::Count(m) => Selection::Count(m.max(1)),
-    };
-    let cfg = FitConfig {
-        degree,
-        selection,
-        ..FitConfig::default()
-    };
-    let t = Instant::now();
-    let out = fit_cloud(cloud, &cfg, &NoProgress)?;
-    Ok((out.splats, t.elapsed().as_secs_f64()))
-}
-
 fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
-    let (set, fit_s) = fit(c.cloud, degree, pick)?;
+    let (set, fit_s) = pick.fit(c.cloud, degree)?;
     let e = asplat_core::metrics::evaluate(&c.cloud.positions, &set);
     asplat_io::write_splats(c.tmp, &set)?;
     let bytes = std::fs::metadata(c.tmp).map(|m| m.len()).unwrap_or(0);
@@ -123,7 +66,7 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
     let cfg = RenderConfig::default();
     let mut r = SplatRenderer::new(&set);
     let mut gpu = match c.gpu {
-        Some(g) => Some(GpuRenderer::new(g.ctx.clone(), &set)?),
+        Some(g) => Some(g.device.backend(&set)?),
         None => None,
     };
     let mut img = Image::default();
@@ -131,25 +74,15 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut first = Image::default();
     for (k, &v) in VIEWS.iter().enumerate() {
-        let cam = camera(c.bb, v, SIZE);
-        r.render(&cam, &cfg, &mut img);
-        let mut t = Vec::new();
-        for _ in 0..c.plan.frames {
-            let s = Instant::now();
-            r.render(&cam, &cfg, &mut img);
-            t.push(s.elapsed().as_secs_f64() * 1e3);
-        }
-        ms.push(median(t));
+        let cam = camera(c.bb, v, SIZE, SIZE);
+        let t = time_frames(&mut r, &cam, &cfg, &mut img, c.plan.frames)?;
+        ms.push(median(t.wall_ms));
         if let Some(g) = &mut gpu {
-            g.render(&cam, &cfg)?;
-            let mut t = Vec::new();
-            for _ in 0..c.plan.frames {
-                let f = g.render(&cam, &cfg)?;
-                t.push(f.gpu_ms.unwrap_or(f.wall_ms));
-            }
-            gpu_ms.push(median(t));
+            let mut scratch = Image::default();
+            let t = time_frames(g.as_mut(), &cam, &cfg, &mut scratch, c.plan.frames)?;
+            gpu_ms.push(t.device_or_wall_ms());
         }
-        let cmp = compare(&c.refs[k].rgb, &img.rgb, SIZE as usize, SIZE as usize);
+        let cmp = compare(&c.refs[k].rgb, &img.rgb, SIZE as usize, SIZE as usize)?;
         psnr.push(cmp.psnr);
         ssim.push(cmp.ssim);
         holes.push(cmp.hole_fraction);
@@ -182,57 +115,17 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
     })
 }
 
-/// The reference pictures of a model: its mesh, or for a bare cloud a
-/// surfel reference made from its own points.
-fn references(
-    cloud: &PointCloud,
-    name: &str,
-    bb: (Vec3, Vec3),
-) -> Result<(Vec<Image>, &'static str)> {
-    let base = RenderConfig::default().base_color;
-    if !cloud.faces.is_empty() {
-        let n = vertex_normals(&cloud.positions, &cloud.faces);
-        let imgs = VIEWS
-            .iter()
-            .map(|&v| {
-                render_mesh(
-                    &cloud.positions,
-                    &n,
-                    &cloud.faces,
-                    &camera(bb, v, SIZE),
-                    base,
-                )
-            })
-            .collect();
-        return Ok((imgs, "mesh"));
-    }
-    let set = surfel_reference(cloud, name)?;
-    let mut r = SplatRenderer::new(&set);
-    let imgs = VIEWS
-        .iter()
-        .map(|&v| {
-            let mut img = Image::default();
-            r.render(&camera(bb, v, SIZE), &RenderConfig::default(), &mut img);
-            img
-        })
-        .collect();
-    Ok((imgs, "surfels from the input points"))
-}
-
-fn ms_at(set: &SplatSet, bb: (Vec3, Vec3), size: u32, frames: usize) -> f64 {
-    let cam = camera(bb, VIEWS[0], size);
-    let cfg = RenderConfig::default();
-    let mut r = SplatRenderer::new(set);
+fn ms_at(set: &SplatSet, bb: (Vec3, Vec3), size: u32, frames: usize) -> Result<f64> {
+    let cam = camera(bb, VIEWS[0], size, size);
     let mut img = Image::default();
-    r.render(&cam, &cfg, &mut img);
-    let t: Vec<f64> = (0..frames.max(1))
-        .map(|_| {
-            let s = Instant::now();
-            r.render(&cam, &cfg, &mut img);
-            s.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    median(t)
+    let t = time_frames(
+        &mut SplatRenderer::new(set),
+        &cam,
+        &RenderConfig::default(),
+        &mut img,
+        frames.max(1),
+    )?;
+    Ok(median(t.wall_ms))
 }
 
 /// Everything measured on one model, as stored in `models/NAME.json`.
@@ -250,7 +143,7 @@ pub fn model(
         anyhow::bail!("{spec}: only {} points", cloud.len());
     }
     let bb = cloud.bbox();
-    let (refs, reference) = references(&cloud, &spec, bb)?;
+    let (refs, reference) = references(&cloud, &spec, bb, &VIEWS)?;
     let tmp = dir.join("models").join(format!(".{name}.tmp.ply"));
     let c = Ctx {
         cloud: &cloud,
@@ -286,7 +179,7 @@ pub fn model(
             for &size in &plan.resolutions {
                 resolution.push(json!({
                     "label": r.pick.label(d), "size": size,
-                    "ms": ms_at(&r.set, bb, size, plan.frames),
+                    "ms": ms_at(&r.set, bb, size, plan.frames)?,
                 }));
             }
         }
@@ -318,14 +211,15 @@ fn pictures(c: &Ctx, reps: &[Rep], name: &str, dir: &Path) -> Result<Vec<Value>>
     let render_first = |set: &SplatSet| {
         let mut img = Image::default();
         SplatRenderer::new(set).render(
-            &camera(c.bb, VIEWS[0], SIZE),
+            &camera(c.bb, VIEWS[0], SIZE, SIZE),
             &RenderConfig::default(),
             &mut img,
         );
         img
     };
-    let psnr_of =
-        |img: &Image| compare(&reference.rgb, &img.rgb, SIZE as usize, SIZE as usize).psnr;
+    let psnr_of = |img: &Image| {
+        compare(&reference.rgb, &img.rgb, SIZE as usize, SIZE as usize).map_or(f64::NAN, |c| c.psnr)
+    };
     // equal count: the quadric s = 1 count, placed by LOP for every degree
     let anchor = reps
         .iter()
@@ -335,7 +229,7 @@ fn pictures(c: &Ctx, reps: &[Rep], name: &str, dir: &Path) -> Result<Vec<Value>>
         let m = a.set.len();
         let mut tiles = Vec::new();
         for d in 1..=3 {
-            let (set, _) = fit(c.cloud, d, Pick::Count(m))?;
+            let (set, _) = Pick::Count(m).fit(c.cloud, d)?;
             let img = render_first(&set);
             tiles.push(tile(
                 format!(
@@ -388,7 +282,7 @@ fn pictures(c: &Ctx, reps: &[Rep], name: &str, dir: &Path) -> Result<Vec<Value>>
         let pick = Pick::Lop(share);
         let img = match reps.iter().find(|r| r.degree == 2 && r.pick == pick) {
             Some(r) => r.first.clone(),
-            None => render_first(&fit(c.cloud, 2, pick)?.0),
+            None => render_first(&pick.fit(c.cloud, 2)?.0),
         };
         tiles.push(tile(
             format!("{}, {:.1} dB", pick.label(2), psnr_of(&img)),

@@ -93,7 +93,7 @@ impl Plan {
             "qualities": self.qualities, "degrees": self.degrees,
             "lop_shares": self.lop_shares, "lop_degrees": self.lop_degrees,
             "frames": self.frames, "resolutions": self.resolutions,
-            "views": measure::VIEWS, "size": measure::SIZE,
+            "views": crate::experiment::VIEWS, "size": crate::experiment::SIZE,
         })
     }
 

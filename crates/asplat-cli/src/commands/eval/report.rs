@@ -1,33 +1,13 @@
 //! The Markdown report of `asplat eval`.
+use crate::experiment::paper_row;
 use anyhow::Result;
 use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The paper's Table 2 (GTX 280, 512 × 512): splats, % of points, quadric,
-/// cubic and linear (s = 0.25) fps.
-const PAPER: [(&str, u32, f64, u32, u32, u32); 10] = [
-    ("david", 29_769, 0.8, 220, 135, 22),
-    ("angel", 7_270, 3.0, 390, 191, 92),
-    ("armadillo", 6_567, 3.8, 350, 186, 110),
-    ("bunny", 1_315, 3.6, 401, 190, 261),
-    ("dragon", 17_653, 4.0, 198, 119, 40),
-    ("buddha", 14_897, 2.7, 240, 159, 45),
-    ("horse", 2_983, 6.1, 460, 220, 260),
-    ("igea", 4_819, 3.6, 221, 148, 135),
-    ("lucy", 9_123, 3.5, 290, 143, 102),
-    ("sphere", 112, 3.5, 540, 341, 440),
-];
-
-/// The paper's row for a model of the same name (the shared dragon is
-/// `dragon_res3`; decimated variants such as `bunny_res2` have none).
+/// The paper's row as (model, splats, %, quadric, cubic, linear fps).
 fn paper(name: &str) -> Option<(&'static str, u32, f64, u32, u32, u32)> {
-    let n = name.to_ascii_lowercase();
-    let n = n
-        .strip_suffix("_res3")
-        .filter(|b| *b == "dragon")
-        .unwrap_or(&n);
-    PAPER.iter().copied().find(|p| n == p.0)
+    paper_row(name).map(|p| (p.model, p.splats, p.percent, p.fps[0], p.fps[1], p.fps[2]))
 }
 
 fn reps(m: &Value) -> &[Value] {

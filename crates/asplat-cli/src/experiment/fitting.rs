@@ -1,0 +1,147 @@
+//! Fit and measure one cloud, and the summary of a fit (the JSON object
+//! of `fit --json`, and its text form).
+use crate::progress::Bars;
+use crate::report::peak_rss_bytes;
+use anyhow::{Context, Result};
+use asplat_core::metrics::{evaluate, ErrorReport};
+use asplat_core::{fit_cloud, FitConfig, FitOutput, PointCloud, Selection, SplatSet};
+use serde_json::{json, Value};
+use std::time::Instant;
+
+/// The figures of one fit, as printed.
+pub struct Summary {
+    /// Fit output.
+    pub out: FitOutput,
+    /// Error figures (None with --no-error).
+    pub error: Option<ErrorReport>,
+    /// Seconds evaluating the error.
+    pub error_seconds: f64,
+}
+
+/// Fits and (optionally) measures.
+pub fn fit_and_measure(
+    cloud: &PointCloud,
+    cfg: &FitConfig,
+    bars: &Bars,
+    measure: bool,
+) -> Result<Summary> {
+    let out = fit_cloud(cloud, cfg, bars)?;
+    bars.finish();
+    let t = Instant::now();
+    let error = measure.then(|| evaluate(&cloud.positions, &out.splats));
+    Ok(Summary {
+        out,
+        error,
+        error_seconds: t.elapsed().as_secs_f64(),
+    })
+}
+
+/// The default fit of a cloud (what `render` and `view` do with a cloud).
+pub fn fit_default(cloud: &PointCloud, spec: &str) -> Result<SplatSet> {
+    let bars = Bars::new(cloud.len(), false);
+    Ok(fit_and_measure(cloud, &FitConfig::default(), &bars, false)
+        .with_context(|| spec.to_string())?
+        .out
+        .splats)
+}
+
+/// The JSON object of a fit (documented keys; see the README).
+#[allow(clippy::too_many_arguments)]
+pub fn summary_json(
+    input: &str,
+    cloud: &PointCloud,
+    cfg: &FitConfig,
+    s: &Summary,
+    read: f64,
+    write: f64,
+    total: f64,
+    dropped: usize,
+) -> Value {
+    let n = cloud.len();
+    let m = s.out.splats.len();
+    let (quality, count) = match cfg.selection {
+        Selection::HoleFree { quality } => (json!(quality), Value::Null),
+        Selection::Count(c) => (Value::Null, json!(c)),
+        Selection::All => (Value::Null, Value::Null),
+    };
+    let e = s.error;
+    json!({
+        "input": input,
+        "input_points": n,
+        "dropped_points": dropped,
+        "has_normals": cloud.normals.is_some(),
+        "has_colors": cloud.colors.is_some(),
+        "splats": m,
+        "percent": 100.0 * m as f64 / n as f64,
+        "degree": cfg.degree,
+        "k": cfg.k,
+        "selection": match cfg.selection { Selection::HoleFree{..} => "hole-free", Selection::Count(_) => "lop", Selection::All => "all" },
+        "quality": quality,
+        "count": count,
+        "seed": cfg.seed,
+        "spacing": s.out.spacing,
+        "degenerate_points": s.out.degenerate,
+        "lowered_degree_splats": s.out.lowered_degree,
+        "lop_iterations": s.out.lop_iterations,
+        "seconds": {
+            "read": read,
+            "neighbors": s.out.times.neighbors,
+            "fit": s.out.times.fit,
+            "select": s.out.times.select,
+            "error": s.error_seconds,
+            "write": write,
+            "total": total,
+        },
+        "rms_error_rel": e.map(|e| e.rms_rel),
+        "max_error_rel": e.map(|e| e.max_rel),
+        "rms_error": e.map(|e| e.rms),
+        "max_error": e.map(|e| e.max),
+        "uncovered_points": e.map(|e| e.uncovered),
+        "phi": e.map(|e| e.phi),
+        "diagonal": e.map(|e| e.diagonal),
+        "peak_rss_bytes": peak_rss_bytes(),
+    })
+}
+
+/// Prints the summary for people.
+pub fn print_text(v: &Value) {
+    let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+    println!(
+        "{}: {} points -> {} splats ({:.2} %), degree {}, k {}, {}",
+        v["input"].as_str().unwrap_or(""),
+        v["input_points"],
+        v["splats"],
+        f("percent"),
+        v["degree"],
+        v["k"],
+        match v["selection"].as_str() {
+            Some("hole-free") => format!("hole-free s = {}", v["quality"]),
+            Some("lop") => format!(
+                "LOP M = {} ({} iterations)",
+                v["count"], v["lop_iterations"]
+            ),
+            _ => "all points".into(),
+        }
+    );
+    if !v["rms_error_rel"].is_null() {
+        println!(
+            "  error: RMS {:.3e}, max {:.3e} of the diagonal; {} uncovered points; Phi {:.4e}",
+            f("rms_error_rel"),
+            f("max_error_rel"),
+            v["uncovered_points"],
+            f("phi")
+        );
+    }
+    let s = &v["seconds"];
+    let g = |k: &str| s[k].as_f64().unwrap_or(0.0);
+    println!(
+        "  seconds: read {:.3}, neighbors {:.3}, fit {:.3}, select {:.3}, error {:.3}, write {:.3}, total {:.3}",
+        g("read"),
+        g("neighbors"),
+        g("fit"),
+        g("select"),
+        g("error"),
+        g("write"),
+        g("total")
+    );
+}

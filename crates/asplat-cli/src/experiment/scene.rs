@@ -1,0 +1,122 @@
+//! What `render` draws: splats on a [`Backend`] (CPU or GPU), or a mesh by
+//! the reference renderer.
+use super::fitting::fit_default;
+use super::reference::surfel_reference;
+use super::{time_frames, timed, FrameTimes};
+use crate::input;
+use anyhow::{bail, Result};
+use asplat_gpu::{BackendChoice, Device};
+use asplat_io::Loaded;
+use asplat_render::mesh::{render_mesh, vertex_normals};
+use asplat_render::{Backend, Camera, FrameStats, Image, RenderConfig};
+use glam::Vec3;
+
+/// What is drawn.
+pub enum Scene {
+    /// Splats, ray traced.
+    Splats(Box<dyn Backend>),
+    /// A triangle mesh.
+    Mesh {
+        /// vertices
+        pos: Vec<Vec3>,
+        /// smooth normals
+        normals: Vec<Vec3>,
+        /// triangles
+        faces: Vec<[u32; 3]>,
+    },
+}
+
+impl Scene {
+    /// Loads INPUT: a splat file as it is; a cloud fitted with the defaults
+    /// (or, with `reference`, its mesh or surfels). Also returns the box
+    /// to frame.
+    pub fn load(
+        spec: &str,
+        reference: bool,
+        choice: BackendChoice,
+    ) -> Result<(Scene, (Vec3, Vec3))> {
+        let i = input::load(spec)?;
+        let (set, bb) = match i.loaded {
+            Loaded::Splats(set) => {
+                if reference {
+                    bail!("{spec}: is a splat file; --reference draws meshes and point clouds");
+                }
+                let bb = set.bbox();
+                (set, bb)
+            }
+            Loaded::Points(cloud) => {
+                let bb = cloud.bbox();
+                if reference && !cloud.faces.is_empty() {
+                    let normals = vertex_normals(&cloud.positions, &cloud.faces);
+                    let mesh = Scene::Mesh {
+                        pos: cloud.positions,
+                        normals,
+                        faces: cloud.faces,
+                    };
+                    return Ok((mesh, bb));
+                }
+                let set = if reference {
+                    surfel_reference(&cloud, spec)?
+                } else {
+                    fit_default(&cloud, spec)?
+                };
+                (set, bb)
+            }
+        };
+        let device = Device::open(choice).map_err(|e| anyhow::anyhow!("--backend gpu: {e}"))?;
+        Ok((Scene::Splats(device.backend(&set)?), bb))
+    }
+
+    /// The splat back end, if splats are drawn.
+    pub fn backend(&self) -> Option<&dyn Backend> {
+        match self {
+            Scene::Splats(b) => Some(b.as_ref()),
+            Scene::Mesh { .. } => None,
+        }
+    }
+
+    /// Draws one frame into `img` (depth and normals read back as asked).
+    pub fn draw(
+        &mut self,
+        cam: &Camera,
+        cfg: &RenderConfig,
+        img: &mut Image,
+        depth: bool,
+        normals: bool,
+    ) -> Result<FrameStats> {
+        match self {
+            Scene::Splats(b) => Ok(b.render(cam, cfg, img, depth, normals)?),
+            Scene::Mesh {
+                pos,
+                normals,
+                faces,
+            } => {
+                *img = render_mesh(pos, normals, faces, cam, cfg.base_color);
+                Ok(FrameStats {
+                    covered_pixels: img.covered() as u64,
+                    ..FrameStats::default()
+                })
+            }
+        }
+    }
+
+    /// Times `frames` frames from `cam` after a warm-up.
+    pub fn time(
+        &mut self,
+        cam: &Camera,
+        cfg: &RenderConfig,
+        img: &mut Image,
+        frames: usize,
+    ) -> Result<FrameTimes> {
+        match self {
+            Scene::Splats(b) => time_frames(b.as_mut(), cam, cfg, img, frames),
+            Scene::Mesh { .. } => {
+                let (t, _) = timed(frames, || self.draw(cam, cfg, img, false, false));
+                Ok(FrameTimes {
+                    wall_ms: t.iter().map(|s| s * 1e3).collect(),
+                    gpu_ms: Vec::new(),
+                })
+            }
+        }
+    }
+}

@@ -1,0 +1,224 @@
+//! The whole fit (paper §2.3): a point cloud in, a [`SplatSet`] out.
+//!
+//! [`fit_cloud`] runs the stages of [`stages::Fit`] in order, each timed:
+//! 1. **neighbors**: the k nearest neighbours of every point (one bulk
+//!    grid query, [`crate::neighbors::all_knn`]), on a copy of the cloud in
+//!    Morton order ([`order`]);
+//! 2. **fit**: the MLS plane and h at every point (parallel), consistent
+//!    orientation ([`crate::orient`]), and the spacing;
+//! 3. **select**: hole-free (quality s), LOP (count M, [`lop_fit`]) or all
+//!    points, fitting the polynomial of every point that becomes a splat.
+mod lop_fit;
+mod order;
+pub mod stages;
+
+use crate::cloud::PointCloud;
+use crate::error::CoreError;
+use crate::frame::Frame;
+use crate::linalg::sym3_eigen;
+use crate::select::LopConfig;
+use crate::splat::SplatSet;
+use glam::{DVec3, Vec3};
+use stages::Fit;
+
+/// Which points become splats.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Selection {
+    /// Hole-free selection with quality factor s (paper §2.3.2).
+    HoleFree {
+        /// Quality factor s.
+        quality: f64,
+    },
+    /// Exactly M splats placed by LOP (paper §2.3.3).
+    Count(usize),
+    /// Every point is a splat (the full MLS representation), R = h.
+    All,
+}
+
+/// Parameters of [`fit_cloud`]; [`FitConfig::validate`] checks them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitConfig {
+    /// Polynomial degree 1–4.
+    pub degree: usize,
+    /// Neighbourhood size k of each splat's MLS fit (defines h and the
+    /// polynomial's support).
+    pub k: usize,
+    /// Neighbourhood size of the per-point normals used for orientation and
+    /// for the normal-agreement test of the selection.
+    pub k_normal: usize,
+    /// Selection method.
+    pub selection: Selection,
+    /// Seed for the random choices (visiting order, LOP start).
+    pub seed: u64,
+    /// LOP parameters (used by [`Selection::Count`]).
+    pub lop: LopConfig,
+}
+
+/// Default neighbourhood size of a splat's fit.
+///
+/// k fixes h (the mean projected distance of the k neighbours), and h fixes
+/// how many input points one splat stands for: with R = s·h the hole-free
+/// selection keeps about 3.5/k–4.5/k of the points at s = 1 on any model,
+/// whatever its resolution or units (measured: 19 % at k = 16, 12 % at 32,
+/// 6.3 % at 64, 4.3 % at 100 on the bunny, the same within a few tenths on
+/// the other models). The paper reports 2.7–6.1 % kept at s = 1, i.e. one
+/// splat for 16–37 input points; k = 100 is that operating point. Use a
+/// smaller k (or s < 1) for more, smaller, more local splats.
+pub const DEFAULT_K: usize = 100;
+
+/// Largest weighted RMS residual of a splat's fit, as a fraction of its h,
+/// before its neighbourhood is halved (see the pipeline's splat fit).
+pub const ADAPT_RESIDUAL: f64 = 0.05;
+
+/// Default neighbourhood size of the per-point normals (as PCL, CGAL and
+/// Open3D use for normal estimation).
+pub const DEFAULT_K_NORMAL: usize = 16;
+
+impl Default for FitConfig {
+    fn default() -> Self {
+        Self {
+            degree: 2,
+            k: DEFAULT_K,
+            k_normal: DEFAULT_K_NORMAL,
+            selection: Selection::HoleFree { quality: 1.0 },
+            seed: 0,
+            lop: LopConfig::default(),
+        }
+    }
+}
+
+impl FitConfig {
+    /// Checks every parameter's range (before any work starts).
+    pub fn validate(&self) -> Result<(), CoreError> {
+        let bad = |m: String| Err(CoreError::InvalidParameter(m));
+        if !(1..=4).contains(&self.degree) {
+            return bad(format!("degree {} (must be 1 to 4)", self.degree));
+        }
+        if self.k < 3 {
+            return bad(format!("k = {} (must be at least 3)", self.k));
+        }
+        if let Selection::HoleFree { quality } = self.selection {
+            if !(quality > 0.0 && quality.is_finite()) {
+                return bad(format!("quality {quality} (must be positive)"));
+            }
+        }
+        if self.selection == Selection::Count(0) {
+            return bad("count 0".into());
+        }
+        if self.k_normal < 3 {
+            return bad(format!("k_normal = {} (must be at least 3)", self.k_normal));
+        }
+        Ok(())
+    }
+}
+
+/// Seconds spent in each stage.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StageTimes {
+    /// kd-tree and k-nearest-neighbour queries.
+    pub neighbors: f64,
+    /// Planes, orientation, polynomials.
+    pub fit: f64,
+    /// Selection (hole-free greedy or LOP iterations).
+    pub select: f64,
+}
+
+/// What [`fit_cloud`] returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitOutput {
+    /// The splats.
+    pub splats: SplatSet,
+    /// Stage timings.
+    pub times: StageTimes,
+    /// Mean nearest-neighbour spacing of the input.
+    pub spacing: f64,
+    /// Points whose neighbourhood was degenerate (no plane).
+    pub degenerate: usize,
+    /// Splats whose degree fell back below the one asked for.
+    pub lowered_degree: usize,
+    /// LOP iterations (count selection only).
+    pub lop_iterations: Option<usize>,
+    /// The LOP points D before the splat fit (count selection only).
+    pub lop_points: Option<Vec<Vec3>>,
+    /// Seconds of the LOP iterations alone (count selection only).
+    pub lop_seconds: Option<f64>,
+}
+
+/// Per-point plane fits, compact: normal, offset of o along n, h.
+pub struct PointFrames {
+    /// Oriented unit normals (zero where degenerate).
+    pub normals: Vec<Vec3>,
+    /// o = p − n · offset.
+    pub offsets: Vec<f32>,
+    /// Local feature size (0 where degenerate).
+    pub h: Vec<f32>,
+}
+
+impl PointFrames {
+    /// Frame and h of point i, if its neighbourhood was not degenerate.
+    pub fn get(&self, positions: &[Vec3], i: usize) -> Option<(Frame, f64)> {
+        let h = self.h[i];
+        if h <= 0.0 {
+            return None;
+        }
+        let n = self.normals[i].as_dvec3();
+        let o = positions[i].as_dvec3() - n * self.offsets[i] as f64;
+        Some((Frame::from_normal(o, n), h as f64))
+    }
+}
+
+/// Checks that the cloud can carry a surface at all.
+pub fn validate_cloud(positions: &[Vec3], k: usize) -> Result<(), CoreError> {
+    let n = positions.len();
+    if n < k + 1 || n < 3 {
+        return Err(CoreError::TooFewPoints {
+            have: n,
+            need: (k + 1).max(3),
+            k,
+        });
+    }
+    let (lo, hi) = crate::cloud::bbox(positions);
+    if (hi - lo).length() == 0.0 {
+        return Err(CoreError::SinglePoint(n));
+    }
+    let c = positions.iter().fold(DVec3::ZERO, |a, p| a + p.as_dvec3()) / n as f64;
+    let mut cov = [[0.0; 3]; 3];
+    for p in positions {
+        let d = (p.as_dvec3() - c).to_array();
+        for r in 0..3 {
+            for s in 0..3 {
+                cov[r][s] += d[r] * d[s];
+            }
+        }
+    }
+    let (vals, _) = sym3_eigen(cov);
+    if vals[1] <= 1e-12 * vals[2] {
+        return Err(CoreError::Collinear(n));
+    }
+    Ok(())
+}
+
+/// Progress reporting hook (the CLI draws bars with it).
+pub trait Progress: Sync {
+    /// A stage with `total` units of work starts.
+    fn start(&self, _stage: &str, _total: u64) {}
+    /// `n` more units are done.
+    fn inc(&self, _n: u64) {}
+}
+
+/// A [`Progress`] that reports nothing.
+pub struct NoProgress;
+impl Progress for NoProgress {}
+
+/// Fits `cloud` as configured.
+pub fn fit_cloud(
+    cloud: &PointCloud,
+    cfg: &FitConfig,
+    progress: &dyn Progress,
+) -> Result<FitOutput, CoreError> {
+    cfg.validate()?;
+    validate_cloud(&cloud.positions, cfg.k.min(cfg.k_normal).max(3))?;
+    let mut fit = Fit::neighbors(cloud, cfg, progress);
+    fit.planes(progress)?;
+    fit.select(progress)
+}

@@ -1,0 +1,442 @@
+//! The fit's state, built stage by stage (paper §2.3): each stage is one
+//! method, timed into [`StageTimes`], so each can be measured and replaced
+//! on its own.
+use super::order::spatial_sort;
+use super::{FitConfig, FitOutput, PointFrames, Progress, Selection, StageTimes, ADAPT_RESIDUAL};
+use crate::cloud::PointCloud;
+use crate::error::CoreError;
+use crate::frame::Frame;
+use crate::mls::{self, PolyFit};
+use crate::neighbors::{Neighbor, NeighborIndex};
+use crate::orient::orient_normals;
+use crate::poly::MAX_COEFFS;
+use crate::select::{lop_project, select_hole_free, HoleFreeConfig, LopConfig};
+use crate::splat::{Splat, SplatSet};
+use glam::DVec3;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// One fit in progress.
+pub struct Fit<'a> {
+    cfg: &'a FitConfig,
+    /// the input in Morton order, and each sorted point's input index
+    cloud: PointCloud,
+    perm: Vec<u32>,
+    index: NeighborIndex,
+    /// the `stride − 1` nearest neighbours of every point, row by row
+    /// (each row starts with the point itself; `u32::MAX` pads)
+    knn: Vec<u32>,
+    stride: usize,
+    /// neighbourhood size of a splat's fit, at most n − 1
+    k_fit: usize,
+    frames: PointFrames,
+    /// each point's distance to its nearest other point (0 where all its
+    /// neighbours coincide with it)
+    nn_dist: Vec<f32>,
+    spacing: f64,
+    degenerate: usize,
+    times: StageTimes,
+}
+
+/// What the splat at one point is made of before it is stored.
+struct SplatFit {
+    frame: Frame,
+    h: f64,
+    poly: PolyFit,
+    color: [u8; 3],
+}
+
+/// A splat of frame, h, radius, polynomial and colour, in f32.
+pub(super) fn make_splat(
+    frame: &Frame,
+    h: f64,
+    radius: f64,
+    fit: &PolyFit,
+    color: [u8; 3],
+) -> Splat {
+    let mut c = [0.0f32; MAX_COEFFS];
+    for (d, s) in c.iter_mut().zip(fit.coeffs.iter()) {
+        *d = *s as f32;
+    }
+    Splat {
+        origin: frame.origin.as_vec3(),
+        normal: frame.n.as_vec3(),
+        u: frame.u.as_vec3(),
+        radius: radius as f32,
+        h: h as f32,
+        coeffs: c,
+        color,
+    }
+}
+
+impl<'a> Fit<'a> {
+    /// Stage 1: the cloud in Morton order and every point's neighbours.
+    pub fn neighbors(cloud: &PointCloud, cfg: &'a FitConfig, progress: &dyn Progress) -> Self {
+        let t0 = Instant::now();
+        let (cloud, perm) = spatial_sort(cloud);
+        let n = cloud.len();
+        let stride = cfg.k_normal.min(n - 1) + 1;
+        progress.start("neighbors", n as u64);
+        let index = NeighborIndex::new(&cloud.positions);
+        let knn = crate::neighbors::all_knn(&cloud.positions, &index, stride);
+        progress.inc(n as u64);
+        let times = StageTimes {
+            neighbors: t0.elapsed().as_secs_f64(),
+            ..StageTimes::default()
+        };
+        Self {
+            cfg,
+            perm,
+            index,
+            knn,
+            stride,
+            k_fit: cfg.k.min(n - 1),
+            frames: PointFrames {
+                normals: Vec::new(),
+                offsets: Vec::new(),
+                h: Vec::new(),
+            },
+            nn_dist: Vec::new(),
+            spacing: 0.0,
+            degenerate: 0,
+            times,
+            cloud,
+        }
+    }
+
+    /// The neighbour row of point i (itself first).
+    fn row(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        self.knn[i * self.stride..(i + 1) * self.stride]
+            .iter()
+            .filter(|&&j| j != u32::MAX)
+            .map(|&j| j as usize)
+    }
+
+    /// Stage 2: the MLS plane and h at every point, their consistent
+    /// orientation, and the spacing.
+    pub fn planes(&mut self, progress: &dyn Progress) -> Result<(), CoreError> {
+        let t1 = Instant::now();
+        let n = self.cloud.len();
+        progress.start("planes", n as u64);
+        let pos = &self.cloud.positions;
+        let planes: Vec<(DVec3, f64, f64)> = (0..n)
+            .into_par_iter()
+            .map_init(Vec::new, |buf: &mut Vec<DVec3>, i| {
+                buf.clear();
+                buf.extend(self.row(i).map(|j| pos[j].as_dvec3()));
+                let p = pos[i].as_dvec3();
+                match mls::fit_plane(p, buf) {
+                    Some(pl) => (pl.frame.n, pl.frame.n.dot(p - pl.frame.origin), pl.h),
+                    None => (DVec3::ZERO, 0.0, 0.0),
+                }
+            })
+            .collect();
+        let mut normals: Vec<_> = planes.iter().map(|p| p.0.as_vec3()).collect();
+        let mut offsets: Vec<f32> = planes.iter().map(|p| p.1 as f32).collect();
+        let h: Vec<f32> = planes.iter().map(|p| p.2 as f32).collect();
+        drop(planes);
+        self.degenerate = h.iter().filter(|h| **h <= 0.0).count();
+        if self.degenerate == n {
+            return Err(CoreError::Collinear(n));
+        }
+        let flipped = orient_normals(
+            pos,
+            &mut normals,
+            &self.knn,
+            self.stride,
+            self.cloud.normals.as_deref(),
+        );
+        for (o, f) in offsets.iter_mut().zip(flipped) {
+            if f {
+                *o = -*o;
+            }
+        }
+        self.frames = PointFrames {
+            normals,
+            offsets,
+            h,
+        };
+        self.measure_spacing();
+        self.times.fit = t1.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Each point's nearest-neighbour distance and their mean d_P.
+    fn measure_spacing(&mut self) {
+        let pos = &self.cloud.positions;
+        let nn_dist: Vec<f32> = (0..pos.len())
+            .into_par_iter()
+            .map(|i| {
+                self.row(i)
+                    .map(|j| (pos[j] - pos[i]).length())
+                    .find(|d| *d > 0.0)
+                    .unwrap_or(0.0)
+            })
+            .collect();
+        let (s, c) = nn_dist
+            .iter()
+            .filter(|d| **d > 0.0)
+            .fold((0.0f64, 0usize), |(s, c), d| (s + *d as f64, c + 1));
+        self.spacing = if c > 0 { s / c as f64 } else { 0.0 };
+        self.nn_dist = nn_dist;
+    }
+
+    /// The local sample spacing at point i: the mean nearest-neighbour
+    /// distance over its normal neighbourhood. The stored splat radius is
+    /// the discard radius s·h plus this: the discard rule puts every
+    /// *input point* in a disc, and every surface point lies within about
+    /// one spacing of an input point, so the discs then cover the surface
+    /// between the samples too (no pinholes in the rendering).
+    fn local_spacing(&self, i: usize) -> f64 {
+        let (sum, cnt) = self.row(i).fold((0.0f64, 0usize), |(s, c), j| {
+            (s + self.nn_dist[j] as f64, c + 1)
+        });
+        if cnt > 0 {
+            sum / cnt as f64
+        } else {
+            0.0
+        }
+    }
+
+    /// The neighbours of the splat at i with support `k_fit`, into `nb`
+    /// and their positions into `buf`. Neighbours whose oriented normal
+    /// faces away from point i's are left out: on a sheet thinner than the
+    /// neighbourhood (an ear, a plate) they belong to the other side.
+    fn splat_neighbors(
+        &self,
+        i: usize,
+        k_fit: usize,
+        nb: &mut Vec<Neighbor>,
+        buf: &mut Vec<DVec3>,
+    ) {
+        let pos = &self.cloud.positions;
+        if k_fit < self.stride {
+            nb.clear();
+            nb.extend(
+                self.knn[i * self.stride..i * self.stride + k_fit + 1]
+                    .iter()
+                    .filter(|&&j| j != u32::MAX)
+                    .map(|&j| Neighbor {
+                        index: j,
+                        dist2: 0.0,
+                    }),
+            );
+        } else {
+            self.index.knn_into(pos[i], k_fit + 1, nb);
+        }
+        let ni = self.frames.normals[i];
+        nb.retain(|x| self.frames.normals[x.index as usize].dot(ni) >= 0.0);
+        buf.clear();
+        buf.extend(nb.iter().map(|x| pos[x.index as usize].as_dvec3()));
+    }
+
+    /// The splat at point i (paper §2.3.1): its own k-neighbourhood gives
+    /// the plane, h and the polynomial; the frame is turned to agree with
+    /// the oriented per-point normal.
+    ///
+    /// Adaptive support (degrees 2–4): the patch must represent its
+    /// neighbourhood to within 5 % of h (weighted RMS residual); where it
+    /// cannot (detail finer than the neighbourhood, a fold, a thin part),
+    /// the neighbourhood is halved, down to k_normal. This is the local
+    /// feature size adapting to the data, so a coarse scan of a detailed
+    /// model gets smaller splats where it needs them.
+    fn splat_at(&self, i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>) -> Option<SplatFit> {
+        let cfg = self.cfg;
+        let pos = &self.cloud.positions;
+        let p = pos[i].as_dvec3();
+        let mut k_try = self.k_fit;
+        let (frame, h, poly) = loop {
+            self.splat_neighbors(i, k_try, nb, buf);
+            let (frame, h) = self.splat_plane(i, k_try, buf)?;
+            let smaller = (k_try / 2).max(cfg.k_normal.min(self.k_fit));
+            // the residual decides the support below and the hole-free
+            // discard tolerance; --all at the smallest support needs neither
+            let need_rms =
+                !matches!(cfg.selection, Selection::All) || (cfg.degree >= 2 && smaller < k_try);
+            let fit = mls::fit_poly_with(&frame, h, p, buf, cfg.degree, need_rms);
+            // planes (degree 1) keep the paper's fixed support: a plane's
+            // residual over a curved neighbourhood is large by nature, and
+            // its splat size is what s is for
+            if cfg.degree < 2 || fit.rms <= ADAPT_RESIDUAL * h || smaller >= k_try {
+                break (frame, h, fit);
+            }
+            k_try = smaller;
+        };
+        let color = self.color_at(p, h, nb, buf);
+        Some(SplatFit {
+            frame,
+            h,
+            poly,
+            color,
+        })
+    }
+
+    /// The plane and h of the splat at i over `buf` (support `k_try`): the
+    /// per-point plane where the neighbourhood is the same, else a new fit
+    /// oriented like the per-point normal.
+    fn splat_plane(&self, i: usize, k_try: usize, buf: &[DVec3]) -> Option<(Frame, f64)> {
+        let pos = &self.cloud.positions;
+        if k_try + 1 == self.stride {
+            return self.frames.get(pos, i);
+        }
+        match mls::fit_plane(pos[i].as_dvec3(), buf) {
+            Some(plane) => {
+                let mut frame = plane.frame;
+                let ni = self.frames.normals[i].as_dvec3();
+                if ni.length_squared() > 0.0 && frame.n.dot(ni) < 0.0 {
+                    frame = Frame::from_normal(frame.origin, -frame.n);
+                }
+                Some((frame, plane.h))
+            }
+            None => self.frames.get(pos, i),
+        }
+    }
+
+    /// Colour of the splat at p: the Gaussian-weighted mean of its
+    /// neighbours' colours (black where the cloud has none).
+    fn color_at(&self, p: DVec3, h: f64, nb: &[Neighbor], buf: &[DVec3]) -> [u8; 3] {
+        let Some(cols) = self.cloud.colors.as_ref() else {
+            return [0; 3];
+        };
+        let mut acc = [0.0f64; 3];
+        let mut ws = 0.0;
+        for (x, q) in nb.iter().zip(buf.iter()) {
+            let w = mls::theta((*q - p).length_squared(), h);
+            for (a, c) in acc.iter_mut().zip(cols[x.index as usize]) {
+                *a += w * c as f64;
+            }
+            ws += w;
+        }
+        acc.map(|a| (a / ws).round().clamp(0.0, 255.0) as u8)
+    }
+
+    /// Stage 3: the selection, and the polynomials of the chosen points.
+    pub fn select(mut self, progress: &dyn Progress) -> Result<FitOutput, CoreError> {
+        let t2 = Instant::now();
+        let (splats, lowered, lop) = match self.cfg.selection {
+            Selection::HoleFree { quality } => {
+                let (s, l) = self.select_hole_free(quality, progress);
+                (s, l, None)
+            }
+            Selection::All => {
+                let (s, l) = self.select_all(progress);
+                (s, l, None)
+            }
+            Selection::Count(m) => {
+                let (s, l, lop) = self.select_count(m, progress);
+                (s, l, Some(lop))
+            }
+        };
+        self.times.select = t2.elapsed().as_secs_f64();
+        let n = self.cloud.len();
+        if splats.is_empty() {
+            return Err(CoreError::NoSplats(n));
+        }
+        let (lop_iterations, lop_points, lop_seconds) = match lop {
+            Some(l) => (Some(l.iterations), Some(l.points), Some(l.seconds)),
+            None => (None, None, None),
+        };
+        Ok(FitOutput {
+            splats: SplatSet {
+                degree: self.cfg.degree,
+                splats,
+                has_color: self.cloud.colors.is_some(),
+            },
+            times: self.times,
+            spacing: self.spacing,
+            degenerate: self.degenerate,
+            lowered_degree: lowered,
+            lop_iterations,
+            lop_points,
+            lop_seconds,
+        })
+    }
+
+    /// Hole-free selection with quality s (paper §2.3.2).
+    fn select_hole_free(&self, quality: f64, progress: &dyn Progress) -> (Vec<Splat>, usize) {
+        progress.start("select", 0);
+        let hf = HoleFreeConfig {
+            quality,
+            seed: self.cfg.seed,
+        };
+        let (mut nb, mut buf) = (Vec::new(), Vec::new());
+        let mut colors = Vec::new();
+        let pos = &self.cloud.positions;
+        let chosen = select_hole_free(pos, &self.frames.normals, &self.index, &hf, |i| {
+            let f = self.splat_at(i, &mut nb, &mut buf)?;
+            colors.push(f.color);
+            Some((f.frame, f.h, f.poly))
+        });
+        let lowered = chosen
+            .iter()
+            .filter(|s| s.poly.degree < self.cfg.degree)
+            .count();
+        let splats = chosen
+            .iter()
+            .zip(colors)
+            .map(|(s, c)| {
+                let r = s.radius + self.local_spacing(s.index);
+                make_splat(&s.frame, s.h, r, &s.poly, c)
+            })
+            .collect();
+        (splats, lowered)
+    }
+
+    /// Every point a splat, R = h (plus the local spacing), in input order.
+    fn select_all(&self, progress: &dyn Progress) -> (Vec<Splat>, usize) {
+        let n = self.cloud.len();
+        progress.start("fit", n as u64);
+        let out: Vec<Option<(Splat, bool)>> = (0..n)
+            .into_par_iter()
+            .map_init(
+                || (Vec::new(), Vec::new()),
+                |(nb, buf), i| {
+                    let f = self.splat_at(i, nb, buf)?;
+                    progress.inc(1);
+                    let r = f.h + self.local_spacing(i);
+                    Some((
+                        make_splat(&f.frame, f.h, r, &f.poly, f.color),
+                        f.poly.degree < self.cfg.degree,
+                    ))
+                },
+            )
+            .collect();
+        let lowered = out.iter().flatten().filter(|s| s.1).count();
+        let mut orig: Vec<Option<Splat>> = vec![None; n];
+        for (s, o) in out.into_iter().zip(&self.perm) {
+            orig[*o as usize] = s.map(|s| s.0);
+        }
+        (orig.into_iter().flatten().collect(), lowered)
+    }
+
+    /// Exactly M splats placed by LOP (paper §2.3.3).
+    fn select_count(&self, m: usize, progress: &dyn Progress) -> (Vec<Splat>, usize, LopRun) {
+        progress.start("lop", 0);
+        let lcfg = LopConfig {
+            seed: self.cfg.seed,
+            ..self.cfg.lop
+        };
+        let tl = Instant::now();
+        let res = lop_project(&self.cloud.positions, &self.index, m, self.spacing, &lcfg);
+        let run = LopRun {
+            seconds: tl.elapsed().as_secs_f64(),
+            iterations: res.iterations,
+            points: res.points.iter().map(|p| p.as_vec3()).collect(),
+        };
+        let (s, low) = super::lop_fit::fit_lop_splats(
+            &self.cloud,
+            &self.frames,
+            &self.index,
+            &res.points,
+            self.cfg,
+        );
+        (s, low, run)
+    }
+}
+
+/// What the LOP iterations gave.
+struct LopRun {
+    seconds: f64,
+    iterations: usize,
+    points: Vec<glam::Vec3>,
+}

@@ -103,167 +103,29 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
     if n == 0 || k == 0 {
         return out;
     }
-    let (lo, hi) = crate::cloud::bbox(points);
-    let ext = hi - lo;
-    // cell size: a little over the 90th percentile of the k-th neighbour
-    // distance over a sample, so that the first 27 cells nearly always
-    // settle the query
-    let mut sample_r: Vec<f32> = (0..256.min(n))
-        .map(|s| {
-            let i = (s as u64 * 2_654_435_761 % n as u64) as usize;
-            let mut buf = Vec::new();
-            index.knn_into(points[i], k, &mut buf);
-            buf.last().map_or(0.0, |x| x.dist2.sqrt())
-        })
-        .collect();
-    sample_r.sort_by(f32::total_cmp);
-    let mut cell = (1.1 * sample_r[sample_r.len() * 9 / 10])
-        .max(ext.max_element() * 1e-6)
-        .max(f32::MIN_POSITIVE);
-    // keep the grid at most 2 cells a point
-    let dims = |c: f32| (ext / c).floor().as_uvec3() + 1;
-    loop {
-        let d = dims(cell);
-        if (d.x as u64) * (d.y as u64) * (d.z as u64) <= 2 * n as u64 + 64 {
-            break;
-        }
-        cell *= 1.25;
-    }
-    let d = dims(cell);
-    let inv = 1.0 / cell;
-    let cell_of = |p: Vec3| -> [u32; 3] {
-        let c = ((p - lo) * inv).floor().as_uvec3().min(d - 1);
-        [c.x, c.y, c.z]
-    };
-    let lin =
-        |c: [u32; 3]| (c[2] as usize * d.y as usize + c[1] as usize) * d.x as usize + c[0] as usize;
-    let ncells = d.x as usize * d.y as usize * d.z as usize;
-    let mut start = vec![0u32; ncells + 1];
-    let ids: Vec<u32> = points.iter().map(|p| lin(cell_of(*p)) as u32).collect();
-    for &c in &ids {
-        start[c as usize + 1] += 1;
-    }
-    for c in 0..ncells {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut order = vec![0u32; n];
-    for (i, &c) in ids.iter().enumerate() {
-        order[fill[c as usize] as usize] = i as u32;
-        fill[c as usize] += 1;
-    }
-    drop(fill);
-    drop(ids);
-    let sorted: Vec<Vec3> = order.iter().map(|&i| points[i as usize]).collect();
-    let nonempty: Vec<u32> = (0..ncells as u32)
-        .filter(|&c| start[c as usize + 1] > start[c as usize])
-        .collect();
-
+    let grid = CellGrid::new(points, index, k);
     struct Rows(*mut u32);
     // SAFETY: each query writes only its own row `i*k..(i+1)*k`, and every
-    // point index i occurs once in `order`, so no two tasks write the same
-    // element; `out` outlives the parallel loop.
+    // point index i occurs once in `grid.order`, so no two tasks write the
+    // same element; `out` outlives the parallel loop.
     unsafe impl Sync for Rows {}
     unsafe impl Send for Rows {}
     let rows = Rows(out.as_mut_ptr());
     let rows = &rows;
-    let (dx, dy) = (d.x as usize, d.y as usize);
-    nonempty.par_chunks(256).for_each(|cells| {
-        let (mut cx, mut cy, mut cz, mut ci) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        let mut d2 = Vec::new();
-        let mut best: Vec<(f32, u32)> = Vec::new();
+    grid.nonempty().par_chunks(256).for_each(|cells| {
+        let mut block = Block::default();
         let mut fallback = Vec::new();
         for &cell_id in cells {
             let c = cell_id as usize;
-            let (x, y, z) = (c % dx, (c / dx) % dy, c / (dx * dy));
-            // the candidates of every query in this cell: its 27-cell block
-            cx.clear();
-            cy.clear();
-            cz.clear();
-            ci.clear();
-            for zz in z.saturating_sub(1)..=(z + 1).min(d.z as usize - 1) {
-                for yy in y.saturating_sub(1)..=(y + 1).min(dy - 1) {
-                    let row0 = (zz * dy + yy) * dx;
-                    let (a, b) = (
-                        start[row0 + x.saturating_sub(1)] as usize,
-                        start[row0 + (x + 1).min(dx - 1) + 1] as usize,
-                    );
-                    for s in a..b {
-                        let p = sorted[s];
-                        cx.push(p.x);
-                        cy.push(p.y);
-                        cz.push(p.z);
-                        ci.push(order[s]);
-                    }
-                }
-            }
-            // the block's walls (cells outside the grid hold no points)
-            let block_lo = lo + Vec3::new(x as f32 - 1.0, y as f32 - 1.0, z as f32 - 1.0) * cell;
-            let block_hi = block_lo + Vec3::splat(3.0 * cell);
-            let wall_lo = Vec3::new(
-                if x == 0 {
-                    f32::NEG_INFINITY
-                } else {
-                    block_lo.x
-                },
-                if y == 0 {
-                    f32::NEG_INFINITY
-                } else {
-                    block_lo.y
-                },
-                if z == 0 {
-                    f32::NEG_INFINITY
-                } else {
-                    block_lo.z
-                },
-            );
-            let wall_hi = Vec3::new(
-                if x + 1 >= dx {
-                    f32::INFINITY
-                } else {
-                    block_hi.x
-                },
-                if y + 1 >= dy {
-                    f32::INFINITY
-                } else {
-                    block_hi.y
-                },
-                if z + 1 >= d.z as usize {
-                    f32::INFINITY
-                } else {
-                    block_hi.z
-                },
-            );
-            for s in start[c] as usize..start[c + 1] as usize {
-                let qi = order[s] as usize;
-                let q = sorted[s];
+            grid.gather(c, &mut block);
+            let (wall_lo, wall_hi) = grid.walls(c);
+            for s in grid.start[c] as usize..grid.start[c + 1] as usize {
+                let qi = grid.order[s] as usize;
+                let q = grid.sorted[s];
                 // SAFETY: see `Rows`.
                 let row = unsafe { std::slice::from_raw_parts_mut(rows.0.add(qi * k), k) };
                 let margin = (q - wall_lo).min(wall_hi - q).min_element();
-                let mut done = false;
-                if ci.len() >= k {
-                    d2.clear();
-                    d2.extend((0..ci.len()).map(|j| {
-                        let (ax, ay, az) = (cx[j] - q.x, cy[j] - q.y, cz[j] - q.z);
-                        ax * ax + ay * ay + az * az
-                    }));
-                    best.clear();
-                    best.extend(d2.iter().copied().zip(ci.iter().copied()));
-                    let cmp =
-                        |a: &(f32, u32), b: &(f32, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
-                    if best.len() > k {
-                        best.select_nth_unstable_by(k - 1, cmp);
-                        best.truncate(k);
-                    }
-                    if best.iter().map(|e| e.0).fold(0.0f32, f32::max) <= margin * margin {
-                        best.sort_unstable_by(cmp);
-                        for (slot, e) in row.iter_mut().zip(&best) {
-                            *slot = e.1;
-                        }
-                        done = true;
-                    }
-                }
-                if !done {
+                if !block.knn(q, k, margin, row) {
                     // the k-th neighbour may lie beyond the block: ask the tree
                     index.knn_into(q, k, &mut fallback);
                     for (slot, e) in row.iter_mut().zip(&fallback) {
@@ -274,6 +136,202 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
         }
     });
     out
+}
+
+/// The points bucketed into a uniform grid (compressed rows: the points of
+/// cell c are `sorted[start[c]..start[c + 1]]`, input indices in `order`).
+struct CellGrid {
+    lo: Vec3,
+    cell: f32,
+    dims: glam::UVec3,
+    start: Vec<u32>,
+    order: Vec<u32>,
+    sorted: Vec<Vec3>,
+}
+
+impl CellGrid {
+    fn new(points: &[Vec3], index: &NeighborIndex, k: usize) -> Self {
+        let n = points.len();
+        let (lo, hi) = crate::cloud::bbox(points);
+        let ext = hi - lo;
+        let mut cell = Self::cell_size(points, index, k, ext);
+        // keep the grid at most 2 cells a point
+        let dims_of = |c: f32| (ext / c).floor().as_uvec3() + 1;
+        loop {
+            let d = dims_of(cell);
+            if (d.x as u64) * (d.y as u64) * (d.z as u64) <= 2 * n as u64 + 64 {
+                break;
+            }
+            cell *= 1.25;
+        }
+        let d = dims_of(cell);
+        let inv = 1.0 / cell;
+        let lin = |p: Vec3| -> usize {
+            let c = ((p - lo) * inv).floor().as_uvec3().min(d - 1);
+            (c.z as usize * d.y as usize + c.y as usize) * d.x as usize + c.x as usize
+        };
+        let ncells = d.x as usize * d.y as usize * d.z as usize;
+        let mut start = vec![0u32; ncells + 1];
+        let ids: Vec<u32> = points.iter().map(|p| lin(*p) as u32).collect();
+        for &c in &ids {
+            start[c as usize + 1] += 1;
+        }
+        for c in 0..ncells {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0u32; n];
+        for (i, &c) in ids.iter().enumerate() {
+            order[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+        let sorted: Vec<Vec3> = order.iter().map(|&i| points[i as usize]).collect();
+        Self {
+            lo,
+            cell,
+            dims: d,
+            start,
+            order,
+            sorted,
+        }
+    }
+
+    /// Cell size: a little over the 90th percentile of the k-th neighbour
+    /// distance over a sample, so that the first 27 cells nearly always
+    /// settle the query.
+    fn cell_size(points: &[Vec3], index: &NeighborIndex, k: usize, ext: Vec3) -> f32 {
+        let n = points.len();
+        let mut sample_r: Vec<f32> = (0..256.min(n))
+            .map(|s| {
+                let i = (s as u64 * 2_654_435_761 % n as u64) as usize;
+                let mut buf = Vec::new();
+                index.knn_into(points[i], k, &mut buf);
+                buf.last().map_or(0.0, |x| x.dist2.sqrt())
+            })
+            .collect();
+        sample_r.sort_by(f32::total_cmp);
+        (1.1 * sample_r[sample_r.len() * 9 / 10])
+            .max(ext.max_element() * 1e-6)
+            .max(f32::MIN_POSITIVE)
+    }
+
+    /// The cells that hold points.
+    fn nonempty(&self) -> Vec<u32> {
+        let ncells = self.start.len() - 1;
+        (0..ncells as u32)
+            .filter(|&c| self.start[c as usize + 1] > self.start[c as usize])
+            .collect()
+    }
+
+    /// Cell c's (x, y, z).
+    fn coords(&self, c: usize) -> (usize, usize, usize) {
+        let (dx, dy) = (self.dims.x as usize, self.dims.y as usize);
+        (c % dx, (c / dx) % dy, c / (dx * dy))
+    }
+
+    /// The candidates of every query in cell c: its 27-cell block.
+    fn gather(&self, c: usize, block: &mut Block) {
+        let (x, y, z) = self.coords(c);
+        let (dx, dy) = (self.dims.x as usize, self.dims.y as usize);
+        block.clear();
+        for zz in z.saturating_sub(1)..=(z + 1).min(self.dims.z as usize - 1) {
+            for yy in y.saturating_sub(1)..=(y + 1).min(dy - 1) {
+                let row0 = (zz * dy + yy) * dx;
+                let (a, b) = (
+                    self.start[row0 + x.saturating_sub(1)] as usize,
+                    self.start[row0 + (x + 1).min(dx - 1) + 1] as usize,
+                );
+                for s in a..b {
+                    block.push(self.sorted[s], self.order[s]);
+                }
+            }
+        }
+    }
+
+    /// The walls of cell c's block (±∞ where the grid ends: cells outside
+    /// it hold no points).
+    fn walls(&self, c: usize) -> (Vec3, Vec3) {
+        let (x, y, z) = self.coords(c);
+        let at = [x, y, z];
+        let block_lo =
+            self.lo + Vec3::new(x as f32 - 1.0, y as f32 - 1.0, z as f32 - 1.0) * self.cell;
+        let block_hi = block_lo + Vec3::splat(3.0 * self.cell);
+        let d = self.dims.to_array();
+        let lo = Vec3::from_array(std::array::from_fn(|a| {
+            if at[a] == 0 {
+                f32::NEG_INFINITY
+            } else {
+                block_lo[a]
+            }
+        }));
+        let hi = Vec3::from_array(std::array::from_fn(|a| {
+            if at[a] + 1 >= d[a] as usize {
+                f32::INFINITY
+            } else {
+                block_hi[a]
+            }
+        }));
+        (lo, hi)
+    }
+}
+
+/// One block's candidates as struct-of-arrays (the distance loop
+/// vectorises), and scratch for the selection.
+#[derive(Default)]
+struct Block {
+    cx: Vec<f32>,
+    cy: Vec<f32>,
+    cz: Vec<f32>,
+    ci: Vec<u32>,
+    d2: Vec<f32>,
+    best: Vec<(f32, u32)>,
+}
+
+impl Block {
+    fn clear(&mut self) {
+        self.cx.clear();
+        self.cy.clear();
+        self.cz.clear();
+        self.ci.clear();
+    }
+
+    fn push(&mut self, p: Vec3, i: u32) {
+        self.cx.push(p.x);
+        self.cy.push(p.y);
+        self.cz.push(p.z);
+        self.ci.push(i);
+    }
+
+    /// The k nearest candidates of q into `row`, nearest first (ties by
+    /// index), if they are provably the k nearest points of all: the k-th
+    /// lies within `margin` of q, q's distance to the block's walls.
+    fn knn(&mut self, q: Vec3, k: usize, margin: f32, row: &mut [u32]) -> bool {
+        if self.ci.len() < k {
+            return false;
+        }
+        let (cx, cy, cz) = (&self.cx, &self.cy, &self.cz);
+        self.d2.clear();
+        self.d2.extend((0..self.ci.len()).map(|j| {
+            let (ax, ay, az) = (cx[j] - q.x, cy[j] - q.y, cz[j] - q.z);
+            ax * ax + ay * ay + az * az
+        }));
+        self.best.clear();
+        self.best
+            .extend(self.d2.iter().copied().zip(self.ci.iter().copied()));
+        let cmp = |a: &(f32, u32), b: &(f32, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        if self.best.len() > k {
+            self.best.select_nth_unstable_by(k - 1, cmp);
+            self.best.truncate(k);
+        }
+        if self.best.iter().map(|e| e.0).fold(0.0f32, f32::max) > margin * margin {
+            return false;
+        }
+        self.best.sort_unstable_by(cmp);
+        for (slot, e) in row.iter_mut().zip(&self.best) {
+            *slot = e.1;
+        }
+        true
+    }
 }
 
 #[cfg(test)]

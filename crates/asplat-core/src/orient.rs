@@ -36,7 +36,6 @@ pub fn orient_normals(
     stride: usize,
     reference: Option<&[Vec3]>,
 ) -> Vec<bool> {
-    let used = stride.min(GRAPH_DEGREE + 1);
     let n = positions.len();
     let mut flipped = vec![false; n];
     let mut fixed = vec![false; n];
@@ -55,6 +54,26 @@ pub fn orient_normals(
             return flipped;
         }
     }
+    let forest = spanning_forest(positions, normals, graph, stride);
+    propagate(positions, normals, &fixed, &mut flipped, &forest);
+    if reference.is_some() {
+        turn_outward_if_inside_out(positions, normals, &mut flipped);
+    }
+    flipped
+}
+
+/// The minimum spanning forest of the neighbour graph, as adjacency lists
+/// (compressed rows: the neighbours of i are `adj[deg[i]..deg[i + 1]]`).
+struct Forest {
+    deg: Vec<u32>,
+    adj: Vec<u32>,
+}
+
+/// Kruskal over the graph's edges sorted by cost: Hoppe's cost plus the
+/// across-the-sheet term.
+fn spanning_forest(positions: &[Vec3], normals: &[Vec3], graph: &[u32], stride: usize) -> Forest {
+    let used = stride.min(GRAPH_DEGREE + 1);
+    let n = positions.len();
     // Hoppe's cost plus the across-the-sheet term; f32 bits of a
     // non-negative number order like the number
     let cost = |i: usize, j: usize, normals: &[Vec3]| -> u32 {
@@ -70,7 +89,6 @@ pub fn orient_normals(
     let mut edges: Vec<u64> = (0..n)
         .into_par_iter()
         .flat_map_iter(|i| {
-            let normals = &*normals;
             lists(i)
                 .iter()
                 .enumerate()
@@ -122,8 +140,21 @@ pub fn orient_normals(
     }
     drop(fill);
     drop(tree);
-    // roots: points with a file normal first, then each remaining
-    // component's extreme point along the axis of largest extent
+    Forest { deg, adj }
+}
+
+/// Orients along the forest from its roots: points with a file normal
+/// first, then each remaining component's extreme point along the axis of
+/// largest extent (turned to point along that axis).
+fn propagate(
+    positions: &[Vec3],
+    normals: &mut [Vec3],
+    fixed: &[bool],
+    flipped: &mut [bool],
+    forest: &Forest,
+) {
+    let n = positions.len();
+    let (deg, adj) = (&forest.deg, &forest.adj);
     let (lo, hi) = positions.iter().fold(
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(l, h), p| (l.min(*p), h.max(*p)),
@@ -172,10 +203,6 @@ pub fn orient_normals(
             }
         }
     }
-    if reference.is_some() {
-        turn_outward_if_inside_out(positions, normals, &mut flipped);
-    }
-    flipped
 }
 
 /// Flips every normal when the normals at the six axis-extreme points (the

@@ -156,103 +156,25 @@ pub fn lop_project(
                 }
             },
         );
+        let k = Kernel {
+            cut,
+            inv,
+            d_m,
+            mu: cfg.mu,
+            repulsion: cfg.repulsion,
+        };
         let next: Vec<DVec3> = (0..m)
             .into_par_iter()
             .map_init(
-                || {
-                    (
-                        Vec::<Neighbor>::new(),
-                        (Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-                    )
-                },
+                || (Vec::<Neighbor>::new(), Scratch::default()),
                 |(buf, scratch), i| {
-                    let xi_p = x[i];
-                    // attraction (L1 median of P around x_i), in f32 relative to
-                    // x_i so the loop vectorises
-                    let (dx, dy, dz, vw) = &mut *scratch;
-                    dx.clear();
-                    dy.clear();
-                    dz.clear();
-                    vw.clear();
-                    let xf_i = xf[i];
-                    for &j in &lists[i].1 {
-                        let d = points[j as usize] - xf_i;
-                        dx.push(d.x);
-                        dy.push(d.y);
-                        dz.push(d.z);
-                        vw.push(v.as_ref().map_or(1.0, |v| 1.0 / v[j as usize] as f32));
-                    }
-                    let (cut2, inv32, eps) = ((cut * cut) as f32, inv as f32, (1e-9 * d_m) as f32);
-                    // explicit 8-wide SIMD (the `wide` crate): the compiler does
-                    // not vectorise this float reduction by itself
-                    while dx.len() % 8 != 0 {
-                        dx.push(0.0);
-                        dy.push(0.0);
-                        dz.push(0.0);
-                        vw.push(0.0);
-                    }
-                    let (cut2, inv8, eps8, zero) = (
-                        f32x8::splat(cut2),
-                        f32x8::splat(inv32),
-                        f32x8::splat(eps),
-                        f32x8::ZERO,
-                    );
-                    let (mut sx, mut sy, mut sz, mut sw) = (zero, zero, zero, zero);
-                    let lane = |v: &[f32]| f32x8::new(v.try_into().unwrap());
-                    for j in (0..dx.len()).step_by(8) {
-                        let (cx, cy, cz, cw) = (
-                            lane(&dx[j..j + 8]),
-                            lane(&dy[j..j + 8]),
-                            lane(&dz[j..j + 8]),
-                            lane(&vw[j..j + 8]),
-                        );
-                        let r2 = cx * cx + cy * cy + cz * cz;
-                        let r = r2.sqrt().max(eps8);
-                        let a = (-(r2 * inv8)).exp() / r * r2.cmp_le(cut2).blend(cw, zero);
-                        sx += cx * a;
-                        sy += cy * a;
-                        sz += cz * a;
-                        sw += a;
-                    }
-                    let (ax, ay, az, aw) = (
-                        sx.reduce_add(),
-                        sy.reduce_add(),
-                        sz.reduce_add(),
-                        sw.reduce_add(),
-                    );
-                    let acc = xi_p * aw as f64 + DVec3::new(ax as f64, ay as f64, az as f64);
-                    let wsum = aw as f64;
-                    let attract = if wsum > 0.0 { acc / wsum } else { xi_p };
-                    // repulsion within X
+                    let attract =
+                        k.attraction(points, &lists[i].1, x[i], xf[i], v.as_deref(), scratch);
                     xi.within_into(xf[i], cut as f32, buf);
-                    let mut rep = DVec3::ZERO;
-                    let mut bsum = 0.0;
-                    for nb in buf.iter() {
-                        let k = nb.index as usize;
-                        if k == i {
-                            continue;
-                        }
-                        let d = xi_p - x[k];
-                        let r = d.length().max(1e-6 * d_m);
-                        let mut b = match cfg.repulsion {
-                            Repulsion::Linear => theta(r * r) / r,
-                            Repulsion::Lipman => theta(r * r) / (r * r * r * r * r),
-                        };
-                        if let Some(w) = w.as_ref() {
-                            b *= w[k];
-                        }
-                        rep += d * b;
-                        bsum += b;
-                    }
-                    if bsum > 0.0 {
-                        attract + rep * (cfg.mu / bsum)
-                    } else {
-                        attract
-                    }
+                    k.step(i, &x, buf, w.as_deref(), attract)
                 },
             )
             .collect();
-        let _: &Vec<DVec3> = &next;
         last_move = x
             .iter()
             .zip(&next)
@@ -269,6 +191,141 @@ pub fn lop_project(
         iterations,
         last_move,
         d_m,
+    }
+}
+
+/// The LOP operator's weights for one iteration (paper §2.3.3, Lipman et
+/// al. 2007 eq. 2–3): θ(r) = exp(−4r²/h²) cut at h.
+struct Kernel {
+    cut: f64,
+    inv: f64,
+    d_m: f64,
+    mu: f64,
+    repulsion: Repulsion,
+}
+
+/// Per-thread scratch of the attraction term (struct-of-arrays lanes).
+#[derive(Default)]
+struct Scratch {
+    dx: Vec<f32>,
+    dy: Vec<f32>,
+    dz: Vec<f32>,
+    vw: Vec<f32>,
+}
+
+impl Kernel {
+    fn theta(&self, r2: f64) -> f64 {
+        crate::math::exp_neg(-r2 * self.inv)
+    }
+
+    /// Attraction: the weighted L1 median of P's points `list` around
+    /// x_i, in f32 relative to x_i so the loop vectorises (explicit 8-wide
+    /// SIMD with `wide`: the compiler does not vectorise this reduction).
+    fn attraction(
+        &self,
+        points: &[Vec3],
+        list: &[u32],
+        xi_p: DVec3,
+        xf_i: Vec3,
+        v: Option<&[f64]>,
+        s: &mut Scratch,
+    ) -> DVec3 {
+        let Scratch { dx, dy, dz, vw } = s;
+        dx.clear();
+        dy.clear();
+        dz.clear();
+        vw.clear();
+        for &j in list {
+            let d = points[j as usize] - xf_i;
+            dx.push(d.x);
+            dy.push(d.y);
+            dz.push(d.z);
+            vw.push(v.map_or(1.0, |v| 1.0 / v[j as usize] as f32));
+        }
+        let (cut2, inv32, eps) = (
+            (self.cut * self.cut) as f32,
+            self.inv as f32,
+            (1e-9 * self.d_m) as f32,
+        );
+        while dx.len() % 8 != 0 {
+            dx.push(0.0);
+            dy.push(0.0);
+            dz.push(0.0);
+            vw.push(0.0);
+        }
+        let (cut2, inv8, eps8, zero) = (
+            f32x8::splat(cut2),
+            f32x8::splat(inv32),
+            f32x8::splat(eps),
+            f32x8::ZERO,
+        );
+        let (mut sx, mut sy, mut sz, mut sw) = (zero, zero, zero, zero);
+        let lane = |v: &[f32]| f32x8::new(std::array::from_fn(|l| v[l]));
+        for j in (0..dx.len()).step_by(8) {
+            let (cx, cy, cz, cw) = (
+                lane(&dx[j..j + 8]),
+                lane(&dy[j..j + 8]),
+                lane(&dz[j..j + 8]),
+                lane(&vw[j..j + 8]),
+            );
+            let r2 = cx * cx + cy * cy + cz * cz;
+            let r = r2.sqrt().max(eps8);
+            let a = (-(r2 * inv8)).exp() / r * r2.cmp_le(cut2).blend(cw, zero);
+            sx += cx * a;
+            sy += cy * a;
+            sz += cz * a;
+            sw += a;
+        }
+        let (ax, ay, az, aw) = (
+            sx.reduce_add(),
+            sy.reduce_add(),
+            sz.reduce_add(),
+            sw.reduce_add(),
+        );
+        let acc = xi_p * aw as f64 + DVec3::new(ax as f64, ay as f64, az as f64);
+        let wsum = aw as f64;
+        if wsum > 0.0 {
+            acc / wsum
+        } else {
+            xi_p
+        }
+    }
+
+    /// x_i's next position: `attract` plus μ times the weighted repulsion
+    /// from its neighbours `near` in X (density weights `w` for WLOP).
+    fn step(
+        &self,
+        i: usize,
+        x: &[DVec3],
+        near: &[Neighbor],
+        w: Option<&[f64]>,
+        attract: DVec3,
+    ) -> DVec3 {
+        let xi_p = x[i];
+        let mut rep = DVec3::ZERO;
+        let mut bsum = 0.0;
+        for nb in near {
+            let k = nb.index as usize;
+            if k == i {
+                continue;
+            }
+            let d = xi_p - x[k];
+            let r = d.length().max(1e-6 * self.d_m);
+            let mut b = match self.repulsion {
+                Repulsion::Linear => self.theta(r * r) / r,
+                Repulsion::Lipman => self.theta(r * r) / (r * r * r * r * r),
+            };
+            if let Some(w) = w {
+                b *= w[k];
+            }
+            rep += d * b;
+            bsum += b;
+        }
+        if bsum > 0.0 {
+            attract + rep * (self.mu / bsum)
+        } else {
+            attract
+        }
     }
 }
 

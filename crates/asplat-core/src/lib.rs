@@ -15,7 +15,6 @@
 //! | [`metrics`] | §2.4 | Φ (eq. 3–4), geometric RMS / max error, holes |
 //! | [`pipeline`] | §2.3 | the whole fit: cloud in, [`SplatSet`] out |
 //! | [`synth`] | – | procedural test and demo shapes |
-#![warn(missing_docs)]
 
 pub mod cloud;
 pub mod error;

@@ -13,7 +13,6 @@
 //!   storage and the passes' pipelines, built once per model;
 //! * [`renderer`]: the passes, headless frames and window frames;
 //! * [`backend`]: [`asplat_render::Backend`] for the GPU renderer.
-#![warn(missing_docs)]
 
 pub mod backend;
 pub mod context;

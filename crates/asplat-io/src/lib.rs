@@ -7,7 +7,6 @@
 //!
 //! Errors ([`IoError`]) always name the file and what is wrong. Writers go
 //! through a temporary file and a rename, so no partial output is left.
-#![warn(missing_docs)]
 
 pub mod atomic;
 pub mod error;

@@ -1,5 +1,5 @@
 //! The pinhole camera, shared by the splat renderer, the mesh reference
-//! renderer and (later) the GPU back end.
+//! renderer and the GPU back end.
 //!
 //! Views are azimuth / elevation around the model's up axis, looking at the
 //! centre of its bounding sphere from `distance` bounding radii (auto: the

@@ -14,7 +14,6 @@
 //! * [`roots`]: real roots of degree 1–4 (paper §3);
 //! * [`mesh`]: the z-buffered triangle reference renderer;
 //! * [`compare`]: PSNR, SSIM and hole fraction.
-#![warn(missing_docs)]
 
 pub mod backend;
 pub mod camera;

@@ -422,14 +422,16 @@ impl App {
             .replace(now)
             .map(|t| (now - t).as_secs_f32() * 1e3);
         let (mut shot, mut reset) = (false, false);
-        let gfx = self.gfx.take().expect("redraw comes after resume");
+        let egui_ctx = self
+            .gfx
+            .as_ref()
+            .expect("redraw comes after resume")
+            .egui_ctx
+            .clone();
         let raw = {
-            let mut g = gfx;
-            let raw = g.egui_state.take_egui_input(&g.window);
-            self.gfx = Some(g);
-            raw
+            let g = self.gfx.as_mut().expect("redraw comes after resume");
+            g.egui_state.take_egui_input(&g.window)
         };
-        let egui_ctx = self.gfx.as_ref().expect("just put back").egui_ctx.clone();
         let out = egui_ctx.run_pass(raw, |ctx| self.panel(ctx, &mut shot, &mut reset));
         let egui_wants_more = out
             .viewport_output
@@ -442,92 +444,208 @@ impl App {
         }
         let cfg = self.config();
         let over = self.overlays();
-        let gfx = self.gfx.as_mut().expect("just put back");
+        let gfx = self.gfx.as_mut().expect("redraw comes after resume");
         gfx.egui_state
             .handle_platform_output(&gfx.window, out.platform_output);
-        let frame = match gfx.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                gfx.surface.configure(&gfx.ctx.device, &gfx.config);
-                gfx.window.request_redraw();
-                return;
-            }
-            other => {
-                eprintln!("asplat view: surface: {other:?}");
-                gfx.window.request_redraw();
-                return;
-            }
+        let Some(frame) = gfx.acquire() else {
+            return;
         };
         let view = frame.texture.create_view(&Default::default());
-        let device = &gfx.ctx.device;
-        let queue = &gfx.ctx.queue;
-        let mut enc = device.create_command_encoder(&Default::default());
-        let (w, h) = (gfx.config.width, gfx.config.height);
-        let mut traced_ms = None;
-        if let Some(m) = &mut self.model {
-            let cam = m.orbit.camera(w, h);
-            let key = (m.orbit, cfg, over, (w, h), self.generation);
-            let dirty = self.continuous || self.last_scene != Some(key);
-            if gfx.can_copy {
-                if gfx
-                    .scene
-                    .as_ref()
-                    .is_none_or(|t| (t.width(), t.height()) != (w, h))
-                {
-                    gfx.scene = Some(asplat_gpu::renderer::texture_2d(
-                        device,
-                        "scene",
-                        (w, h),
-                        gfx.config.format,
-                        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                    ));
-                    self.last_scene = None;
-                }
-                let scene = gfx.scene.as_ref().expect("made above");
-                if dirty || self.last_scene.is_none() {
-                    // trace on its own submission, timed to its completion
-                    let t0 = Instant::now();
-                    let mut e = device.create_command_encoder(&Default::default());
-                    let sv = scene.create_view(&Default::default());
-                    m.renderer
-                        .encode_to_view(&mut e, &cam, &cfg, &over, &sv, gfx.config.format);
-                    queue.submit([e.finish()]);
-                    let _ = device.poll(wgpu::PollType::wait_indefinitely());
-                    traced_ms = Some(t0.elapsed().as_secs_f32() * 1e3);
-                    self.last_scene = Some(key);
-                }
-                enc.copy_texture_to_texture(
-                    scene.as_image_copy(),
-                    frame.texture.as_image_copy(),
-                    scene.size(),
+        let mut enc = gfx.ctx.device.create_command_encoder(&Default::default());
+        let traced_ms = match &mut self.model {
+            Some(m) => {
+                let (w, h) = (gfx.config.width, gfx.config.height);
+                let key = (m.orbit, cfg, over, (w, h), self.generation);
+                let dirty = self.continuous || self.last_scene != Some(key);
+                let traced = gfx.trace(
+                    m,
+                    &cfg,
+                    &over,
+                    &mut enc,
+                    &frame,
+                    &view,
+                    dirty || self.last_scene.is_none(),
                 );
-            } else {
-                m.renderer
-                    .encode_to_view(&mut enc, &cam, &cfg, &over, &view, gfx.config.format);
-                traced_ms = interval;
+                match traced {
+                    Traced::Copied(ms) => {
+                        if ms.is_some() {
+                            self.last_scene = Some(key);
+                        }
+                        ms
+                    }
+                    Traced::Direct => interval,
+                }
             }
-        }
+            None => None,
+        };
         if let Some(ms) = traced_ms {
             self.frame_times.push_back(ms);
             if self.frame_times.len() > 60 {
                 self.frame_times.pop_front();
             }
         }
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [w, h],
-            pixels_per_point: out.pixels_per_point,
+        gfx.paint_panel(
+            &mut enc,
+            &view,
+            out.shapes,
+            &out.textures_delta,
+            out.pixels_per_point,
+            self.model.is_some(),
+        );
+        gfx.ctx.queue.submit([enc.finish()]);
+        gfx.window.pre_present_notify();
+        gfx.ctx.queue.present(frame);
+        if egui_wants_more {
+            gfx.window.request_redraw();
+        }
+        if self.model.is_some() {
+            self.frames_with_model += 1;
+        }
+        self.take_screenshots(el, shot);
+    }
+
+    /// The panel's screenshot button, and the scripted screenshot once a
+    /// few frames of the model are up.
+    fn take_screenshots(&mut self, el: &ActiveEventLoop, shot: bool) {
+        let scripted = self.opts.screenshot.is_some() && self.frames_with_model == 3;
+        if !(shot || scripted) {
+            return;
+        }
+        let target = if scripted {
+            self.opts.screenshot.clone()
+        } else {
+            None
         };
-        let jobs = gfx.egui_ctx.tessellate(out.shapes, out.pixels_per_point);
-        for (id, deltas) in &out.textures_delta.set {
-            for delta in deltas {
-                gfx.egui_renderer.update_texture(device, queue, *id, delta);
+        match self.screenshot(target) {
+            Ok(p) => {
+                self.message = format!("screenshot: {}", p.display());
+                eprintln!("asplat view: {}", self.message);
+            }
+            Err(e) => {
+                self.message = format!("screenshot failed: {e}");
+                eprintln!("asplat view: {}", self.message);
+                if scripted {
+                    self.error = Some(self.message.clone());
+                }
             }
         }
-        gfx.egui_renderer
-            .update_buffers(device, queue, &mut enc, &jobs, &screen);
+        if scripted && self.opts.quit_after_screenshot {
+            el.exit();
+        }
+    }
+}
+
+/// How the model reached this frame.
+enum Traced {
+    /// Traced into the kept scene texture (Some(ms); always after a
+    /// resize) or reused from it (None), then copied.
+    Copied(Option<f32>),
+    /// Traced straight into the frame (the surface takes no copies).
+    Direct,
+}
+
+impl Gfx {
+    /// The surface's next texture; None (and a redraw asked) when the
+    /// surface must be reconfigured or failed.
+    fn acquire(&mut self) -> Option<wgpu::SurfaceTexture> {
+        match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => Some(f),
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(&self.ctx.device, &self.config);
+                self.window.request_redraw();
+                None
+            }
+            other => {
+                eprintln!("asplat view: surface: {other:?}");
+                self.window.request_redraw();
+                None
+            }
+        }
+    }
+
+    /// Draws the model: traced again only when `dirty` (into a kept
+    /// texture that later frames copy), or straight into the frame where
+    /// the surface takes no copies.
+    #[allow(clippy::too_many_arguments)]
+    fn trace(
+        &mut self,
+        m: &mut Model,
+        cfg: &RenderConfig,
+        over: &Overlays,
+        enc: &mut wgpu::CommandEncoder,
+        frame: &wgpu::SurfaceTexture,
+        view: &wgpu::TextureView,
+        dirty: bool,
+    ) -> Traced {
+        let (w, h) = (self.config.width, self.config.height);
+        let cam = m.orbit.camera(w, h);
+        let device = &self.ctx.device;
+        if !self.can_copy {
+            m.renderer
+                .encode_to_view(enc, &cam, cfg, over, view, self.config.format);
+            return Traced::Direct;
+        }
+        let resized = self
+            .scene
+            .as_ref()
+            .is_none_or(|t| (t.width(), t.height()) != (w, h));
+        if resized {
+            self.scene = Some(asplat_gpu::renderer::texture_2d(
+                device,
+                "scene",
+                (w, h),
+                self.config.format,
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            ));
+        }
+        let scene = self.scene.as_ref().expect("made above");
+        let mut traced = None;
+        if dirty || resized {
+            // trace on its own submission, timed to its completion
+            let t0 = Instant::now();
+            let mut e = device.create_command_encoder(&Default::default());
+            let sv = scene.create_view(&Default::default());
+            m.renderer
+                .encode_to_view(&mut e, &cam, cfg, over, &sv, self.config.format);
+            self.ctx.queue.submit([e.finish()]);
+            let _ = device.poll(wgpu::PollType::wait_indefinitely());
+            traced = Some(t0.elapsed().as_secs_f32() * 1e3);
+        }
+        enc.copy_texture_to_texture(
+            scene.as_image_copy(),
+            frame.texture.as_image_copy(),
+            scene.size(),
+        );
+        Traced::Copied(traced)
+    }
+
+    /// The egui panel over the frame (over a cleared background when no
+    /// model is shown).
+    fn paint_panel(
+        &mut self,
+        enc: &mut wgpu::CommandEncoder,
+        view: &wgpu::TextureView,
+        shapes: Vec<egui::epaint::ClippedShape>,
+        textures: &egui::TexturesDelta,
+        pixels_per_point: f32,
+        has_model: bool,
+    ) {
+        let (device, queue) = (&self.ctx.device, &self.ctx.queue);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [self.config.width, self.config.height],
+            pixels_per_point,
+        };
+        let jobs = self.egui_ctx.tessellate(shapes, pixels_per_point);
+        for (id, deltas) in &textures.set {
+            for delta in deltas {
+                self.egui_renderer.update_texture(device, queue, *id, delta);
+            }
+        }
+        self.egui_renderer
+            .update_buffers(device, queue, enc, &jobs, &screen);
         {
-            let load = if self.model.is_some() {
+            let load = if has_model {
                 wgpu::LoadOp::Load
             } else {
                 wgpu::LoadOp::Clear(wgpu::Color {
@@ -541,7 +659,7 @@ impl App {
                 .begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("egui"),
                     color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
+                        view,
                         depth_slice: None,
                         resolve_target: None,
                         ops: wgpu::Operations {
@@ -555,44 +673,10 @@ impl App {
                     multiview_mask: None,
                 })
                 .forget_lifetime();
-            gfx.egui_renderer.render(&mut pass, &jobs, &screen);
+            self.egui_renderer.render(&mut pass, &jobs, &screen);
         }
-        for id in &out.textures_delta.free {
-            gfx.egui_renderer.free_texture(id);
-        }
-        queue.submit([enc.finish()]);
-        gfx.window.pre_present_notify();
-        queue.present(frame);
-        if egui_wants_more {
-            gfx.window.request_redraw();
-        }
-        if self.model.is_some() {
-            self.frames_with_model += 1;
-        }
-        // the scripted screenshot: once a few frames of the model are up
-        let scripted = self.opts.screenshot.is_some() && self.frames_with_model == 3;
-        if shot || scripted {
-            let target = if scripted {
-                self.opts.screenshot.clone()
-            } else {
-                None
-            };
-            match self.screenshot(target) {
-                Ok(p) => {
-                    self.message = format!("screenshot: {}", p.display());
-                    eprintln!("asplat view: {}", self.message);
-                }
-                Err(e) => {
-                    self.message = format!("screenshot failed: {e}");
-                    eprintln!("asplat view: {}", self.message);
-                    if scripted {
-                        self.error = Some(self.message.clone());
-                    }
-                }
-            }
-            if scripted && self.opts.quit_after_screenshot {
-                el.exit();
-            }
+        for id in &textures.free {
+            self.egui_renderer.free_texture(id);
         }
     }
 }

@@ -10,7 +10,6 @@
 //!
 //! * [`camera`]: the orbit camera over [`asplat_render::View`];
 //! * [`app`]: the window, its events and the panel.
-#![warn(missing_docs)]
 
 pub mod app;
 pub mod camera;

@@ -1,5 +1,5 @@
-//! `asplat bench`: the fitting benchmarks of the project's issues, as
-//! medians over repeated runs on this machine.
+//! `asplat bench`: the benchmarks of the project's issues, as medians over
+//! repeated runs on this machine (`--only` picks some).
 //!
 //! * `mls-all`: every bunny point fitted (degree 2, k = 16, as PCL's
 //!   `MovingLeastSquares` with a radius holding ~17 neighbours), in process;
@@ -8,7 +8,12 @@
 //!   (coefficient of variation of nearest-neighbour distances) beside a
 //!   random subset of the same size;
 //! * `scaling`: a 2-million-point synthetic cloud fitted by a child process:
-//!   seconds per point against the bunny's, and peak memory per point.
+//!   seconds per point against the bunny's, and peak memory per point;
+//! * `models`: the shared models' table (degrees, s, LOP; error figures;
+//!   CPU frame time; PSNR, SSIM and holes against the mesh, three views);
+//! * `render-scaling`: the bunny quadrics at 256² to 2048²;
+//! * `gpu`: the GPU renderer on every shared model at 512² and 1080p beside
+//!   the CPU and the paper's GTX 280 fps.
 use crate::data::data_dir;
 use crate::experiment::reference::mesh_pictures;
 use crate::experiment::{camera, paper_row, time_frames, timed, Pick, VIEWS};

@@ -1,5 +1,6 @@
 //! Fitting, rendering and comparing one model for `asplat eval`.
 use super::grids::{self, Tile};
+use super::rows::{ModelResult, RepRow, ResolutionRow};
 use super::Plan;
 use crate::experiment::reference::references;
 use crate::experiment::{camera, time_frames, Pick, SIZE, VIEWS};
@@ -43,7 +44,7 @@ struct Rep {
     pick: Pick,
     degree: usize,
     set: SplatSet,
-    row: Value,
+    row: RepRow,
     /// the picture from the first view
     first: Image,
 }
@@ -96,16 +97,27 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
         Pick::Lop(p) => ("lop", p * 100.0),
         Pick::Count(m) => ("count", m as f64),
     };
-    let row = json!({
-        "label": pick.label(degree), "kind": kind, "param": param, "degree": degree,
-        "splats": set.len(), "percent": 100.0 * set.len() as f64 / c.cloud.len() as f64,
-        "fit_seconds": fit_s, "file_bytes": bytes,
-        "rms_error_rel": e.rms_rel, "max_error_rel": e.max_rel, "uncovered_points": e.uncovered, "phi": e.phi,
-        "cpu_ms": median(ms.clone()), "cpu_ms_views": ms,
-        "gpu_ms": if gpu_ms.is_empty() { None } else { Some(median(gpu_ms.clone())) },
-        "psnr": mean(&psnr), "ssim": mean(&ssim), "hole_fraction": mean(&holes),
-        "psnr_views": psnr,
-    });
+    let row = RepRow {
+        label: pick.label(degree),
+        kind: kind.into(),
+        param,
+        degree,
+        splats: set.len(),
+        percent: 100.0 * set.len() as f64 / c.cloud.len() as f64,
+        fit_seconds: fit_s,
+        file_bytes: bytes,
+        rms_error_rel: e.rms_rel,
+        max_error_rel: e.max_rel,
+        uncovered_points: e.uncovered,
+        phi: e.phi,
+        cpu_ms: median(ms.clone()),
+        cpu_ms_views: ms,
+        gpu_ms: (!gpu_ms.is_empty()).then(|| median(gpu_ms.clone())),
+        psnr: mean(&psnr),
+        ssim: mean(&ssim),
+        hole_fraction: mean(&holes),
+        psnr_views: psnr,
+    };
     Ok(Rep {
         pick,
         degree,
@@ -136,7 +148,7 @@ pub fn model(
     gpu: Option<&Gpu>,
     dir: &Path,
     bar: &ProgressBar,
-) -> Result<Value> {
+) -> Result<ModelResult> {
     let spec = file.display().to_string();
     let (cloud, dropped) = asplat_io::read_cloud(file)?;
     if cloud.len() < 20 {
@@ -177,26 +189,28 @@ pub fn model(
     for (d, p) in [(2, Pick::HoleFree(1.0)), (1, Pick::HoleFree(s_min))] {
         if let Some(r) = find(d, p) {
             for &size in &plan.resolutions {
-                resolution.push(json!({
-                    "label": r.pick.label(d), "size": size,
-                    "ms": ms_at(&r.set, bb, size, plan.frames)?,
-                }));
+                resolution.push(ResolutionRow {
+                    label: r.pick.label(d),
+                    size,
+                    ms: ms_at(&r.set, bb, size, plan.frames)?,
+                });
             }
         }
     }
     let grids = pictures(&c, &reps, name, dir)?;
-    Ok(json!({
-        "name": name,
-        "file": spec,
-        "points": cloud.len(),
-        "faces": cloud.faces.len(),
-        "dropped_points": dropped,
-        "reference": reference,
-        "bbox_diagonal": (bb.1 - bb.0).length(),
-        "representations": reps.iter().map(|r| r.row.clone()).collect::<Vec<_>>(),
-        "resolution": resolution,
-        "grids": grids,
-    }))
+    Ok(ModelResult {
+        name: name.into(),
+        file: spec,
+        points: cloud.len(),
+        faces: cloud.faces.len(),
+        dropped_points: dropped,
+        reference: reference.into(),
+        bbox_diagonal: (bb.1 - bb.0).length() as f64,
+        representations: reps.into_iter().map(|r| r.row).collect(),
+        resolution,
+        grids,
+        fingerprint: Value::Null,
+    })
 }
 
 /// The picture grids of figs. 5/6 (equal count), 8 (equal quality) and 9
@@ -245,7 +259,7 @@ fn pictures(c: &Ctx, reps: &[Rep], name: &str, dir: &Path) -> Result<Vec<Value>>
         grids::write(&dir.join("grids").join(&file), reference, &tiles)?;
         out.push(json!({"kind": "equal_count", "file": file, "splats": m}));
         // equal quality: per degree, the hole-free setting closest to the anchor's PSNR
-        let target = a.row["psnr"].as_f64().unwrap_or(0.0);
+        let target = a.row.psnr;
         let mut tiles = Vec::new();
         let mut chosen = Vec::new();
         for d in 1..=3 {
@@ -253,8 +267,8 @@ fn pictures(c: &Ctx, reps: &[Rep], name: &str, dir: &Path) -> Result<Vec<Value>>
                 .iter()
                 .filter(|r| r.degree == d && matches!(r.pick, Pick::HoleFree(_)))
                 .min_by(|x, y| {
-                    let dx = (x.row["psnr"].as_f64().unwrap_or(0.0) - target).abs();
-                    let dy = (y.row["psnr"].as_f64().unwrap_or(0.0) - target).abs();
+                    let dx = (x.row.psnr - target).abs();
+                    let dy = (y.row.psnr - target).abs();
                     dx.total_cmp(&dy)
                 })
             {

@@ -20,10 +20,12 @@ mod grids;
 mod measure;
 mod plots;
 mod report;
+mod rows;
 
 use crate::data::data_dir;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use rows::{ModelResult, Results};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -35,7 +37,7 @@ pub struct EvalArgs {
     /// Report folder.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// A small subset (about a minute): s ∈ {0.5, 1}, degrees 1–3, LOP 5 %,
+    /// A small subset (about 15 s here): s ∈ {0.5, 1}, degrees 1–3, LOP 5 %,
     /// and from the shared folder only the bunny and the angel.
     #[arg(long)]
     pub quick: bool,
@@ -242,8 +244,8 @@ pub fn run(a: EvalArgs) -> Result<()> {
         if !a.fresh {
             if let Some(v) = std::fs::read(&store)
                 .ok()
-                .and_then(|b| serde_json::from_slice::<Value>(&b).ok())
-                .filter(|v| v["fingerprint"] == fp)
+                .and_then(|b| serde_json::from_slice::<ModelResult>(&b).ok())
+                .filter(|v| v.fingerprint == fp)
             {
                 bar.inc(plan.count() as u64);
                 eprintln!("{name}: results kept from {}", store.display());
@@ -255,30 +257,29 @@ pub fn run(a: EvalArgs) -> Result<()> {
         let v = measure::model(file, name, &plan, gpu.as_ref(), dir, &bar)
             .with_context(|| file.display().to_string())?;
         let mut v = v;
-        v["fingerprint"] = fp;
+        v.fingerprint = fp;
         asplat_io::atomic::write_atomic(&store, |w| {
             serde_json::to_writer_pretty(w, &v).map_err(std::io::Error::other)
         })?;
         models.push(v);
     }
     bar.finish_and_clear();
-    let results = serde_json::json!({
-        "plan": plan.to_json(),
-        "gpu_adapter": gpu.as_ref().map(|g| g.describe()),
-        "threads": rayon::current_num_threads(),
-        "models": models,
-    });
+    let results = Results {
+        plan: plan.to_json(),
+        gpu_adapter: gpu.as_ref().map(|g| g.describe()),
+        threads: rayon::current_num_threads(),
+        models,
+    };
     asplat_io::atomic::write_atomic(&dir.join("results.json"), |w| {
         serde_json::to_writer_pretty(w, &results).map_err(std::io::Error::other)
     })?;
     let plots = plots::all(&results, &dir.join("plots"))?;
-    let grids: Vec<String> = models
+    let grids: Vec<String> = results
+        .models
         .iter()
         .flat_map(|m| {
-            m["grids"]
-                .as_array()
-                .into_iter()
-                .flatten()
+            m.grids
+                .iter()
                 .filter_map(|g| g["file"].as_str().map(String::from))
         })
         .collect();
@@ -286,7 +287,7 @@ pub fn run(a: EvalArgs) -> Result<()> {
     println!(
         "{}: {} models, {} representations each; README.md, results.json, {} plots, {} picture grids",
         dir.display(),
-        models.len(),
+        results.models.len(),
         plan.count(),
         plots.len(),
         grids.len()

@@ -1,9 +1,9 @@
 //! The report's charts (plotters, drawn into RGB buffers and written with
 //! the project's PNG writer; text in egui's bundled Ubuntu font, so no
 //! system fonts are needed).
+use super::rows::Results;
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
-use serde_json::Value;
 use std::path::Path;
 use std::sync::Once;
 
@@ -49,16 +49,6 @@ const DEGREE_COLORS: [RGBColor; 5] = [
     RGBColor(40, 160, 70),
     RGBColor(150, 70, 170),
 ];
-
-fn reps(m: &Value) -> &[Value] {
-    m["representations"]
-        .as_array()
-        .map_or(&[], |v| v.as_slice())
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or(f64::NAN)
-}
 
 /// One series: label, colour, points (x, y).
 type Series = (String, RGBColor, Vec<(f64, f64)>);
@@ -161,21 +151,20 @@ fn chart(
 }
 
 /// Writes every chart; returns their file names (in `dir`).
-pub fn all(results: &Value, dir: &Path) -> Result<Vec<String>> {
-    let models = results["models"]
-        .as_array()
-        .map_or(&[][..], |v| v.as_slice());
+pub fn all(results: &Results, dir: &Path) -> Result<Vec<String>> {
+    let models = &results.models;
     let mut files = Vec::new();
     let names = ["", "linear", "quadric", "cubic", "quartic"];
     // the central claim: quality against splat count, per degree
     for m in models {
-        let name = m["name"].as_str().unwrap_or("model");
+        let name = m.name.as_str();
         let series: Vec<Series> = (1..=4)
             .map(|d| {
-                let p: Vec<(f64, f64)> = reps(m)
+                let p: Vec<(f64, f64)> = m
+                    .representations
                     .iter()
-                    .filter(|r| r["kind"] == "holefree" && r["degree"] == d)
-                    .map(|r| (f(&r["splats"]), f(&r["psnr"])))
+                    .filter(|r| r.kind == "holefree" && r.degree == d)
+                    .map(|r| (r.splats as f64, r.psnr))
                     .collect();
                 (names[d].to_string(), DEGREE_COLORS[d], p)
             })
@@ -197,9 +186,9 @@ pub fn all(results: &Value, dir: &Path) -> Result<Vec<String>> {
         .map(|d| {
             let p: Vec<(f64, f64)> = models
                 .iter()
-                .flat_map(|m| reps(m).iter())
-                .filter(|r| r["degree"] == d)
-                .map(|r| (f(&r["splats"]), f(&r["cpu_ms"])))
+                .flat_map(|m| m.representations.iter())
+                .filter(|r| r.degree == d)
+                .map(|r| (r.splats as f64, r.cpu_ms))
                 .collect();
             (names[d].to_string(), DEGREE_COLORS[d], p)
         })
@@ -219,11 +208,11 @@ pub fn all(results: &Value, dir: &Path) -> Result<Vec<String>> {
     let palette = |i: usize| Palette99::pick(i).to_rgba();
     let mut series: Vec<Series> = Vec::new();
     for (i, m) in models.iter().enumerate() {
-        let name = m["name"].as_str().unwrap_or("model");
+        let name = m.name.as_str();
         let mut by_label: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-        for r in m["resolution"].as_array().into_iter().flatten() {
-            let l = r["label"].as_str().unwrap_or("").to_string();
-            let p = (f(&r["size"]).powi(2) / 1e6, f(&r["ms"]));
+        for r in &m.resolution {
+            let l = r.label.clone();
+            let p = ((r.size as f64).powi(2) / 1e6, r.ms);
             match by_label.iter_mut().find(|(k, _)| *k == l) {
                 Some((_, v)) => v.push(p),
                 None => by_label.push((l, vec![p])),
@@ -249,17 +238,14 @@ pub fn all(results: &Value, dir: &Path) -> Result<Vec<String>> {
         .iter()
         .enumerate()
         .map(|(i, m)| {
-            let p: Vec<(f64, f64)> = reps(m)
+            let p: Vec<(f64, f64)> = m
+                .representations
                 .iter()
-                .filter(|r| r["kind"] == "holefree" && r["degree"] == 2)
-                .map(|r| (f(&r["param"]), f(&r["percent"])))
+                .filter(|r| r.kind == "holefree" && r.degree == 2)
+                .map(|r| (r.param, r.percent))
                 .collect();
             let c = palette(i);
-            (
-                m["name"].as_str().unwrap_or("model").to_string(),
-                RGBColor(c.0, c.1, c.2),
-                p,
-            )
+            (m.name.clone(), RGBColor(c.0, c.1, c.2), p)
         })
         .collect();
     let file = "splats_vs_s.png".to_string();

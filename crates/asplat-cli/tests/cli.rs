@@ -272,13 +272,9 @@ fn demo_runs_without_input_and_writes_pictures() {
 
 #[test]
 fn shared_models_hole_free_at_s1() {
-    let dir = std::env::var("ASPLAT_DATA")
-        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
-    let bunny = Path::new(&dir).join("bunny.ply");
-    if !bunny.exists() {
-        eprintln!("SKIPPED: shared data not found at {dir} (set ASPLAT_DATA)");
+    let Some(dir) = asplat_core::testing::shared_data() else {
         return;
-    }
+    };
     for f in ["bunny.ply", "horse.zip", "dragon_res3.ply", "angel.ifs"] {
         let out = tmp(&format!("{f}.splats.ply"));
         let v = json_of(&asplat(&[

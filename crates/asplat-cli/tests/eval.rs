@@ -31,16 +31,12 @@ fn s(p: &Path) -> &str {
 
 #[test]
 fn quick_report_agrees_with_the_commands_run_by_hand() {
-    let dir = std::env::var("ASPLAT_DATA")
-        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
-    let (angel, bare) = (
-        Path::new(&dir).join("angel.ifs"),
-        Path::new(&dir).join("armadillo_low.xyz"),
-    );
-    if !angel.exists() || !bare.exists() {
-        eprintln!("SKIPPED: shared data not found at {dir} (set ASPLAT_DATA)");
+    let (Some(angel), Some(bare)) = (
+        asplat_core::testing::shared_file("angel.ifs"),
+        asplat_core::testing::shared_file("armadillo_low.xyz"),
+    ) else {
         return;
-    }
+    };
     let out = tmp("report");
     asplat(&["eval", "--quick", s(&angel), s(&bare), "-o", s(&out)]);
     for f in [

@@ -15,6 +15,7 @@
 //! | [`metrics`] | §2.4 | Φ (eq. 3–4), geometric RMS / max error, holes |
 //! | [`pipeline`] | §2.3 | the whole fit: cloud in, [`SplatSet`] out |
 //! | [`synth`] | – | procedural test and demo shapes |
+//! | [`testing`] | – | what every crate's tests share (data folder, seeded RNG, default fit) |
 
 pub mod cloud;
 pub mod error;
@@ -30,6 +31,7 @@ pub mod poly;
 pub mod select;
 pub mod splat;
 pub mod synth;
+pub mod testing;
 
 pub use cloud::PointCloud;
 pub use error::CoreError;

@@ -208,13 +208,8 @@ mod tests {
 
     #[test]
     fn closed_form_smallest_matches_jacobi() {
-        let mut s = 7u64;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rng = crate::testing::Rng::new(7);
+        let mut rnd = || rng.next_f64() - 0.5;
         for _ in 0..2000 {
             // covariance of a flattened random cloud, like a neighbourhood
             let mut m = [[0.0; 3]; 3];

@@ -347,13 +347,8 @@ mod tests {
 
     #[test]
     fn knn_matches_linear_scan() {
-        let mut s = 12345u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::testing::Rng::new(12345);
+        let mut rnd = || rng.next_f64() as f32;
         let pts: Vec<Vec3> = (0..2000).map(|_| Vec3::new(rnd(), rnd(), rnd())).collect();
         let idx = NeighborIndex::new(&pts);
         let mut out = Vec::new();
@@ -373,13 +368,8 @@ mod tests {
 
     #[test]
     fn all_knn_matches_kd_tree() {
-        let mut s = 99u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::testing::Rng::new(99);
+        let mut rnd = || rng.next_f64() as f32;
         // a surface-like cloud (a wavy sheet), a few far outliers, duplicates
         let mut pts: Vec<Vec3> = (0..5000)
             .map(|_| {

@@ -21,6 +21,10 @@ impl SplitMix {
         z ^= z >> 31;
         (z >> 11) as f64 / (1u64 << 53) as f64
     }
+    /// Uniform in [−1, 1).
+    pub fn sym(&mut self) -> f64 {
+        2.0 * self.next_f64() - 1.0
+    }
 }
 
 /// `n` directions of a Fibonacci lattice on the unit sphere, jittered by

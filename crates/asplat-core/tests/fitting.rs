@@ -4,14 +4,7 @@ use asplat_core::pipeline::NoProgress;
 use asplat_core::{fit_cloud, synth, FitConfig, PointCloud, Selection};
 use glam::{DVec3, Vec3};
 
-fn fit(cloud: &PointCloud, degree: usize, selection: Selection) -> asplat_core::FitOutput {
-    let cfg = FitConfig {
-        degree,
-        selection,
-        ..FitConfig::default()
-    };
-    fit_cloud(cloud, &cfg, &NoProgress).unwrap()
-}
+use asplat_core::testing::fit_with as fit;
 
 #[test]
 fn sphere_splats_have_radial_normals_and_lie_on_it() {

@@ -5,13 +5,12 @@
 //! ../shared/ci/gpu-sw.sh`). Without one the tests say they were skipped,
 //! unless `ASPLAT_REQUIRE_GPU=1`, which makes a missing adapter a failure
 //! (CI sets it).
-use asplat_core::pipeline::NoProgress;
-use asplat_core::{fit_cloud, synth, FitConfig, PointCloud, Selection, SplatSet};
+use asplat_core::{synth, PointCloud, SplatSet};
 use asplat_gpu::{AdapterChoice, GpuContext, GpuRenderer};
 use asplat_render::compare::compare;
 use asplat_render::mesh::{render_mesh, vertex_normals};
 use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, View};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 fn context() -> Option<Arc<GpuContext>> {
@@ -30,26 +29,7 @@ fn context() -> Option<Arc<GpuContext>> {
     }
 }
 
-fn data(file: &str) -> Option<PathBuf> {
-    let dir = std::env::var("ASPLAT_DATA")
-        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
-    let p = Path::new(&dir).join(file);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("SKIPPED: {} not found (set ASPLAT_DATA)", p.display());
-        None
-    }
-}
-
-fn fit(cloud: &PointCloud, degree: usize) -> SplatSet {
-    let cfg = FitConfig {
-        degree,
-        selection: Selection::HoleFree { quality: 1.0 },
-        ..FitConfig::default()
-    };
-    fit_cloud(cloud, &cfg, &NoProgress).unwrap().splats
-}
+use asplat_core::testing::{fit_hole_free as fit, shared_file as data};
 
 /// Renders `set` on both back ends from three views and checks they agree;
 /// hole fractions are measured against `mesh`'s picture where given.

@@ -295,16 +295,10 @@ fn failed_write_leaves_no_file() {
 
 #[test]
 fn shared_models_read_with_the_documented_counts() {
-    let dir = std::env::var("ASPLAT_DATA")
-        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data").into());
-    let dir = Path::new(&dir);
-    if !dir.join("bunny.ply").exists() {
-        eprintln!(
-            "SKIPPED: shared data not found at {} (set ASPLAT_DATA)",
-            dir.display()
-        );
+    let Some(dir) = asplat_core::testing::shared_data() else {
         return;
-    }
+    };
+    let dir = dir.as_path();
     // (file, vertices, faces) from shared/data/README.md
     for (f, nv, nf) in [
         ("bunny.ply", 35_947, 69_451),

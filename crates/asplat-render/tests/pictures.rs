@@ -1,6 +1,5 @@
 //! Pictures with known answers.
-use asplat_core::pipeline::NoProgress;
-use asplat_core::{fit_cloud, synth, FitConfig, Selection, SplatSet};
+use asplat_core::{synth, SplatSet};
 use asplat_render::{Camera, Image, RenderConfig, SplatRenderer, View};
 use glam::Vec3;
 
@@ -11,14 +10,7 @@ fn render(set: &SplatSet, cam: &Camera) -> Image {
     img
 }
 
-fn fit(cloud: &asplat_core::PointCloud, degree: usize) -> SplatSet {
-    let cfg = FitConfig {
-        degree,
-        selection: Selection::HoleFree { quality: 1.0 },
-        ..FitConfig::default()
-    };
-    fit_cloud(cloud, &cfg, &NoProgress).unwrap().splats
-}
+use asplat_core::testing::fit_hole_free as fit;
 
 #[test]
 fn sphere_silhouette_matches_the_analytic_one_within_a_pixel() {

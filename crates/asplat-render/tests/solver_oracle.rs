@@ -12,19 +12,7 @@ use asplat_render::cpu::intersect_local;
 use asplat_render::roots::solve;
 use glam::Vec3;
 
-struct Rng(u64);
-impl Rng {
-    fn f(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn sym(&mut self) -> f64 {
-        2.0 * self.f() - 1.0
-    }
-}
+use asplat_core::testing::Rng;
 
 fn g(m: usize, c: &[f64], u: f64, v: f64) -> (f64, f64, f64) {
     let (mut s, mut gu, mut gv) = (0.0, 0.0, 0.0);
@@ -104,7 +92,7 @@ fn intersection_matches_oracle_on_a_million_rays_per_degree() {
             s.split(',').filter_map(|x| x.parse().ok()).collect()
         });
     for m in degrees {
-        let mut rng = Rng(m as u64 * 7919);
+        let mut rng = Rng::new(m as u64 * 7919);
         let (mut misses, mut extra, mut hits, mut worst) = (0usize, 0usize, 0usize, 0.0f64);
         let (mut grazing, mut tangent, mut touches) = (0usize, 0usize, 0usize);
         for case in 0..n {
@@ -116,7 +104,10 @@ fn intersection_matches_oracle_on_a_million_rays_per_degree() {
             }
             let hb: f64 = c.iter().map(|x| x.abs()).sum();
             // a target on the patch and a direction toward it
-            let (r, th) = (rng.f().sqrt() * 0.98, rng.f() * std::f64::consts::TAU);
+            let (r, th) = (
+                rng.next_f64().sqrt() * 0.98,
+                rng.next_f64() * std::f64::consts::TAU,
+            );
             let (tu, tv) = (r * th.cos(), r * th.sin());
             let (tw, gu, gv) = g(m, &c, tu, tv);
             let nrm = Vec3::new(-gu as f32, -gv as f32, 1.0)
@@ -129,7 +120,7 @@ fn intersection_matches_oracle_on_a_million_rays_per_degree() {
                 match kind {
                     0 | 1 => {
                         grazing += 1;
-                        let ang = (0.5 + 4.5 * rng.f()).to_radians();
+                        let ang = (0.5 + 4.5 * rng.next_f64()).to_radians();
                         (tang * ang.cos() - nrm * ang.sin()).normalize()
                     }
                     2 => {
@@ -140,7 +131,7 @@ fn intersection_matches_oracle_on_a_million_rays_per_degree() {
                     _ => (-nrm + rnd * 0.6).normalize(),
                 }
             };
-            let dist = 2.0 + 18.0 * rng.f();
+            let dist = 2.0 + 18.0 * rng.next_f64();
             let o = glam::DVec3::new(tu, tv, tw) - dir * dist;
             let want = oracle(m, &c, hb, o.to_array(), dir.to_array());
             let cf: [f32; MAX_COEFFS] = c.map(|x| x as f32);
@@ -202,7 +193,7 @@ fn intersection_matches_oracle_on_a_million_rays_per_degree() {
 
 #[test]
 fn polynomial_solver_finds_known_roots_including_clusters() {
-    let mut rng = Rng(42);
+    let mut rng = Rng::new(42);
     let n = 1_000_000;
     let mut worst = 0.0f64;
     for case in 0..n {

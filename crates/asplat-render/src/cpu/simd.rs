@@ -316,13 +316,9 @@ mod tests {
 
     /// A SIMD kernel against the scalar (oracle-tested) path on random
     /// patches of degree `m` and rays: every lane it settles must agree.
-    fn simd_agrees(m: usize, kernel: Kernel, scale: impl Fn(usize) -> f32, mut seed: u64) {
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
-        };
+    fn simd_agrees(m: usize, kernel: Kernel, scale: impl Fn(usize) -> f32, seed: u64) {
+        let mut rng = asplat_core::testing::Rng::new(seed);
+        let mut rnd = || rng.sym() as f32;
         let (mut agree, mut total, mut hits) = (0, 0, 0usize);
         for _ in 0..20_000 {
             let mut c = [0.0f32; MAX_COEFFS];

@@ -65,6 +65,27 @@ struct PlaneCrossing {
     vx: wide::f32x8,
 }
 
+impl PlaneCrossing {
+    /// (dx, dy, dz, steep, tc, ux, vx)
+    #[inline]
+    #[allow(clippy::type_complexity)]
+    fn parts(
+        self,
+    ) -> (
+        wide::f32x8,
+        wide::f32x8,
+        wide::f32x8,
+        wide::f32x8,
+        wide::f32x8,
+        wide::f32x8,
+        wide::f32x8,
+    ) {
+        (
+            self.dx, self.dy, self.dz, self.steep, self.tc, self.ux, self.vx,
+        )
+    }
+}
+
 /// The rays `row + (x + l) · step` from `o`, re-centred on their plane
 /// crossing t_c = −o_z/d_z (shared by [`quadric8`] and [`cubic8`]).
 #[inline]
@@ -106,15 +127,7 @@ pub fn quadric8(
     t_max: &[f32; 8],
 ) -> (u32, u32, [[f32; 8]; 3]) {
     use wide::{f32x8, CmpGe, CmpLe};
-    let PlaneCrossing {
-        dx,
-        dy,
-        dz,
-        steep,
-        tc,
-        ux,
-        vx,
-    } = plane_crossing8(o, row, step, x);
+    let (dx, dy, dz, steep, tc, ux, vx) = plane_crossing8(o, row, step, x).parts();
     let sp = |v: f32| f32x8::splat(v);
     let [a0, a1, a2] = quadric_along_ray(quadric_lanes(c), ux, dx, vx, dy, f32x8::ZERO, dz);
     let linear = a2.abs().cmp_le(sp(1e-6) * (a1.abs() + a0.abs()));
@@ -168,15 +181,7 @@ pub fn cubic8(
     t_max: &[f32; 8],
 ) -> (u32, u32, [[f32; 8]; 3]) {
     use wide::{f32x8, CmpGe, CmpGt, CmpLe, CmpLt};
-    let PlaneCrossing {
-        dx,
-        dy,
-        dz,
-        steep,
-        tc,
-        ux,
-        vx,
-    } = plane_crossing8(o, row, step, x);
+    let (dx, dy, dz, steep, tc, ux, vx) = plane_crossing8(o, row, step, x).parts();
     let sp = |v: f32| f32x8::splat(v);
     let zero = f32x8::ZERO;
     let k: [f32x8; 10] = std::array::from_fn(|i| sp(c[i]));

@@ -35,7 +35,45 @@ pub struct ErrorReport {
     pub diagonal: f64,
 }
 
-/// Measures `set` against `points`.
+/// The splats grouped by radius class (radii within a factor of two), one
+/// index each: a point's query in a class uses that class's largest radius,
+/// so one giant disc (a stray point's) costs its own class a wide query but
+/// leaves every other point's queries tight: O(n log m) in all.
+struct RadiusClasses {
+    /// (query radius, splat ids, index over their origins)
+    classes: Vec<(f32, Vec<u32>, NeighborIndex)>,
+}
+
+impl RadiusClasses {
+    fn new(set: &SplatSet) -> Self {
+        let mut by: std::collections::BTreeMap<i32, Vec<u32>> = Default::default();
+        for (j, s) in set.splats.iter().enumerate() {
+            let c = s.radius.max(f32::MIN_POSITIVE).log2().floor() as i32;
+            by.entry(c).or_default().push(j as u32);
+        }
+        let classes = by
+            .into_values()
+            .map(|ids| {
+                let rmax = ids
+                    .iter()
+                    .map(|&j| set.splats[j as usize].radius)
+                    .fold(0.0f32, f32::max);
+                let origins: Vec<Vec3> = ids.iter().map(|&j| set.splats[j as usize].origin).collect();
+                // a point in a disc's bounding cylinder (u² + v² ≤ R², |w| ≤ R)
+                // lies within √2 R of its origin
+                (rmax * std::f32::consts::SQRT_2 * 1.0001, ids, NeighborIndex::new(&origins))
+            })
+            .collect();
+        Self { classes }
+    }
+}
+
+/// Per point: (squared error, error, uncovered, δ_i).
+type PointError = (f64, f64, usize, f64);
+
+/// Measures `set` against `points`. The sums are taken in a fixed order
+/// (fixed chunks, summed in sequence), so the figures are the same to the
+/// last digit on every run and thread count.
 pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
     let (lo, hi) = crate::cloud::bbox(points);
     let diagonal = (hi - lo).length() as f64;
@@ -46,21 +84,18 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
             ..Default::default()
         };
     }
-    let origins: Vec<Vec3> = set.splats.iter().map(|s| s.origin).collect();
-    let index = NeighborIndex::new(&origins);
+    let classes = RadiusClasses::new(set);
     let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
     let coeffs: Vec<[f64; 15]> = set.splats.iter().map(|s| s.coeffs_f64()).collect();
-    let rmax = set.splats.iter().map(|s| s.radius).fold(0.0f32, f32::max);
     let m = set.degree;
-    let (sum2, max, uncovered, phi) = points
-        .par_iter()
-        .map_init(Vec::<Neighbor>::new, |buf, p| {
-            index.within_into(*p, rmax * std::f32::consts::SQRT_2, buf);
-            let pd = p.as_dvec3();
-            let mut best = f64::INFINITY;
-            let mut delta = 0.0;
+    let point_error = |buf: &mut Vec<Neighbor>, p: &Vec3| -> PointError {
+        let pd = p.as_dvec3();
+        let mut best = f64::INFINITY;
+        let mut delta = 0.0;
+        for (rq, ids, index) in &classes.classes {
+            index.within_into(*p, *rq, buf);
             for nb in buf.iter() {
-                let j = nb.index as usize;
+                let j = ids[nb.index as usize] as usize;
                 let s = &set.splats[j];
                 let r = s.radius as f64;
                 let l = frames[j].to_local(pd);
@@ -72,16 +107,24 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
                 let h = s.h as f64;
                 delta += e * (-(nb.dist2 as f64) / (h * h)).exp();
             }
-            if best.is_finite() {
-                (best * best, best, 0usize, delta)
-            } else {
-                (0.0, 0.0, 1usize, 0.0)
-            }
+        }
+        if best.is_finite() {
+            (best * best, best, 0, delta)
+        } else {
+            (0.0, 0.0, 1, 0.0)
+        }
+    };
+    let add = |a: PointError, b: PointError| (a.0 + b.0, a.1.max(b.1), a.2 + b.2, a.3 + b.3);
+    let chunks: Vec<PointError> = points
+        .par_chunks(4096)
+        .map_init(Vec::<Neighbor>::new, |buf, chunk| {
+            chunk
+                .iter()
+                .map(|p| point_error(buf, p))
+                .fold((0.0, 0.0, 0, 0.0), add)
         })
-        .reduce(
-            || (0.0, 0.0, 0, 0.0),
-            |a, b| (a.0 + b.0, a.1.max(b.1), a.2 + b.2, a.3 + b.3),
-        );
+        .collect();
+    let (sum2, max, uncovered, phi) = chunks.into_iter().fold((0.0, 0.0, 0, 0.0), add);
     let covered = points.len() - uncovered;
     let rms = if covered > 0 {
         (sum2 / covered as f64).sqrt()

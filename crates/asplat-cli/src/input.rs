@@ -63,6 +63,47 @@ pub fn load(spec: &str) -> Result<Input> {
     })
 }
 
+/// One input file of a merged cloud, as `info` and `fit` report it.
+#[derive(Debug, Clone)]
+pub struct Part {
+    /// The file (or `synth:` spec).
+    pub spec: String,
+    /// Its format.
+    pub format: &'static str,
+    /// Points read (after dropping non-finite ones).
+    pub points: usize,
+    /// Points dropped for NaN / infinite coordinates.
+    pub dropped: usize,
+}
+
+/// The format of an input spec, in words.
+pub fn format_of(spec: &str) -> &'static str {
+    if spec.starts_with("synth:") {
+        return "synthetic";
+    }
+    asplat_io::kind_of_path(Path::new(spec)).map_or("unknown", |k| k.name())
+}
+
+/// Loads one or more point clouds and merges them (each placed by its own
+/// offset into the first one's frame; scans and sensors kept apart).
+pub fn load_clouds(specs: &[String]) -> Result<(PointCloud, Vec<Part>, u64)> {
+    let mut all = PointCloud::default();
+    let mut parts = Vec::new();
+    let mut bytes = 0;
+    for spec in specs {
+        let (c, dropped, b) = load_cloud(spec)?;
+        parts.push(Part {
+            spec: spec.clone(),
+            format: format_of(spec),
+            points: c.len(),
+            dropped,
+        });
+        bytes += b;
+        all.append(c);
+    }
+    Ok((all, parts, bytes))
+}
+
 /// Loads a point cloud, refusing splat files.
 pub fn load_cloud(spec: &str) -> Result<(PointCloud, usize, u64)> {
     let i = load(spec)?;

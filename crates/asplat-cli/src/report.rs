@@ -47,3 +47,32 @@ pub fn check_writable(path: &Path) -> Result<()> {
         Err(e) => bail!("{}: cannot write: {e}", path.display()),
     }
 }
+
+/// Refuses an output that is one of the inputs (the same file, also
+/// through links or another spelling of its path): fitting a scan onto
+/// itself would replace the user's data with splats.
+pub fn refuse_overwriting_inputs(output: &Path, inputs: &[String]) -> Result<()> {
+    let Ok(out) = std::fs::metadata(output) else {
+        return Ok(()); // the output does not exist yet
+    };
+    let same = |p: &str| -> bool {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt;
+            std::fs::metadata(p).is_ok_and(|m| m.dev() == out.dev() && m.ino() == out.ino())
+        }
+        #[cfg(not(unix))]
+        {
+            std::fs::canonicalize(p).ok() == std::fs::canonicalize(output).ok()
+        }
+    };
+    for i in inputs {
+        if same(i) {
+            bail!(
+                "{}: is also an input; refusing to replace it with splats (pass --force to allow)",
+                output.display()
+            );
+        }
+    }
+    Ok(())
+}

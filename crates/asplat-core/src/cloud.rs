@@ -1,5 +1,7 @@
-//! The in-memory point cloud (and optional triangle faces) that readers produce.
-use glam::Vec3;
+//! The in-memory point cloud (and optional triangle faces) that readers
+//! produce, with what scanners add: intensity, classification, where the
+//! sensors stood, and the offset that places re-centred coordinates back.
+use glam::{DVec3, Vec3};
 
 /// A point cloud: positions, optional normals and colours, optional faces.
 ///
@@ -15,6 +17,21 @@ pub struct PointCloud {
     pub colors: Option<Vec<[u8; 3]>>,
     /// Triangles (indices into `positions`), when the file had faces.
     pub faces: Vec<[u32; 3]>,
+    /// Added to every position to give the file's own coordinates: large
+    /// georeferenced coordinates are re-centred (in f64) before they are
+    /// rounded to f32.
+    pub offset: DVec3,
+    /// Per-point intensity (LAS, E57, PCD).
+    pub intensity: Option<Vec<u16>>,
+    /// Per-point classification (LAS).
+    pub classification: Option<Vec<u8>>,
+    /// Where each scan's sensor stood (in this cloud's frame).
+    pub sensors: Vec<Vec3>,
+    /// Per point, its scan's index into `sensors` (None: every point is of
+    /// scan 0, or there is no sensor).
+    pub scan: Option<Vec<u16>>,
+    /// The direction surfaces face on the whole (aerial LiDAR: up, +z).
+    pub up: Option<Vec3>,
 }
 
 impl PointCloud {
@@ -58,13 +75,7 @@ impl PointCloud {
                 next += 1;
             }
         }
-        retain_by(&mut self.positions, &keep);
-        if let Some(ns) = self.normals.as_mut() {
-            retain_by(ns, &keep);
-        }
-        if let Some(cs) = self.colors.as_mut() {
-            retain_by(cs, &keep);
-        }
+        self.retain_points(&keep);
         self.faces.retain(|f| f.iter().all(|&i| keep[i as usize]));
         for f in &mut self.faces {
             for i in f.iter_mut() {
@@ -72,6 +83,137 @@ impl PointCloud {
             }
         }
         dropped
+    }
+}
+
+impl PointCloud {
+    /// Keeps the points (and their attributes) where `keep` is true; the
+    /// caller mends the faces.
+    fn retain_points(&mut self, keep: &[bool]) {
+        retain_by(&mut self.positions, keep);
+        if let Some(v) = self.normals.as_mut() {
+            retain_by(v, keep);
+        }
+        if let Some(v) = self.colors.as_mut() {
+            retain_by(v, keep);
+        }
+        if let Some(v) = self.intensity.as_mut() {
+            retain_by(v, keep);
+        }
+        if let Some(v) = self.classification.as_mut() {
+            retain_by(v, keep);
+        }
+        if let Some(v) = self.scan.as_mut() {
+            retain_by(v, keep);
+        }
+    }
+
+    /// The points `idx` (in that order) with their attributes; no faces.
+    pub fn subset(&self, idx: &[u32]) -> PointCloud {
+        fn pick<T: Copy>(v: &Option<Vec<T>>, idx: &[u32]) -> Option<Vec<T>> {
+            v.as_ref()
+                .map(|v| idx.iter().map(|&i| v[i as usize]).collect())
+        }
+        PointCloud {
+            positions: idx.iter().map(|&i| self.positions[i as usize]).collect(),
+            normals: pick(&self.normals, idx),
+            colors: pick(&self.colors, idx),
+            faces: Vec::new(),
+            offset: self.offset,
+            intensity: pick(&self.intensity, idx),
+            classification: pick(&self.classification, idx),
+            sensors: self.sensors.clone(),
+            scan: pick(&self.scan, idx),
+            up: self.up,
+        }
+    }
+
+    /// Removes the points where `drop` is true (and the faces that use
+    /// them); returns how many went.
+    pub fn remove(&mut self, drop: &[bool]) -> usize {
+        let keep: Vec<bool> = drop.iter().map(|d| !d).collect();
+        let gone = drop.iter().filter(|d| **d).count();
+        if gone > 0 {
+            let mut remap = vec![u32::MAX; keep.len()];
+            let mut next = 0u32;
+            for (i, k) in keep.iter().enumerate() {
+                if *k {
+                    remap[i] = next;
+                    next += 1;
+                }
+            }
+            self.retain_points(&keep);
+            self.faces.retain(|f| f.iter().all(|&i| keep[i as usize]));
+            for f in &mut self.faces {
+                for i in f.iter_mut() {
+                    *i = remap[*i as usize];
+                }
+            }
+        }
+        gone
+    }
+
+    /// The sensor of point i, if the cloud knows one.
+    pub fn sensor_of(&self, i: usize) -> Option<Vec3> {
+        let s = self.scan.as_ref().map_or(0, |v| v[i] as usize);
+        self.sensors.get(s).copied()
+    }
+
+    /// Appends `other` (placed by its own offset into this cloud's frame);
+    /// attributes only one side has are filled (zero normals, grey,
+    /// intensity 0, class 0), faces re-indexed, scans renumbered.
+    pub fn append(&mut self, mut other: PointCloud) {
+        let n0 = self.len();
+        if n0 == 0 && self.sensors.is_empty() {
+            *self = other;
+            return;
+        }
+        let shift = (other.offset - self.offset).as_vec3();
+        for p in &mut other.positions {
+            *p += shift;
+        }
+        let n1 = other.len();
+        fn join<T: Copy>(a: &mut Option<Vec<T>>, b: Option<Vec<T>>, n0: usize, n1: usize, fill: T) {
+            match (a.as_mut(), b) {
+                (None, None) => {}
+                (Some(a), Some(b)) => a.extend(b),
+                (Some(a), None) => a.extend(std::iter::repeat_n(fill, n1)),
+                (None, Some(b)) => {
+                    let mut v = vec![fill; n0];
+                    v.extend(b);
+                    *a = Some(v);
+                }
+            }
+        }
+        // scans: this cloud's points keep theirs (scan 0 when unnumbered)
+        let base = self.sensors.len() as u16;
+        let mine = self.sensors.is_empty() && other.sensors.is_empty();
+        if !mine {
+            let theirs: Vec<u16> = match other.scan.take() {
+                Some(v) => v.into_iter().map(|s| s + base).collect(),
+                None if other.sensors.is_empty() => vec![u16::MAX; n1],
+                None => vec![base; n1],
+            };
+            if self.scan.is_none() {
+                let own = if self.sensors.is_empty() { u16::MAX } else { 0 };
+                self.scan = Some(vec![own; n0]);
+            }
+            if let Some(s) = self.scan.as_mut() {
+                s.extend(theirs);
+            }
+            self.sensors
+                .extend(other.sensors.iter().map(|s| *s + shift));
+        }
+        self.positions.extend(other.positions);
+        join(&mut self.normals, other.normals, n0, n1, Vec3::ZERO);
+        join(&mut self.colors, other.colors, n0, n1, [128, 128, 128]);
+        join(&mut self.intensity, other.intensity, n0, n1, 0);
+        join(&mut self.classification, other.classification, n0, n1, 0);
+        self.faces
+            .extend(other.faces.iter().map(|f| f.map(|i| i + n0 as u32)));
+        if self.up != other.up {
+            self.up = None;
+        }
     }
 }
 

@@ -58,10 +58,15 @@ impl RadiusClasses {
                     .iter()
                     .map(|&j| set.splats[j as usize].radius)
                     .fold(0.0f32, f32::max);
-                let origins: Vec<Vec3> = ids.iter().map(|&j| set.splats[j as usize].origin).collect();
+                let origins: Vec<Vec3> =
+                    ids.iter().map(|&j| set.splats[j as usize].origin).collect();
                 // a point in a disc's bounding cylinder (u² + v² ≤ R², |w| ≤ R)
                 // lies within √2 R of its origin
-                (rmax * std::f32::consts::SQRT_2 * 1.0001, ids, NeighborIndex::new(&origins))
+                (
+                    rmax * std::f32::consts::SQRT_2 * 1.0001,
+                    ids,
+                    NeighborIndex::new(&origins),
+                )
             })
             .collect();
         Self { classes }

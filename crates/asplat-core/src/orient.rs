@@ -36,6 +36,20 @@ pub fn orient_normals(
     stride: usize,
     reference: Option<&[Vec3]>,
 ) -> Vec<bool> {
+    orient_normals_with(positions, normals, graph, stride, reference, true)
+}
+
+/// [`orient_normals`], with the inside-out check only when `outward_check`:
+/// hints from a sensor or an up direction are trusted as they are (a room
+/// scanned from inside faces inward on purpose).
+pub fn orient_normals_with(
+    positions: &[Vec3],
+    normals: &mut [Vec3],
+    graph: &[u32],
+    stride: usize,
+    reference: Option<&[Vec3]>,
+    outward_check: bool,
+) -> Vec<bool> {
     let n = positions.len();
     let mut flipped = vec![false; n];
     let mut fixed = vec![false; n];
@@ -50,13 +64,15 @@ pub fn orient_normals(
             }
         }
         if fixed.iter().all(|f| *f) {
-            turn_outward_if_inside_out(positions, normals, &mut flipped);
+            if outward_check {
+                turn_outward_if_inside_out(positions, normals, &mut flipped);
+            }
             return flipped;
         }
     }
     let forest = spanning_forest(positions, normals, graph, stride);
     propagate(positions, normals, &fixed, &mut flipped, &forest);
-    if reference.is_some() {
+    if reference.is_some() && outward_check {
         turn_outward_if_inside_out(positions, normals, &mut flipped);
     }
     flipped

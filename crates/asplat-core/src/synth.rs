@@ -57,6 +57,7 @@ pub fn sphere(n: usize, radius: f64, seed: u64) -> PointCloud {
         normals: Some(dirs.iter().map(|d| d.as_vec3()).collect()),
         colors: None,
         faces: Vec::new(),
+        ..PointCloud::default()
     }
 }
 
@@ -100,6 +101,7 @@ pub fn blob(n: usize, seed: u64) -> PointCloud {
         normals: Some(nrm),
         colors: Some(col),
         faces: Vec::new(),
+        ..PointCloud::default()
     }
 }
 

@@ -1,7 +1,9 @@
 //! # asplat-io: files in and out
 //!
 //! * [`read_cloud`]: point clouds and meshes from PLY (ascii, binary LE/BE),
-//!   OBJ, XYZ, G3D IFS, or any of those inside a `.zip`;
+//!   OBJ, XYZ, G3D IFS, or any of those inside a `.zip`; scanner data from
+//!   LAS/LAZ ([`las`]), PCD ([`pcd`]), E57 ([`mod@e57`]) and registered range
+//!   scans (a scanalyze `.conf`, [`conf`]);
 //! * [`splatfile`]: the algebraic splat file (binary PLY), read and written;
 //! * [`read_any`]: either kind, told apart by content.
 //!
@@ -9,7 +11,12 @@
 //! through a temporary file and a rename, so no partial output is left.
 
 pub mod atomic;
+pub mod conf;
+pub mod e57;
 pub mod error;
+pub mod las;
+mod lzf;
+pub mod pcd;
 pub mod ply;
 pub mod png;
 pub mod points;
@@ -45,6 +52,44 @@ pub enum Kind {
     Ifs,
     /// ZIP archive holding one of the others
     Zip,
+    /// LAS or LAZ (ASPRS)
+    Las,
+    /// PCD (PCL)
+    Pcd,
+    /// E57 (ASTM)
+    E57,
+    /// Stanford scanalyze `.conf` (registered range scans)
+    Conf,
+}
+
+impl Kind {
+    /// The format's name, as `info` prints it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Ply => "PLY",
+            Kind::Obj => "OBJ",
+            Kind::Xyz => "XYZ",
+            Kind::Ifs => "IFS",
+            Kind::Zip => "ZIP",
+            Kind::Las => "LAS/LAZ",
+            Kind::Pcd => "PCD",
+            Kind::E57 => "E57",
+            Kind::Conf => "scanalyze .conf",
+        }
+    }
+}
+
+/// The format of `path` by its name and first bytes, if asplat reads it.
+pub fn kind_of_path(path: &Path) -> Option<Kind> {
+    let mut head = [0u8; 8];
+    let n = std::fs::File::open(path)
+        .and_then(|mut f| f.read(&mut head))
+        .unwrap_or(0);
+    let name = path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    kind_of(&name, &head[..n])
 }
 
 fn kind_of(name: &str, head: &[u8]) -> Option<Kind> {
@@ -58,7 +103,13 @@ fn kind_of(name: &str, head: &[u8]) -> Option<Kind> {
         "xyz" | "xyzn" | "xyzrgb" | "pts" | "txt" => Some(Kind::Xyz),
         "ifs" => Some(Kind::Ifs),
         "zip" => Some(Kind::Zip),
+        "las" | "laz" => Some(Kind::Las),
+        "pcd" => Some(Kind::Pcd),
+        "e57" => Some(Kind::E57),
+        "conf" => Some(Kind::Conf),
         _ if head.starts_with(b"ply") => Some(Kind::Ply),
+        _ if head.starts_with(b"LASF") => Some(Kind::Las),
+        _ if head.starts_with(b"ASTM-E57") => Some(Kind::E57),
         _ if head.starts_with(b"PK\x03\x04") => Some(Kind::Zip),
         _ if head.len() >= 7 && &head[4..7] == b"IFS" => Some(Kind::Ifs),
         _ => None,
@@ -78,9 +129,13 @@ fn read_kind<R: BufRead>(r: &mut R, path: &Path, kind: Kind) -> Result<Loaded> {
         Kind::Obj => Ok(Loaded::Points(points::read_obj(r, path)?)),
         Kind::Xyz => Ok(Loaded::Points(points::read_xyz(r, path)?)),
         Kind::Ifs => Ok(Loaded::Points(points::read_ifs(r, path)?)),
-        Kind::Zip => Err(IoError::format(
+        Kind::Pcd => Ok(Loaded::Points(pcd::read_pcd(r, path)?)),
+        Kind::Zip | Kind::Las | Kind::E57 | Kind::Conf => Err(IoError::format(
             path,
-            "nested zip archives are not supported",
+            format!(
+                "a {} file inside a zip archive is not supported",
+                kind.name()
+            ),
         )),
     }
 }
@@ -103,9 +158,15 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
     let kind = kind_of(&name, &head).ok_or_else(|| {
         IoError::format(
             path,
-            "unknown format (expected .ply, .obj, .xyz, .ifs, or a .zip of one)",
+            "unknown format (expected .ply, .obj, .xyz, .ifs, .las, .laz, .pcd, .e57, .conf, or a .zip of one)",
         )
     })?;
+    match kind {
+        Kind::Las => return Ok(Loaded::Points(las::read_las(path)?)),
+        Kind::E57 => return Ok(Loaded::Points(e57::read_e57(path)?)),
+        Kind::Conf => return Ok(Loaded::Points(conf::read_conf(path)?)),
+        _ => {}
+    }
     if kind != Kind::Zip {
         return read_kind(&mut r, path, kind);
     }

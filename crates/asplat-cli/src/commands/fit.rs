@@ -4,6 +4,7 @@ use crate::input;
 use crate::progress::Bars;
 use crate::report::check_writable;
 use anyhow::{bail, Context, Result};
+use asplat_core::pipeline::Orientation;
 use asplat_core::pipeline::DEFAULT_K;
 use asplat_core::select::Repulsion;
 use asplat_core::{FitConfig, Selection};
@@ -14,8 +15,10 @@ use std::time::Instant;
 #[derive(clap::Args, Debug)]
 #[command(group(clap::ArgGroup::new("selection").args(["quality", "count", "percent", "all"])))]
 pub struct FitArgs {
-    /// Input cloud: .ply, .obj, .xyz, .ifs, a .zip of one, or synth:NAME[:N].
-    pub input: String,
+    /// Input clouds (merged): .ply, .obj, .xyz, .ifs, .las, .laz, .pcd,
+    /// .e57, a scanalyze .conf, a .zip of one, or synth:NAME[:N].
+    #[arg(required = true, num_args = 1..)]
+    pub inputs: Vec<String>,
     /// Output splat file (binary PLY).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -52,6 +55,17 @@ pub struct FitArgs {
     /// Print one JSON object on stdout instead of the text summary.
     #[arg(long)]
     pub json: bool,
+    /// Keep every point (no statistical outlier removal).
+    #[arg(long)]
+    pub keep_outliers: bool,
+    /// Normal orientation: auto (file normals, else toward the sensor,
+    /// else up for aerial LiDAR, else the spanning tree), up, mst, or
+    /// toward X,Y,Z (file coordinates).
+    #[arg(long, default_value = "auto")]
+    pub orient: String,
+    /// Allow the output to replace one of the inputs.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Builds the library config from the arguments.
@@ -83,6 +97,9 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
         ..FitConfig::default()
     };
     cfg.lop.density_weights = a.wlop;
+    if a.keep_outliers {
+        cfg.outliers = None;
+    }
     if a.lipman {
         cfg.lop.repulsion = Repulsion::Lipman;
     }
@@ -94,27 +111,97 @@ pub fn run(a: FitArgs) -> Result<()> {
     let t_all = Instant::now();
     check_writable(&a.output)?;
     let t = Instant::now();
-    let (cloud, dropped, _bytes) = input::load_cloud(&a.input)?;
+    if !a.force {
+        crate::report::refuse_overwriting_inputs(&a.output, &a.inputs)?;
+    }
+    let (cloud, parts, _bytes) = input::load_clouds(&a.inputs)?;
+    let dropped: usize = parts.iter().map(|p| p.dropped).sum();
+    let spec = a.inputs.join(" ");
     let read = t.elapsed().as_secs_f64();
     if dropped > 0 {
         eprintln!(
             "asplat: warning: {}: dropped {dropped} points with NaN or infinite coordinates",
-            a.input
+            spec
         );
     }
-    let cfg = config(&a, cloud.len())?;
+    let mut cfg = config(&a, cloud.len())?;
+    cfg.orientation = orientation(&a.orient, cloud.offset)?;
+    check_range(&cloud, &spec)?;
     let bars = Bars::new(cloud.len(), a.json);
-    let s = fit_and_measure(&cloud, &cfg, &bars, !a.no_error).with_context(|| a.input.clone())?;
+    let s = fit_and_measure(&cloud, &cfg, &bars, !a.no_error).with_context(|| spec.clone())?;
+    check_splats(&s.out.splats, &spec)?;
     let t = Instant::now();
     asplat_io::write_splats(&a.output, &s.out.splats)?;
     let write = t.elapsed().as_secs_f64();
     let total = t_all.elapsed().as_secs_f64();
-    let v = summary_json(&a.input, &cloud, &cfg, &s, read, write, total, dropped);
+    let mut v = summary_json(&spec, &cloud, &cfg, &s, read, write, total, dropped);
+    v["inputs"] = parts
+        .iter()
+        .map(|p| serde_json::json!({"file": p.spec, "format": p.format, "points": p.points, "dropped_points": p.dropped}))
+        .collect();
     if a.json {
         println!("{}", serde_json::to_string(&v)?);
     } else {
         print_text(&v);
         println!("wrote {}", a.output.display());
+    }
+    Ok(())
+}
+
+/// Parses `--orient` (a `toward` point in file coordinates is moved into
+/// the cloud's re-centred frame).
+fn orientation(s: &str, offset: glam::DVec3) -> Result<Orientation> {
+    Ok(match s {
+        "auto" => Orientation::Auto,
+        "up" => Orientation::Up,
+        "mst" => Orientation::Mst,
+        _ => {
+            let p: Vec<f64> = s
+                .strip_prefix("toward")
+                .map(|r| r.trim_start_matches([' ', '=', ':']))
+                .unwrap_or("")
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<std::result::Result<_, _>>()
+                .unwrap_or_default();
+            if p.len() != 3 || !p.iter().all(|x| x.is_finite()) {
+                bail!("--orient {s}: expected auto, up, mst or toward X,Y,Z");
+            }
+            Orientation::Toward((glam::DVec3::new(p[0], p[1], p[2]) - offset).as_vec3())
+        }
+    })
+}
+
+/// Largest coordinate (after re-centring) a splat file holds safely: the
+/// renderers square lengths in f32, which overflows past about 1e19.
+const MAX_COORD: f32 = 1e15;
+
+/// Refuses clouds whose coordinates f32 splat files cannot hold.
+fn check_range(cloud: &asplat_core::PointCloud, spec: &str) -> Result<()> {
+    let (lo, hi) = cloud.bbox();
+    let m = lo.abs().max(hi.abs()).max_element();
+    if !(m <= MAX_COORD) {
+        bail!(
+            "{spec}: coordinates reach {m:e}, outside what f32 splat files can hold (|x| up to {MAX_COORD:e} after re-centring); scale the data first"
+        );
+    }
+    Ok(())
+}
+
+/// Every splat finite before the file is written (so every file asplat
+/// writes is one it reads back).
+fn check_splats(set: &asplat_core::SplatSet, spec: &str) -> Result<()> {
+    let bad = set.splats.iter().position(|s| {
+        !(s.origin.is_finite()
+            && s.normal.is_finite()
+            && s.u.is_finite()
+            && s.radius.is_finite()
+            && s.radius > 0.0
+            && s.h.is_finite()
+            && s.coeffs.iter().all(|c| c.is_finite()))
+    });
+    if let Some(i) = bad {
+        bail!("{spec}: splat {i} came out non-finite (the data's scale is outside what f32 can fit); no file written");
     }
     Ok(())
 }

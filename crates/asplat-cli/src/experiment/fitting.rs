@@ -28,7 +28,15 @@ pub fn fit_and_measure(
     let out = fit_cloud(cloud, cfg, bars)?;
     bars.finish();
     let t = Instant::now();
-    let error = measure.then(|| evaluate(&cloud.positions, &out.splats));
+    // the error is measured on the points the fit kept: the strays the
+    // outlier filter dropped are counted apart (`outlier_points`)
+    let error = measure.then(|| match &out.kept {
+        Some(k) => {
+            let kept: Vec<glam::Vec3> = k.iter().map(|&i| cloud.positions[i as usize]).collect();
+            evaluate(&kept, &out.splats)
+        }
+        None => evaluate(&cloud.positions, &out.splats),
+    });
     Ok(Summary {
         out,
         error,
@@ -83,8 +91,13 @@ pub fn summary_json(
         "degenerate_points": s.out.degenerate,
         "lowered_degree_splats": s.out.lowered_degree,
         "lop_iterations": s.out.lop_iterations,
+        "outlier_points": s.out.outliers,
+        "guarded_splats": s.out.guarded,
+        "max_radius_ratio": radius_ratio(&s.out.splats),
+        "offset": cloud.offset.to_array(),
         "seconds": {
             "read": read,
+            "outliers": s.out.times.outliers,
             "neighbors": s.out.times.neighbors,
             "fit": s.out.times.fit,
             "select": s.out.times.select,
@@ -101,6 +114,37 @@ pub fn summary_json(
         "diagonal": e.map(|e| e.diagonal),
         "peak_rss_bytes": peak_rss_bytes(),
     })
+}
+
+/// The largest ratio of a splat's radius to the median radius of its 8
+/// nearest splats (by origin): how much bigger than its surroundings the
+/// biggest disc stands.
+pub fn radius_ratio(set: &SplatSet) -> f64 {
+    use asplat_core::neighbors::NeighborIndex;
+    use rayon::prelude::*;
+    let origins: Vec<glam::Vec3> = set.splats.iter().map(|s| s.origin).collect();
+    if origins.len() < 3 {
+        return 1.0;
+    }
+    let index = NeighborIndex::new(&origins);
+    (0..origins.len())
+        .into_par_iter()
+        .map_init(Vec::new, |buf, i| {
+            index.knn_into(origins[i], 9, buf);
+            let mut r: Vec<f32> = buf
+                .iter()
+                .filter(|n| n.index as usize != i)
+                .map(|n| set.splats[n.index as usize].radius)
+                .collect();
+            r.sort_by(f32::total_cmp);
+            let med = r[r.len() / 2] as f64;
+            if med > 0.0 {
+                set.splats[i].radius as f64 / med
+            } else {
+                1.0
+            }
+        })
+        .reduce(|| 0.0, f64::max)
 }
 
 /// Prints the summary for people.

@@ -10,7 +10,12 @@
 //!    points, fitting the polynomial of every point that becomes a splat.
 mod lop_fit;
 mod order;
+pub mod orient_hint;
+pub mod outliers;
 pub mod stages;
+
+pub use orient_hint::Orientation;
+pub use outliers::OutlierFilter;
 
 use crate::cloud::PointCloud;
 use crate::error::CoreError;
@@ -52,7 +57,29 @@ pub struct FitConfig {
     pub seed: u64,
     /// LOP parameters (used by [`Selection::Count`]).
     pub lop: LopConfig,
+    /// Statistical outlier removal before the fit (None: keep every point).
+    pub outliers: Option<OutlierFilter>,
+    /// Where the normals' orientation comes from.
+    pub orientation: Orientation,
+    /// No splat's radius above this multiple of its neighbourhood's scale
+    /// (see [`RADIUS_GUARD`]); None: no guard.
+    pub radius_guard: Option<f64>,
 }
+
+/// The radius guard's multiple: a point whose own feature size h (of its
+/// k_normal neighbours) exceeds 3× the median h of those neighbours is a
+/// stray or sits at the rim of a gap; its splat's h, and so its disc and
+/// discard radius, is scaled down to that bound. On an even surface the
+/// ratio stays near 1 (the shared models: under 2 at 99.9 % of the points),
+/// so the guard only acts where one point would otherwise stand for a far
+/// larger area than its neighbours do. The discard radius shrinks with the
+/// disc, so the selection stays hole free.
+pub const RADIUS_GUARD: f64 = 3.0;
+
+/// After the selection, no disc's radius exceeds this multiple of the
+/// median radius of its 8 nearest splats (a guard on the stored radius,
+/// where [`RADIUS_GUARD`] acts on the feature size before the selection).
+pub const RADIUS_CLAMP: f64 = 4.0;
 
 /// Default neighbourhood size of a splat's fit.
 ///
@@ -70,6 +97,13 @@ pub const DEFAULT_K: usize = 100;
 /// before its neighbourhood is halved (see the pipeline's splat fit).
 pub const ADAPT_RESIDUAL: f64 = 0.05;
 
+/// A residual below this multiple of the cloud's noise level is noise, not
+/// detail: the support is not halved for it (see [`stages::Fit`]'s noise
+/// estimate). 2σ: the residual of a fit that follows the surface exactly
+/// is about σ, so halving the support for anything under 2σ would chase
+/// noise.
+pub const NOISE_RESIDUAL: f64 = 2.0;
+
 /// Default neighbourhood size of the per-point normals (as PCL, CGAL and
 /// Open3D use for normal estimation).
 pub const DEFAULT_K_NORMAL: usize = 16;
@@ -83,6 +117,9 @@ impl Default for FitConfig {
             selection: Selection::HoleFree { quality: 1.0 },
             seed: 0,
             lop: LopConfig::default(),
+            outliers: Some(OutlierFilter::default()),
+            orientation: Orientation::Auto,
+            radius_guard: Some(RADIUS_GUARD),
         }
     }
 }
@@ -115,7 +152,9 @@ impl FitConfig {
 /// Seconds spent in each stage.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StageTimes {
-    /// kd-tree and k-nearest-neighbour queries.
+    /// The outlier filter.
+    pub outliers: f64,
+    /// k-nearest-neighbour queries.
     pub neighbors: f64,
     /// Planes, orientation, polynomials.
     pub fit: f64,
@@ -142,6 +181,12 @@ pub struct FitOutput {
     pub lop_points: Option<Vec<Vec3>>,
     /// Seconds of the LOP iterations alone (count selection only).
     pub lop_seconds: Option<f64>,
+    /// Points dropped as strays by the outlier filter.
+    pub outliers: usize,
+    /// The input points the fit kept (indices; None: all of them).
+    pub kept: Option<Vec<u32>>,
+    /// Splats whose radius the radius guard reduced.
+    pub guarded: usize,
 }
 
 /// Per-point plane fits, compact: normal, offset of o along n, h.
@@ -218,7 +263,36 @@ pub fn fit_cloud(
 ) -> Result<FitOutput, CoreError> {
     cfg.validate()?;
     validate_cloud(&cloud.positions, cfg.k.min(cfg.k_normal).max(3))?;
+    let t = std::time::Instant::now();
+    let filtered;
+    let mut kept_idx = None;
+    let (cloud, outliers) = match &cfg.outliers {
+        Some(f) => {
+            let drop = outliers::statistical_outliers(&cloud.positions, f);
+            let keep: Vec<u32> = (0..cloud.len() as u32)
+                .filter(|&i| !drop[i as usize])
+                .collect();
+            let gone = cloud.len() - keep.len();
+            if gone == 0 {
+                (cloud, 0)
+            } else {
+                filtered = PointCloud {
+                    faces: Vec::new(),
+                    ..cloud.subset(&keep)
+                };
+                validate_cloud(&filtered.positions, cfg.k.min(cfg.k_normal).max(3))?;
+                kept_idx = Some(keep);
+                (&filtered, gone)
+            }
+        }
+        None => (cloud, 0),
+    };
+    let outlier_seconds = t.elapsed().as_secs_f64();
     let mut fit = Fit::neighbors(cloud, cfg, progress);
     fit.planes(progress)?;
-    fit.select(progress)
+    let mut out = fit.select(progress)?;
+    out.outliers = outliers;
+    out.kept = kept_idx;
+    out.times.outliers = outlier_seconds;
+    Ok(out)
 }

@@ -26,18 +26,6 @@ pub(super) fn spatial_sort(cloud: &PointCloud) -> (PointCloud, Vec<u32>) {
         .collect();
     keyed.par_sort_unstable();
     let perm: Vec<u32> = keyed.into_iter().map(|k| k.1).collect();
-    let pick = |i: &u32| *i as usize;
-    let sorted = PointCloud {
-        positions: perm.iter().map(|i| cloud.positions[pick(i)]).collect(),
-        normals: cloud
-            .normals
-            .as_ref()
-            .map(|v| perm.iter().map(|i| v[pick(i)]).collect()),
-        colors: cloud
-            .colors
-            .as_ref()
-            .map(|v| perm.iter().map(|i| v[pick(i)]).collect()),
-        faces: Vec::new(),
-    };
+    let sorted = cloud.subset(&perm);
     (sorted, perm)
 }

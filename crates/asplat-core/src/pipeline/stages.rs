@@ -2,13 +2,16 @@
 //! method, timed into [`StageTimes`], so each can be measured and replaced
 //! on its own.
 use super::order::spatial_sort;
-use super::{FitConfig, FitOutput, PointFrames, Progress, Selection, StageTimes, ADAPT_RESIDUAL};
+use super::{
+    FitConfig, FitOutput, PointFrames, Progress, Selection, StageTimes, ADAPT_RESIDUAL,
+    NOISE_RESIDUAL,
+};
 use crate::cloud::PointCloud;
 use crate::error::CoreError;
 use crate::frame::Frame;
 use crate::mls::{self, PolyFit};
 use crate::neighbors::{Neighbor, NeighborIndex};
-use crate::orient::orient_normals;
+use crate::orient::orient_normals_with;
 use crate::poly::MAX_COEFFS;
 use crate::select::{lop_project, select_hole_free, HoleFreeConfig, LopConfig};
 use crate::splat::{Splat, SplatSet};
@@ -34,6 +37,10 @@ pub struct Fit<'a> {
     /// neighbours coincide with it)
     nn_dist: Vec<f32>,
     spacing: f64,
+    /// the noise level σ: the median RMS distance of a point's k_normal
+    /// neighbours from its plane (an over-estimate on curved clean data,
+    /// where it is small anyway)
+    noise: f64,
     degenerate: usize,
     times: StageTimes,
 }
@@ -44,6 +51,8 @@ struct SplatFit {
     h: f64,
     poly: PolyFit,
     color: [u8; 3],
+    /// the radius guard reduced h
+    guarded: bool,
 }
 
 /// A splat of frame, h, radius, polynomial and colour, in f32.
@@ -98,6 +107,7 @@ impl<'a> Fit<'a> {
             },
             nn_dist: Vec::new(),
             spacing: 0.0,
+            noise: 0.0,
             degenerate: 0,
             times,
             cloud,
@@ -119,18 +129,32 @@ impl<'a> Fit<'a> {
         let n = self.cloud.len();
         progress.start("planes", n as u64);
         let pos = &self.cloud.positions;
-        let planes: Vec<(DVec3, f64, f64)> = (0..n)
+        let planes: Vec<(DVec3, f64, f64, f32)> = (0..n)
             .into_par_iter()
             .map_init(Vec::new, |buf: &mut Vec<DVec3>, i| {
                 buf.clear();
                 buf.extend(self.row(i).map(|j| pos[j].as_dvec3()));
                 let p = pos[i].as_dvec3();
                 match mls::fit_plane(p, buf) {
-                    Some(pl) => (pl.frame.n, pl.frame.n.dot(p - pl.frame.origin), pl.h),
-                    None => (DVec3::ZERO, 0.0, 0.0),
+                    Some(pl) => {
+                        let (n, o) = (pl.frame.n, pl.frame.origin);
+                        let r2 = buf.iter().map(|q| n.dot(*q - o).powi(2)).sum::<f64>();
+                        let rms = (r2 / buf.len().max(1) as f64).sqrt() as f32;
+                        (n, n.dot(p - o), pl.h, rms)
+                    }
+                    None => (DVec3::ZERO, 0.0, 0.0, f32::NAN),
                 }
             })
             .collect();
+        let mut rms: Vec<f32> = planes
+            .iter()
+            .map(|p| p.3)
+            .filter(|r| r.is_finite())
+            .collect();
+        if !rms.is_empty() {
+            let mid = rms.len() / 2;
+            self.noise = *rms.select_nth_unstable_by(mid, f32::total_cmp).1 as f64;
+        }
         let mut normals: Vec<_> = planes.iter().map(|p| p.0.as_vec3()).collect();
         let mut offsets: Vec<f32> = planes.iter().map(|p| p.1 as f32).collect();
         let h: Vec<f32> = planes.iter().map(|p| p.2 as f32).collect();
@@ -139,12 +163,14 @@ impl<'a> Fit<'a> {
         if self.degenerate == n {
             return Err(CoreError::Collinear(n));
         }
-        let flipped = orient_normals(
+        let hint = super::orient_hint::reference(&self.cloud, &normals, self.cfg.orientation);
+        let flipped = orient_normals_with(
             pos,
             &mut normals,
             &self.knn,
             self.stride,
-            self.cloud.normals.as_deref(),
+            hint.as_ref().map(|h| h.0.as_slice()),
+            hint.as_ref().is_some_and(|h| h.1),
         );
         for (o, f) in offsets.iter_mut().zip(flipped) {
             if f {
@@ -257,18 +283,51 @@ impl<'a> Fit<'a> {
             // planes (degree 1) keep the paper's fixed support: a plane's
             // residual over a curved neighbourhood is large by nature, and
             // its splat size is what s is for
-            if cfg.degree < 2 || fit.rms <= ADAPT_RESIDUAL * h || smaller >= k_try {
+            let detail = fit.rms > ADAPT_RESIDUAL * h && fit.rms > NOISE_RESIDUAL * self.noise;
+            if cfg.degree < 2 || !detail || smaller >= k_try {
                 break (frame, h, fit);
             }
             k_try = smaller;
         };
         let color = self.color_at(p, h, nb, buf);
+        let guard = self.radius_guard(i);
         Some(SplatFit {
             frame,
-            h,
+            h: h * guard,
             poly,
             color,
+            guarded: guard < 1.0,
         })
+    }
+
+    /// The radius guard's factor at point i (1 where it does not act): its
+    /// own h over [`super::RADIUS_GUARD`] times the median h of its
+    /// neighbours, when that exceeds one.
+    fn radius_guard(&self, i: usize) -> f64 {
+        let Some(g) = self.cfg.radius_guard else {
+            return 1.0;
+        };
+        let hi = self.frames.h[i] as f64;
+        if hi <= 0.0 {
+            return 1.0;
+        }
+        let mut hs: Vec<f32> = self
+            .row(i)
+            .filter(|&j| j != i)
+            .map(|j| self.frames.h[j])
+            .filter(|h| *h > 0.0)
+            .collect();
+        if hs.is_empty() {
+            return 1.0;
+        }
+        let mid = hs.len() / 2;
+        let (_, med, _) = hs.select_nth_unstable_by(mid, f32::total_cmp);
+        let bound = g * *med as f64;
+        if hi > bound {
+            bound / hi
+        } else {
+            1.0
+        }
     }
 
     /// The plane and h of the splat at i over `buf` (support `k_try`): the
@@ -313,20 +372,22 @@ impl<'a> Fit<'a> {
     /// Stage 3: the selection, and the polynomials of the chosen points.
     pub fn select(mut self, progress: &dyn Progress) -> Result<FitOutput, CoreError> {
         let t2 = Instant::now();
-        let (splats, lowered, lop) = match self.cfg.selection {
+        let (splats, lowered, guarded, lop) = match self.cfg.selection {
             Selection::HoleFree { quality } => {
-                let (s, l) = self.select_hole_free(quality, progress);
-                (s, l, None)
+                let (s, l, g) = self.select_hole_free(quality, progress);
+                (s, l, g, None)
             }
             Selection::All => {
-                let (s, l) = self.select_all(progress);
-                (s, l, None)
+                let (s, l, g) = self.select_all(progress);
+                (s, l, g, None)
             }
             Selection::Count(m) => {
                 let (s, l, lop) = self.select_count(m, progress);
-                (s, l, Some(lop))
+                (s, l, 0, Some(lop))
             }
         };
+        let mut splats = splats;
+        let guarded = guarded + clamp_to_neighbours(&mut splats, super::RADIUS_CLAMP);
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
         if splats.is_empty() {
@@ -349,11 +410,18 @@ impl<'a> Fit<'a> {
             lop_iterations,
             lop_points,
             lop_seconds,
+            outliers: 0,
+            kept: None,
+            guarded,
         })
     }
 
     /// Hole-free selection with quality s (paper §2.3.2).
-    fn select_hole_free(&self, quality: f64, progress: &dyn Progress) -> (Vec<Splat>, usize) {
+    fn select_hole_free(
+        &self,
+        quality: f64,
+        progress: &dyn Progress,
+    ) -> (Vec<Splat>, usize, usize) {
         progress.start("select", 0);
         let hf = HoleFreeConfig {
             quality,
@@ -362,9 +430,11 @@ impl<'a> Fit<'a> {
         let (mut nb, mut buf) = (Vec::new(), Vec::new());
         let mut colors = Vec::new();
         let pos = &self.cloud.positions;
+        let mut guarded = 0;
         let chosen = select_hole_free(pos, &self.frames.normals, &self.index, &hf, |i| {
             let f = self.splat_at(i, &mut nb, &mut buf)?;
             colors.push(f.color);
+            guarded += f.guarded as usize;
             Some((f.frame, f.h, f.poly))
         });
         let lowered = chosen
@@ -379,14 +449,14 @@ impl<'a> Fit<'a> {
                 make_splat(&s.frame, s.h, r, &s.poly, c)
             })
             .collect();
-        (splats, lowered)
+        (splats, lowered, guarded)
     }
 
     /// Every point a splat, R = h (plus the local spacing), in input order.
-    fn select_all(&self, progress: &dyn Progress) -> (Vec<Splat>, usize) {
+    fn select_all(&self, progress: &dyn Progress) -> (Vec<Splat>, usize, usize) {
         let n = self.cloud.len();
         progress.start("fit", n as u64);
-        let out: Vec<Option<(Splat, bool)>> = (0..n)
+        let out: Vec<Option<(Splat, bool, bool)>> = (0..n)
             .into_par_iter()
             .map_init(
                 || (Vec::new(), Vec::new()),
@@ -397,16 +467,18 @@ impl<'a> Fit<'a> {
                     Some((
                         make_splat(&f.frame, f.h, r, &f.poly, f.color),
                         f.poly.degree < self.cfg.degree,
+                        f.guarded,
                     ))
                 },
             )
             .collect();
         let lowered = out.iter().flatten().filter(|s| s.1).count();
+        let guarded = out.iter().flatten().filter(|s| s.2).count();
         let mut orig: Vec<Option<Splat>> = vec![None; n];
         for (s, o) in out.into_iter().zip(&self.perm) {
             orig[*o as usize] = s.map(|s| s.0);
         }
-        (orig.into_iter().flatten().collect(), lowered)
+        (orig.into_iter().flatten().collect(), lowered, guarded)
     }
 
     /// Exactly M splats placed by LOP (paper §2.3.3).
@@ -432,6 +504,38 @@ impl<'a> Fit<'a> {
         );
         (s, low, run)
     }
+}
+
+/// The radius clamp: no disc's radius above `limit` times the median
+/// radius of its 8 nearest splats (by origin), so no splat stands far
+/// bigger than its surroundings; returns how many were clamped.
+fn clamp_to_neighbours(splats: &mut [Splat], limit: f64) -> usize {
+    if splats.len() < 9 {
+        return 0;
+    }
+    let origins: Vec<glam::Vec3> = splats.iter().map(|s| s.origin).collect();
+    let index = NeighborIndex::new(&origins);
+    let caps: Vec<f32> = (0..splats.len())
+        .into_par_iter()
+        .map_init(Vec::new, |buf, i| {
+            index.knn_into(origins[i], 9, buf);
+            let mut r: Vec<f32> = buf
+                .iter()
+                .filter(|n| n.index as usize != i)
+                .map(|n| splats[n.index as usize].radius)
+                .collect();
+            r.sort_by(f32::total_cmp);
+            (limit as f32) * r[r.len() / 2]
+        })
+        .collect();
+    let mut n = 0;
+    for (s, cap) in splats.iter_mut().zip(caps) {
+        if s.radius > cap {
+            s.radius = cap;
+            n += 1;
+        }
+    }
+    n
 }
 
 /// What the LOP iterations gave.

@@ -1,0 +1,96 @@
+//! Statistical outlier removal, as PCL's `StatisticalOutlierRemoval`: a
+//! point whose mean distance to its k nearest neighbours exceeds μ + α·σ
+//! of that figure over the whole cloud is a stray (a reflection, a mixed
+//! pixel at a depth edge, dust) and is dropped before the fit, so it never
+//! becomes a splat of its own. Unlike PCL, a point must also stand beyond
+//! β times the *median* of the figure: a real scan's sparse rims give the
+//! distribution a long tail that moves μ + α·σ into genuine data (on the
+//! clean bunny μ + 3σ alone drops 1.5 % of the points), while a stray
+//! stands several spacings off.
+use crate::neighbors::{all_knn, NeighborIndex};
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// Parameters of the outlier filter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutlierFilter {
+    /// Neighbours of each point's mean distance.
+    pub k: usize,
+    /// Points beyond μ + α·σ are strays. PCL's tutorial uses α = 1 with
+    /// k = 50, which drops 5–15 % of the genuine points of a real scan
+    /// (every sparse rim); α = 3 keeps those and still drops the strays
+    /// that stand several spacings off the surface.
+    pub alpha: f64,
+    /// And beyond β times the median of the mean distances.
+    pub beta: f64,
+}
+
+impl Default for OutlierFilter {
+    fn default() -> Self {
+        Self {
+            k: 16,
+            alpha: 3.0,
+            beta: 3.0,
+        }
+    }
+}
+
+/// Which points are strays (true = drop).
+pub fn statistical_outliers(positions: &[Vec3], f: &OutlierFilter) -> Vec<bool> {
+    let n = positions.len();
+    let k = (f.k + 1).min(n);
+    if n < 3 || k < 2 {
+        return vec![false; n];
+    }
+    let index = NeighborIndex::new(positions);
+    let knn = all_knn(positions, &index, k);
+    let mean: Vec<f64> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let row = &knn[i * k..(i + 1) * k];
+            let (s, c) = row
+                .iter()
+                .filter(|&&j| j != u32::MAX && j as usize != i)
+                .fold((0.0f64, 0usize), |(s, c), &j| {
+                    (
+                        s + (positions[j as usize] - positions[i]).length() as f64,
+                        c + 1,
+                    )
+                });
+            if c > 0 {
+                s / c as f64
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mu = mean.iter().sum::<f64>() / n as f64;
+    let var = mean.iter().map(|d| (d - mu) * (d - mu)).sum::<f64>() / n as f64;
+    let mut sorted = mean.clone();
+    let mid = n / 2;
+    let (_, med, _) = sorted.select_nth_unstable_by(mid, f64::total_cmp);
+    let limit = (mu + f.alpha * var.sqrt()).max(f.beta * *med);
+    mean.iter().map(|d| *d > limit).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strays_off_a_plane_are_found_and_the_plane_kept() {
+        let mut rng = crate::testing::Rng::new(3);
+        let mut pts: Vec<Vec3> = (0..4000)
+            .map(|_| Vec3::new(rng.next_f64() as f32, rng.next_f64() as f32, 0.0))
+            .collect();
+        // 20 strays 0.2–0.5 off the plane (the spacing is about 0.008)
+        for i in 0..20 {
+            let t = i as f32 / 20.0;
+            pts.push(Vec3::new(t, 1.0 - t, 0.2 + 0.3 * t));
+        }
+        let drop = statistical_outliers(&pts, &OutlierFilter::default());
+        assert!(drop[4000..].iter().all(|d| *d), "every stray dropped");
+        let lost = drop[..4000].iter().filter(|d| **d).count();
+        assert!(lost <= 8, "{lost} plane points dropped");
+    }
+}

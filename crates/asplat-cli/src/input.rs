@@ -31,8 +31,12 @@ pub fn synthetic(spec: &str) -> Option<Result<PointCloud>> {
             synth::blob(n.unwrap_or(60_000), 2).positions,
         )),
         "thin" => Ok(synth::thin_plate(n.map_or(0.012, |s| 1.0 / s as f64), 0.018, 3).0),
+        // simulated range scans with known truth (synth::ScanSim::default():
+        // noise 0.5 spacing, 1 % strays, 3 scans misregistered by 0.3 spacing)
+        "scan-sphere" => Ok(synth::scanned(synth::Star::Sphere, n.unwrap_or(60_000), &synth::ScanSim::default(), 4).0),
+        "scan-blob" => Ok(synth::scanned(synth::Star::Blob, n.unwrap_or(60_000), &synth::ScanSim::default(), 4).0),
         _ => Err(anyhow::anyhow!(
-            "{spec}: unknown synthetic model (sphere, blob, blob-bare, thin)"
+            "{spec}: unknown synthetic model (sphere, blob, blob-bare, thin, scan-sphere, scan-blob)"
         )),
     })
 }

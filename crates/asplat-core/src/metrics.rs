@@ -147,3 +147,22 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
         diagonal,
     }
 }
+
+/// Points on every patch inside its disc: the centre, then `rings` rings
+/// of `spokes` points at radii R·k/rings (the other side of the error:
+/// surface → data, where [`evaluate`] measures data → surface).
+pub fn surface_samples(set: &SplatSet, rings: usize, spokes: usize) -> Vec<glam::DVec3> {
+    let mut out = Vec::with_capacity(set.len() * (1 + rings * spokes));
+    for s in &set.splats {
+        let r = s.radius as f64;
+        out.push(s.surface_point(set.degree, 0.0, 0.0));
+        for k in 1..=rings {
+            let rr = r * k as f64 / rings as f64;
+            for a in 0..spokes {
+                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / spokes as f64;
+                out.push(s.surface_point(set.degree, rr * t.cos(), rr * t.sin()));
+            }
+        }
+    }
+    out
+}

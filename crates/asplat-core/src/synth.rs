@@ -163,3 +163,145 @@ pub fn height_field(side: usize, f: impl Fn(f64, f64) -> f64, seed: u64) -> Poin
     }
     PointCloud::from_positions(pos)
 }
+
+/// A star-shaped surface with known truth: p = d · ρ(d) for unit d.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Star {
+    /// The unit sphere.
+    Sphere,
+    /// The blob of [`blob_radius`].
+    Blob,
+}
+
+impl Star {
+    /// ρ(d) for a unit direction d.
+    pub fn radius(self, d: DVec3) -> f64 {
+        match self {
+            Star::Sphere => 1.0,
+            Star::Blob => blob_radius(d),
+        }
+    }
+
+    /// Distance of p from the surface, to first order: |f(p)| / |∇f(p)|
+    /// with f(p) = |p| − ρ(p/|p|) (exact for the sphere).
+    pub fn distance(self, p: DVec3) -> f64 {
+        let f = |q: DVec3| q.length() - self.radius(q.normalize_or_zero());
+        let e = 1e-6;
+        let g = DVec3::new(
+            f(p + DVec3::X * e) - f(p - DVec3::X * e),
+            f(p + DVec3::Y * e) - f(p - DVec3::Y * e),
+            f(p + DVec3::Z * e) - f(p - DVec3::Z * e),
+        ) / (2.0 * e);
+        f(p).abs() / g.length().max(1e-9)
+    }
+
+    /// The surface as a triangle mesh of a `2m × m` longitude–latitude grid.
+    pub fn mesh(self, m: usize) -> PointCloud {
+        let (nu, nv) = (2 * m, m);
+        let mut pos = Vec::with_capacity((nu + 1) * (nv + 1));
+        for j in 0..=nv {
+            let th = std::f64::consts::PI * j as f64 / nv as f64;
+            for i in 0..=nu {
+                let ph = std::f64::consts::TAU * i as f64 / nu as f64;
+                let d = DVec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin());
+                pos.push((d * self.radius(d)).as_vec3());
+            }
+        }
+        let mut faces = Vec::with_capacity(2 * nu * nv);
+        let at = |i: usize, j: usize| (j * (nu + 1) + i) as u32;
+        for j in 0..nv {
+            for i in 0..nu {
+                faces.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                faces.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+            }
+        }
+        PointCloud {
+            positions: pos,
+            faces,
+            ..PointCloud::default()
+        }
+    }
+}
+
+/// How [`scanned`] degrades the samples, in units of the sample spacing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScanSim {
+    /// Overlapping range scans, each from its own side.
+    pub scans: usize,
+    /// σ of the Gaussian noise.
+    pub noise: f64,
+    /// Fraction of the points that are strays.
+    pub outliers: f64,
+    /// Strays stand 2 to this many spacings off the surface.
+    pub reach: f64,
+    /// Each scan after the first is moved rigidly by about this much.
+    pub misregistration: f64,
+}
+
+impl Default for ScanSim {
+    /// The case of the project's target: noise 0.5 spacing, 1 % strays up
+    /// to 10 spacings away, 3 scans misregistered by 0.3 spacing.
+    fn default() -> Self {
+        Self {
+            scans: 3,
+            noise: 0.5,
+            outliers: 0.01,
+            reach: 10.0,
+            misregistration: 0.3,
+        }
+    }
+}
+
+/// Simulated overlapping range scans of `star`, about `n` points in all:
+/// scan k samples the part of the surface its sensor (3 units out, in its
+/// own direction) sees, with noise, strays and its own small rigid
+/// misregistration. The cloud records each scan's sensor and its points'
+/// scan. Returns the cloud and the sample spacing of one scan.
+pub fn scanned(star: Star, n: usize, sim: &ScanSim, seed: u64) -> (PointCloud, f64) {
+    let mut rng = SplitMix::new(seed);
+    let scans = sim.scans.max(1);
+    // each scan sees about half the surface: 2n/scans samples over the sphere
+    let per = (2 * n / scans).max(8);
+    let spacing = (4.0 * std::f64::consts::PI / per as f64).sqrt();
+    let gauss = |rng: &mut SplitMix| {
+        let (a, b) = (rng.next_f64().max(1e-300), rng.next_f64());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    };
+    let g3 = |rng: &mut SplitMix| DVec3::new(gauss(rng), gauss(rng), gauss(rng));
+    let mut cloud = PointCloud::default();
+    let mut scan_of = Vec::new();
+    let dirs = fibonacci_sphere(scans.max(2), 0.0, seed ^ 0x5eed);
+    for k in 0..scans {
+        let view = dirs[k];
+        let sensor = view * 3.0;
+        // the scan's misregistration: a small rotation and translation
+        let m = if k == 0 {
+            0.0
+        } else {
+            sim.misregistration * spacing
+        };
+        let axis = g3(&mut rng).normalize_or(DVec3::X);
+        let rot = glam::DQuat::from_axis_angle(axis, 0.5 * m);
+        let shift = g3(&mut rng).normalize_or(DVec3::Y) * (0.5 * m);
+        let place = |p: DVec3| rot * p + shift;
+        for d in fibonacci_sphere(per, 0.3, seed.wrapping_add(k as u64 * 7919)) {
+            let p = d * star.radius(d);
+            // seen from the sensor: facing it, not too grazing
+            if (sensor - p).normalize().dot(d) < 0.15 {
+                continue;
+            }
+            let noisy = p + g3(&mut rng) * (sim.noise * spacing);
+            let q = if rng.next_f64() < sim.outliers {
+                let dir = g3(&mut rng).normalize_or(DVec3::Z);
+                p + dir * (2.0 + (sim.reach - 2.0).max(0.0) * rng.next_f64()) * spacing
+            } else {
+                noisy
+            };
+            cloud.positions.push(place(q).as_vec3());
+            scan_of.push(k as u16);
+        }
+        cloud.sensors.push(place(sensor).as_vec3());
+    }
+    cloud.scan = Some(scan_of);
+    (cloud, spacing)
+}

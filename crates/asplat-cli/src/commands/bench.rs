@@ -141,6 +141,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
             report.insert(key.into(), f(&b)?);
         }
     }
+    if want("synth-truth") {
+        report.insert("synth_truth".into(), truth_table(&say)?);
+    }
     if want("gpu") {
         report.insert("gpu".into(), gpu_table(&dir, a.reps.max(10), &say)?);
     }
@@ -350,6 +353,67 @@ fn bench_render_scaling(b: &Bench) -> Result<Value> {
                 st.tests as f64 / 1e6
             ));
         rows.push(json!({"size": size, "ms": med * 1e3, "covered_pixels": st.covered_pixels, "tests": st.tests}));
+    }
+    Ok(Value::Array(rows))
+}
+
+/// `synth-truth`: simulated overlapping range scans of a sphere and of the
+/// blob (noise σ = 0.5 spacing, 1 % strays up to 10 spacings away, 3 scans
+/// misregistered by 0.3 spacing) fitted with the defaults, measured against
+/// the true surface: splats %, RMS and max distance of the splat surface
+/// (every patch sampled inside its disc) to the truth, in units of σ, and
+/// PSNR against the true surface's mesh (the part the scans saw) from the
+/// three views.
+fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
+    use asplat_core::synth::{scanned, ScanSim, Star};
+    let sim = ScanSim::default();
+    let mut rows = Vec::new();
+    say("synth-truth  surface | points | splats % | outliers dropped | RMS / σ | max / σ | PSNR views (dB) vs the true mesh".into());
+    for (name, star) in [("sphere", Star::Sphere), ("blob", Star::Blob)] {
+        let (cloud, spacing) = scanned(star, 60_000, &sim, 4);
+        let sigma = sim.noise * spacing;
+        let out = fit_cloud(&cloud, &FitConfig::default(), &NoProgress)?;
+        let samples = asplat_core::metrics::surface_samples(&out.splats, 3, 12);
+        let d: Vec<f64> = samples.iter().map(|p| star.distance(*p)).collect();
+        let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+        let max = d.iter().cloned().fold(0.0, f64::max);
+        // the truth the scans saw: the mesh's faces some sensor faces
+        let mut mesh = star.mesh(256);
+        let seen = |f: &[u32; 3]| {
+            let c = f
+                .iter()
+                .map(|&i| mesh.positions[i as usize])
+                .sum::<glam::Vec3>()
+                / 3.0;
+            cloud
+                .sensors
+                .iter()
+                .any(|s| (*s - c).normalize_or_zero().dot(c.normalize_or_zero()) >= 0.15)
+        };
+        let faces: Vec<[u32; 3]> = mesh.faces.iter().copied().filter(|f| seen(f)).collect();
+        mesh.faces = faces;
+        let bb = mesh.bbox();
+        let refs = mesh_pictures(&mesh, bb, &VIEWS);
+        let mut r = SplatRenderer::new(&out.splats);
+        let mut img = Image::default();
+        let mut psnr = Vec::new();
+        for (k, &v) in VIEWS.iter().enumerate() {
+            r.render(&camera(bb, v, 512, 512), &RenderConfig::default(), &mut img);
+            psnr.push(compare(&refs[k].rgb, &img.rgb, 512, 512)?.psnr);
+        }
+        let pct = 100.0 * out.splats.len() as f64 / cloud.len() as f64;
+        say(format!(
+            "synth-truth  {name} | {} | {pct:.2} | {} | {:.3} | {:.2} | {:.1} / {:.1} / {:.1}",
+            cloud.len(),
+            out.outliers,
+            rms / sigma,
+            max / sigma,
+            psnr[0],
+            psnr[1],
+            psnr[2]
+        ));
+        rows.push(json!({"surface": name, "points": cloud.len(), "splats": out.splats.len(), "percent": pct,
+            "outliers": out.outliers, "sigma": sigma, "rms_over_sigma": rms / sigma, "max_over_sigma": max / sigma, "psnr": psnr}));
     }
     Ok(Value::Array(rows))
 }

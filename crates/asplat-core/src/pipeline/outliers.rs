@@ -7,6 +7,15 @@
 //! distribution a long tail that moves μ + α·σ into genuine data (on the
 //! clean bunny μ + 3σ alone drops 1.5 % of the points), while a stray
 //! stands several spacings off.
+//!
+//! A stray near a dense surface (one or two spacings off, among overlapping
+//! scans) has neighbours as close as anyone's, so a second test looks at
+//! where it stands: its distance from the plane of its k neighbours (itself
+//! left out) beyond 3× those neighbours' own RMS distance from that plane
+//! (the local noise) and beyond the cloud's median spacing. Noise and
+//! curvature move a point and its neighbours alike; a sharp edge raises the
+//! neighbours' RMS with the point's distance; only a point off the surface
+//! stands out on both counts.
 use crate::neighbors::{all_knn, NeighborIndex};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -44,33 +53,60 @@ pub fn statistical_outliers(positions: &[Vec3], f: &OutlierFilter) -> Vec<bool> 
     }
     let index = NeighborIndex::new(positions);
     let knn = all_knn(positions, &index, k);
-    let mean: Vec<f64> = (0..n)
+    // per point: mean neighbour distance, nearest distance, and the
+    // off-surface test (distance from the neighbours' plane, their RMS)
+    let stats: Vec<(f64, f64, f64, f64)> = (0..n)
         .into_par_iter()
         .map(|i| {
             let row = &knn[i * k..(i + 1) * k];
-            let (s, c) = row
+            let nb: Vec<glam::DVec3> = row
                 .iter()
                 .filter(|&&j| j != u32::MAX && j as usize != i)
-                .fold((0.0f64, 0usize), |(s, c), &j| {
-                    (
-                        s + (positions[j as usize] - positions[i]).length() as f64,
-                        c + 1,
-                    )
-                });
-            if c > 0 {
-                s / c as f64
-            } else {
-                0.0
+                .map(|&j| positions[j as usize].as_dvec3())
+                .collect();
+            if nb.is_empty() {
+                return (0.0, 0.0, 0.0, 0.0);
             }
+            let p = positions[i].as_dvec3();
+            let dists: Vec<f64> = nb.iter().map(|q| (*q - p).length()).collect();
+            let mean = dists.iter().sum::<f64>() / nb.len() as f64;
+            let nearest = dists.iter().cloned().fold(f64::INFINITY, f64::min);
+            let (off, rms) = plane_distance(p, &nb);
+            (mean, nearest, off, rms)
         })
         .collect();
+    let mean: Vec<f64> = stats.iter().map(|s| s.0).collect();
+    let mut near: Vec<f64> = stats.iter().map(|s| s.1).collect();
+    let spacing = *near.select_nth_unstable_by(n / 2, f64::total_cmp).1;
     let mu = mean.iter().sum::<f64>() / n as f64;
     let var = mean.iter().map(|d| (d - mu) * (d - mu)).sum::<f64>() / n as f64;
     let mut sorted = mean.clone();
     let mid = n / 2;
     let (_, med, _) = sorted.select_nth_unstable_by(mid, f64::total_cmp);
     let limit = (mu + f.alpha * var.sqrt()).max(f.beta * *med);
-    mean.iter().map(|d| *d > limit).collect()
+    stats
+        .iter()
+        .map(|&(d, _, off, rms)| d > limit || (off > 3.0 * rms && off > spacing))
+        .collect()
+}
+
+/// The distance of `p` from the least-squares plane of `nb`, and `nb`'s RMS
+/// distance from it.
+fn plane_distance(p: glam::DVec3, nb: &[glam::DVec3]) -> (f64, f64) {
+    let c = nb.iter().fold(glam::DVec3::ZERO, |a, q| a + *q) / nb.len() as f64;
+    let mut cov = [[0.0; 3]; 3];
+    for q in nb {
+        let d = (*q - c).to_array();
+        for r in 0..3 {
+            for s in 0..3 {
+                cov[r][s] += d[r] * d[s];
+            }
+        }
+    }
+    let (lambda, n) = crate::linalg::sym3_smallest(cov);
+    let n = glam::DVec3::from_array(n);
+    let rms = (lambda[0].max(0.0) / nb.len() as f64).sqrt();
+    ((p - c).dot(n).abs(), rms)
 }
 
 #[cfg(test)]

@@ -349,3 +349,131 @@ fn view_and_eval_fail_cleanly_on_bad_input() {
     );
     assert!(!report.join("results.json").exists());
 }
+
+#[test]
+fn fit_refuses_to_replace_an_input_unless_forced() {
+    let scan = tmp("own-scan.xyz");
+    let pts: String = (0..400)
+        .map(|i| {
+            let (x, y) = ((i % 20) as f32 * 0.05, (i / 20) as f32 * 0.05);
+            format!("{x} {y} {}\n", 0.1 * (3.0 * x).sin())
+        })
+        .collect();
+    std::fs::write(&scan, &pts).unwrap();
+    let link = tmp("own-scan-link.xyz");
+    let _ = std::fs::remove_file(&link);
+    std::fs::hard_link(&scan, &link).unwrap();
+    for out in [&scan, &link] {
+        let o = asplat(&["fit", s(&scan), "-o", s(out), "--k", "16"]);
+        assert!(!o.status.success());
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            e.contains("is also an input") && e.contains("--force"),
+            "{e}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(&scan).unwrap(),
+            pts,
+            "the scan is untouched"
+        );
+    }
+    let o = asplat(&["fit", s(&scan), "-o", s(&scan), "--k", "16", "--force"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn huge_coordinates_are_refused_before_any_file_is_written() {
+    let f = tmp("huge.xyz");
+    let pts: String = (0..200)
+        .map(|i| {
+            format!(
+                "{:e} {:e} {}\n",
+                (i % 15) as f64 * 7e28,
+                (i / 15) as f64 * 7e28,
+                i % 3
+            )
+        })
+        .collect();
+    std::fs::write(&f, pts).unwrap();
+    let out = tmp("huge.splats.ply");
+    fails_cleanly(
+        &["fit", s(&f), "-o", s(&out), "--k", "16"],
+        &out,
+        &["huge.xyz", "f32"],
+    );
+}
+
+#[test]
+fn inputs_merge_and_the_outlier_filter_reports_its_strays() {
+    let out = tmp("merged.ply");
+    let v = json_of(&asplat(&[
+        "fit",
+        "synth:scan-sphere:20000",
+        "synth:sphere:3000",
+        "-o",
+        s(&out),
+        "--json",
+    ]));
+    let inputs = v["inputs"].as_array().unwrap();
+    assert_eq!(inputs.len(), 2);
+    let n: u64 = inputs.iter().map(|i| i["points"].as_u64().unwrap()).sum();
+    assert_eq!(v["input_points"].as_u64(), Some(n));
+    // the simulated scans hold 1 % strays: the filter finds most of them
+    assert!(v["outlier_points"].as_u64().unwrap() > 50, "{v}");
+    assert_eq!(v["uncovered_points"], 0);
+    let kept = json_of(&asplat(&[
+        "fit",
+        "synth:scan-sphere:20000",
+        "-o",
+        s(&out),
+        "--json",
+        "--keep-outliers",
+    ]));
+    assert_eq!(kept["outlier_points"], 0);
+}
+
+#[test]
+fn aerial_lidar_is_read_directly_and_seen_from_above() {
+    let Some(las) = asplat_core::testing::shared_file("autzen_trim.las") else {
+        return;
+    };
+    let out = tmp("autzen.splats.ply");
+    let v = json_of(&asplat(&["fit", s(&las), "-o", s(&out), "--json"]));
+    assert_eq!(v["has_colors"], true);
+    assert!(v["max_radius_ratio"].as_f64().unwrap() <= 4.0 + 1e-3, "{v}");
+    // from above (elevation 90 around the z axis) with back faces culled the
+    // ground is there: normals point up
+    let (a, b) = (tmp("autzen-cull.png"), tmp("autzen-nocull.png"));
+    let cull = json_of(&asplat(&[
+        "render",
+        s(&out),
+        "-o",
+        s(&a),
+        "--up",
+        "z",
+        "--elevation",
+        "89",
+        "--json",
+    ]));
+    let all = json_of(&asplat(&[
+        "render",
+        s(&out),
+        "-o",
+        s(&b),
+        "--up",
+        "z",
+        "--elevation",
+        "89",
+        "--no-cull",
+        "--json",
+    ]));
+    let (c, n) = (
+        cull["covered_pixels"].as_f64().unwrap(),
+        all["covered_pixels"].as_f64().unwrap(),
+    );
+    assert!(c >= 0.99 * n, "culled {c} of {n} pixels");
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("temporary paths are UTF-8")
+}

@@ -320,3 +320,132 @@ fn shared_models_read_with_the_documented_counts() {
         }
     }
 }
+
+#[test]
+fn scanner_formats_read_with_their_attributes() {
+    use asplat_core::testing::shared_file;
+    let (Some(las), Some(laz), Some(pcd)) = (
+        shared_file("autzen_trim.las"),
+        shared_file("autzen_trim.laz"),
+        shared_file("table_scene_mug_stereo_textured.pcd"),
+    ) else {
+        return;
+    };
+    // LAS and LAZ hold the same points: same cloud, colours, offset
+    let (a, _) = asplat_io::read_cloud(&las).unwrap();
+    let (b, _) = asplat_io::read_cloud(&laz).unwrap();
+    assert_eq!(a.len(), 110_000);
+    assert_eq!(a.positions, b.positions);
+    assert_eq!(a.colors, b.colors);
+    assert_eq!(a.offset, b.offset);
+    assert!(a.intensity.is_some() && a.classification.is_some());
+    assert_eq!(a.up, Some(glam::Vec3::Z));
+    // re-centred: georeferenced coordinates (~6e5 ft) come back exactly
+    // enough to hold the file's 0.01 ft scale
+    assert!(a.offset.x > 1e5, "offset {:?}", a.offset);
+    let (lo, hi) = a.bbox();
+    assert!(lo.abs().max(hi.abs()).max_element() < 1e4);
+    // 16-bit colour scaled to 8 bits: not all dark
+    let c = a.colors.as_ref().unwrap();
+    assert!(c.iter().any(|x| x.iter().any(|&v| v > 100)));
+    // PCD binary_compressed, organised 640 × 480 with NaN samples
+    let (p, dropped) = asplat_io::read_cloud(&pcd).unwrap();
+    assert_eq!(dropped, 97_920);
+    assert_eq!(p.len(), 307_200 - 97_920);
+    assert!(p.colors.is_some());
+    assert_eq!(p.sensors, vec![glam::Vec3::ZERO], "VIEWPOINT 0 0 0 1 0 0 0");
+}
+
+#[test]
+fn e57_scans_read_and_a_bad_checksum_is_refused() {
+    use asplat_core::testing::shared_file;
+    let Some(bunny) = shared_file("e57/bunnyFloat.e57") else {
+        return;
+    };
+    let dir = bunny.parent().unwrap();
+    let (b, _) = asplat_io::read_cloud(&bunny).unwrap();
+    assert_eq!(b.len(), 30_571);
+    assert_eq!(b.sensors.len(), 1);
+    let (rgb, _) = asplat_io::read_cloud(&dir.join("tinyCartesianFloatRgb.e57")).unwrap();
+    assert!(rgb.colors.is_some() && !rgb.is_empty());
+    // spherical coordinates come out Cartesian: every point at range ≤ 1
+    let (sph, _) = asplat_io::read_cloud(&dir.join("tiny_spherical.e57")).unwrap();
+    assert!(!sph.is_empty());
+    for p in &sph.positions {
+        let r = (p.as_dvec3() + sph.offset).length();
+        assert!(r <= 1.0 + 1e-4, "range {r}");
+    }
+    let e = asplat_io::read_cloud(&dir.join("corrupt_crc.e57"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("corrupt_crc.e57") && e.contains("checksum"),
+        "{e}"
+    );
+}
+
+#[test]
+fn pcd_ascii_and_binary_agree_and_corrupt_ones_are_errors() {
+    let head = |data: &str| {
+        format!("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 1 2 3 1 0 0 0\nPOINTS 3\nDATA {data}\n")
+    };
+    let pts = [[0.0f32, 1.0, 2.0], [3.0, 4.0, 5.0], [6.0, 7.0, 8.5]];
+    let rgb = [0x00ff_0000u32, 0x0000_ff00, 0x0000_00ff];
+    let mut ascii = head("ascii");
+    for (p, c) in pts.iter().zip(rgb) {
+        ascii += &format!("{} {} {} {:e}\n", p[0], p[1], p[2], f32::from_bits(c));
+    }
+    let mut bin = head("binary").into_bytes();
+    for (p, c) in pts.iter().zip(rgb) {
+        for v in p {
+            bin.extend_from_slice(&v.to_le_bytes());
+        }
+        bin.extend_from_slice(&c.to_le_bytes());
+    }
+    let d = tmp("pcd");
+    std::fs::create_dir_all(&d).unwrap();
+    let (pa, pb) = (d.join("a.pcd"), d.join("b.pcd"));
+    std::fs::write(&pa, ascii).unwrap();
+    std::fs::write(&pb, &bin).unwrap();
+    let (a, _) = asplat_io::read_cloud(&pa).unwrap();
+    let (b, _) = asplat_io::read_cloud(&pb).unwrap();
+    assert_eq!(a.positions, b.positions);
+    assert_eq!(a.positions[2], glam::Vec3::new(6.0, 7.0, 8.5));
+    assert_eq!(a.colors, Some(vec![[255, 0, 0], [0, 255, 0], [0, 0, 255]]));
+    assert_eq!(a.colors, b.colors);
+    assert_eq!(a.sensors, vec![glam::Vec3::new(1.0, 2.0, 3.0)]);
+    // truncated binary, an unknown field type: one-line errors naming the file
+    std::fs::write(&pb, &bin[..bin.len() - 5]).unwrap();
+    let e = asplat_io::read_cloud(&pb).unwrap_err().to_string();
+    assert!(e.contains("b.pcd") && e.contains("truncated"), "{e}");
+    std::fs::write(&pb, head("ascii").replace("TYPE F F F F", "TYPE F F F Q")).unwrap();
+    let e = asplat_io::read_cloud(&pb).unwrap_err().to_string();
+    assert!(e.contains("unknown field type"), "{e}");
+}
+
+#[test]
+fn conf_places_every_scan_and_names_a_missing_one() {
+    let d = tmp("conf");
+    std::fs::create_dir_all(&d).unwrap();
+    let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 0 0\n0 1 0\n0 0 1\n";
+    std::fs::write(d.join("s.ply"), ply).unwrap();
+    // the second scan turned 90° about z (q = (0, 0, sin 45°, cos 45°)) and moved
+    std::fs::write(
+        d.join("set.conf"),
+        "camera 0 0 0 0 0 0 1\nbmesh s.ply 0 0 0 0 0 0 1\nbmesh s.ply 10 0 0 0 0 0.70710678 0.70710678\n",
+    )
+    .unwrap();
+    let (c, _) = asplat_io::read_cloud(&d.join("set.conf")).unwrap();
+    assert_eq!(c.len(), 6);
+    // Rᵀ turns x to −y: (1, 0, 0) → (0, −1, 0) + (10, 0, 0)
+    assert!(
+        (c.positions[3] - glam::Vec3::new(10.0, -1.0, 0.0)).length() < 1e-5,
+        "{}",
+        c.positions[3]
+    );
+    std::fs::write(d.join("bad.conf"), "bmesh missing.ply 0 0 0 0 0 0 1\n").unwrap();
+    let e = asplat_io::read_cloud(&d.join("bad.conf"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bad.conf") && e.contains("missing.ply"), "{e}");
+}

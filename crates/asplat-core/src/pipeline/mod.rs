@@ -263,36 +263,28 @@ pub fn fit_cloud(
 ) -> Result<FitOutput, CoreError> {
     cfg.validate()?;
     validate_cloud(&cloud.positions, cfg.k.min(cfg.k_normal).max(3))?;
-    let t = std::time::Instant::now();
-    let filtered;
-    let mut kept_idx = None;
-    let (cloud, outliers) = match &cfg.outliers {
-        Some(f) => {
-            let drop = outliers::statistical_outliers(&cloud.positions, f);
-            let keep: Vec<u32> = (0..cloud.len() as u32)
-                .filter(|&i| !drop[i as usize])
-                .collect();
-            let gone = cloud.len() - keep.len();
-            if gone == 0 {
-                (cloud, 0)
-            } else {
-                filtered = PointCloud {
-                    faces: Vec::new(),
-                    ..cloud.subset(&keep)
-                };
-                validate_cloud(&filtered.positions, cfg.k.min(cfg.k_normal).max(3))?;
-                kept_idx = Some(keep);
-                (&filtered, gone)
-            }
-        }
-        None => (cloud, 0),
-    };
-    let outlier_seconds = t.elapsed().as_secs_f64();
     let mut fit = Fit::neighbors(cloud, cfg, progress);
+    let (mut outliers, mut kept, mut outlier_seconds) = (0, None, 0.0);
+    let filtered;
+    if let Some(f) = &cfg.outliers {
+        // the strays, from the neighbour table the fit made anyway; only
+        // when there are some is the neighbour stage run again without them
+        let t = std::time::Instant::now();
+        let drop = fit.strays(f);
+        outliers = drop.iter().filter(|d| **d).count();
+        if outliers > 0 {
+            let (c, input) = fit.without(&drop);
+            validate_cloud(&c.positions, cfg.k.min(cfg.k_normal).max(3))?;
+            filtered = c;
+            kept = Some(input);
+            fit = Fit::neighbors(&filtered, cfg, progress);
+        }
+        outlier_seconds = t.elapsed().as_secs_f64();
+    }
     fit.planes(progress)?;
     let mut out = fit.select(progress)?;
     out.outliers = outliers;
-    out.kept = kept_idx;
+    out.kept = kept;
     out.times.outliers = outlier_seconds;
     Ok(out)
 }

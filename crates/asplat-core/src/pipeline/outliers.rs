@@ -53,26 +53,44 @@ pub fn statistical_outliers(positions: &[Vec3], f: &OutlierFilter) -> Vec<bool> 
     }
     let index = NeighborIndex::new(positions);
     let knn = all_knn(positions, &index, k);
+    strays_in(positions, &knn, k, f)
+}
+
+/// [`statistical_outliers`] over a neighbour table already made: row i of
+/// `knn` (`k` entries, `u32::MAX` pads) holds point i's nearest points,
+/// itself among them (the fit's own neighbour stage).
+pub fn strays_in(positions: &[Vec3], knn: &[u32], k: usize, f: &OutlierFilter) -> Vec<bool> {
+    let n = positions.len();
+    let k = k.min(f.k + 1);
+    let stride = knn.len() / n.max(1);
     // per point: mean neighbour distance, nearest distance, and the
     // off-surface test (distance from the neighbours' plane, their RMS)
     let stats: Vec<(f64, f64, f64, f64)> = (0..n)
         .into_par_iter()
         .map(|i| {
-            let row = &knn[i * k..(i + 1) * k];
-            let nb: Vec<glam::DVec3> = row
-                .iter()
-                .filter(|&&j| j != u32::MAX && j as usize != i)
-                .map(|&j| positions[j as usize].as_dvec3())
-                .collect();
-            if nb.is_empty() {
+            let row = &knn[i * stride..i * stride + k];
+            // the neighbours (itself left out), on the stack
+            let mut nb = [glam::DVec3::ZERO; 64];
+            let mut len = 0;
+            for &j in row {
+                if j != u32::MAX && j as usize != i && len < nb.len() {
+                    nb[len] = positions[j as usize].as_dvec3();
+                    len += 1;
+                }
+            }
+            if len == 0 {
                 return (0.0, 0.0, 0.0, 0.0);
             }
+            let nb = &nb[..len];
             let p = positions[i].as_dvec3();
-            let dists: Vec<f64> = nb.iter().map(|q| (*q - p).length()).collect();
-            let mean = dists.iter().sum::<f64>() / nb.len() as f64;
-            let nearest = dists.iter().cloned().fold(f64::INFINITY, f64::min);
-            let (off, rms) = plane_distance(p, &nb);
-            (mean, nearest, off, rms)
+            let (mut mean, mut nearest) = (0.0, f64::INFINITY);
+            for q in nb {
+                let d = (*q - p).length();
+                mean += d;
+                nearest = nearest.min(d);
+            }
+            let (off, rms) = plane_distance(p, nb);
+            (mean / len as f64, nearest, off, rms)
         })
         .collect();
     let mean: Vec<f64> = stats.iter().map(|s| s.0).collect();

@@ -114,6 +114,22 @@ impl<'a> Fit<'a> {
         }
     }
 
+    /// The points the outlier filter finds strays (indices into this fit's
+    /// Morton-ordered cloud), from the neighbour table already made.
+    pub fn strays(&self, f: &super::OutlierFilter) -> Vec<bool> {
+        super::outliers::strays_in(&self.cloud.positions, &self.knn, self.stride, f)
+    }
+
+    /// The fit's cloud without the points `drop` marks, and for each kept
+    /// point its index in the input cloud.
+    pub fn without(&self, drop: &[bool]) -> (PointCloud, Vec<u32>) {
+        let keep: Vec<u32> = (0..self.cloud.len() as u32)
+            .filter(|&i| !drop[i as usize])
+            .collect();
+        let input = keep.iter().map(|&i| self.perm[i as usize]).collect();
+        (self.cloud.subset(&keep), input)
+    }
+
     /// The neighbour row of point i (itself first).
     fn row(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
         self.knn[i * self.stride..(i + 1) * self.stride]
@@ -311,16 +327,21 @@ impl<'a> Fit<'a> {
         if hi <= 0.0 {
             return 1.0;
         }
-        let mut hs: Vec<f32> = self
-            .row(i)
-            .filter(|&j| j != i)
-            .map(|j| self.frames.h[j])
-            .filter(|h| *h > 0.0)
-            .collect();
-        if hs.is_empty() {
+        // the neighbours' h, on the stack (a row holds at most k_normal + 1)
+        let mut buf = [0.0f32; 64];
+        let mut len = 0;
+        for j in self.row(i).filter(|&j| j != i) {
+            let h = self.frames.h[j];
+            if h > 0.0 && len < buf.len() {
+                buf[len] = h;
+                len += 1;
+            }
+        }
+        if len == 0 {
             return 1.0;
         }
-        let mid = hs.len() / 2;
+        let hs = &mut buf[..len];
+        let mid = len / 2;
         let (_, med, _) = hs.select_nth_unstable_by(mid, f32::total_cmp);
         let bound = g * *med as f64;
         if hi > bound {
@@ -387,7 +408,11 @@ impl<'a> Fit<'a> {
             }
         };
         let mut splats = splats;
-        let guarded = guarded + clamp_to_neighbours(&mut splats, super::RADIUS_CLAMP);
+        // every point a splat (R = h) has no selection to guard against
+        let guarded = match self.cfg.selection {
+            Selection::All => guarded,
+            _ => guarded + clamp_to_neighbours(&mut splats, super::RADIUS_CLAMP),
+        };
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
         if splats.is_empty() {

@@ -149,6 +149,51 @@ pub fn fit_poly(
     fit_poly_with(frame, h, weight_center, nbrs, degree, true)
 }
 
+/// [`fit_poly_with`] made robust (iteratively reweighted least squares,
+/// in the spirit of RIMLS, Öztireli et al. 2009): after each solve every
+/// neighbour's weight is multiplied by exp(−(e/(3ŝ))²), e its residual and
+/// ŝ = max(1.4826 · median |e|, `noise`), and the patch solved again (two
+/// rounds). A second layer of a misregistered scan, a stray, or the far side
+/// of a fold pulls a plain least-squares patch off the surface; here its
+/// weight falls away. Residuals within 3ŝ of a clean surface keep weights
+/// above 0.9, so clean data fit as before. The RMS reported is that of the
+/// final weights.
+pub fn fit_poly_robust(
+    frame: &Frame,
+    h: f64,
+    weight_center: DVec3,
+    nbrs: &[DVec3],
+    degree: usize,
+    noise: f64,
+) -> PolyFit {
+    let mut fit = fit_poly_with(frame, h, weight_center, nbrs, degree, true);
+    if fit.degree == 0 || nbrs.len() < 8 {
+        return fit;
+    }
+    let mut scaled: Vec<f64> = vec![1.0; nbrs.len()];
+    let mut resid: Vec<f64> = vec![0.0; nbrs.len()];
+    for _round in 0..2 {
+        for (e, p) in resid.iter_mut().zip(nbrs) {
+            let l = frame.to_local(*p);
+            *e = (l.z - fit.eval(l.x, l.y)).abs();
+        }
+        let mut sorted = resid.clone();
+        let mid = sorted.len() / 2;
+        let med = *sorted.select_nth_unstable_by(mid, f64::total_cmp).1;
+        let scale = (1.4826 * med).max(noise).max(1e-12 * h);
+        let inv = 1.0 / (3.0 * scale);
+        for (w, e) in scaled.iter_mut().zip(&resid) {
+            *w = exp_neg(-(e * inv) * (e * inv));
+        }
+        let next = fit_poly_weighted(frame, h, weight_center, nbrs, degree, &scaled);
+        if next.degree == 0 {
+            break;
+        }
+        fit = next;
+    }
+    fit
+}
+
 /// [`fit_poly`], with the residual pass optional (`rms` is 0 without it).
 pub fn fit_poly_with(
     frame: &Frame,
@@ -157,6 +202,31 @@ pub fn fit_poly_with(
     nbrs: &[DVec3],
     degree: usize,
     with_rms: bool,
+) -> PolyFit {
+    fit_poly_core(frame, h, weight_center, nbrs, degree, with_rms, None)
+}
+
+/// The polynomial step with each neighbour's MLS weight multiplied by
+/// `extra` (the robust fit's reweighting); the RMS is always computed.
+fn fit_poly_weighted(
+    frame: &Frame,
+    h: f64,
+    weight_center: DVec3,
+    nbrs: &[DVec3],
+    degree: usize,
+    extra: &[f64],
+) -> PolyFit {
+    fit_poly_core(frame, h, weight_center, nbrs, degree, true, Some(extra))
+}
+
+fn fit_poly_core(
+    frame: &Frame,
+    h: f64,
+    weight_center: DVec3,
+    nbrs: &[DVec3],
+    degree: usize,
+    with_rms: bool,
+    extra: Option<&[f64]>,
 ) -> PolyFit {
     let inv_h = 1.0 / h;
     // local scaled coordinates and weights, computed once for all degrees
@@ -168,10 +238,10 @@ pub fn fit_poly_with(
         heap.resize(nbrs.len(), (0.0, 0.0, 0.0, 0.0));
         &mut heap
     };
-    for (slot, p) in pts.iter_mut().zip(nbrs) {
+    for (j, (slot, p)) in pts.iter_mut().zip(nbrs).enumerate() {
         let l = frame.to_local(*p) * inv_h;
         let w = exp_neg(-(*p - weight_center).length_squared() * inv_h * inv_h);
-        *slot = (l.x, l.y, l.z, w);
+        *slot = (l.x, l.y, l.z, extra.map_or(w, |x| w * x[j]));
     }
     let mut m = degree.min(poly::MAX_DEGREE);
     loop {

@@ -61,6 +61,8 @@ pub struct FitConfig {
     pub outliers: Option<OutlierFilter>,
     /// Where the normals' orientation comes from.
     pub orientation: Orientation,
+    /// Robust (reweighted) polynomial fits ([`crate::mls::fit_poly_robust`]).
+    pub robust: bool,
     /// No splat's radius above this multiple of its neighbourhood's scale
     /// (see [`RADIUS_GUARD`]); None: no guard.
     pub radius_guard: Option<f64>,
@@ -120,6 +122,7 @@ impl Default for FitConfig {
             outliers: Some(OutlierFilter::default()),
             orientation: Orientation::Auto,
             radius_guard: Some(RADIUS_GUARD),
+            robust: true,
         }
     }
 }

@@ -295,7 +295,11 @@ impl<'a> Fit<'a> {
             // discard tolerance; --all at the smallest support needs neither
             let need_rms =
                 !matches!(cfg.selection, Selection::All) || (cfg.degree >= 2 && smaller < k_try);
-            let fit = mls::fit_poly_with(&frame, h, p, buf, cfg.degree, need_rms);
+            let fit = if cfg.robust {
+                mls::fit_poly_robust(&frame, h, p, buf, cfg.degree, self.noise)
+            } else {
+                mls::fit_poly_with(&frame, h, p, buf, cfg.degree, need_rms)
+            };
             // planes (degree 1) keep the paper's fixed support: a plane's
             // residual over a curved neighbourhood is large by nature, and
             // its splat size is what s is for

@@ -156,8 +156,9 @@ pub fn fit_poly(
 /// rounds). A second layer of a misregistered scan, a stray, or the far side
 /// of a fold pulls a plain least-squares patch off the surface; here its
 /// weight falls away. Residuals within 3ŝ of a clean surface keep weights
-/// above 0.9, so clean data fit as before. The RMS reported is that of the
-/// final weights.
+/// above 0.9, so clean data fit as before. The RMS reported is the plain
+/// fit's (the adaptive support and the discard tolerance judge how well
+/// the neighbourhood is represented, strays included).
 pub fn fit_poly_robust(
     frame: &Frame,
     h: f64,
@@ -170,6 +171,7 @@ pub fn fit_poly_robust(
     if fit.degree == 0 || nbrs.len() < 8 {
         return fit;
     }
+    let plain_rms = fit.rms;
     let mut scaled: Vec<f64> = vec![1.0; nbrs.len()];
     let mut resid: Vec<f64> = vec![0.0; nbrs.len()];
     for _round in 0..2 {
@@ -189,7 +191,10 @@ pub fn fit_poly_robust(
         if next.degree == 0 {
             break;
         }
-        fit = next;
+        fit = PolyFit {
+            rms: plain_rms,
+            ..next
+        };
     }
     fit
 }

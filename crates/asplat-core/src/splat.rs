@@ -66,9 +66,18 @@ pub struct SplatSet {
     pub splats: Vec<Splat>,
     /// Whether the colours are meaningful (the input had colours).
     pub has_color: bool,
+    /// The bounding box of the input the splats were fitted to (the splat
+    /// file records it, so a splat file and its source render with the
+    /// same camera); None when unknown.
+    pub source_bbox: Option<(Vec3, Vec3)>,
 }
 
 impl SplatSet {
+    /// The box to frame: the source's where known, else the splats' own.
+    pub fn frame_bbox(&self) -> (Vec3, Vec3) {
+        self.source_bbox.unwrap_or_else(|| self.bbox())
+    }
+
     /// Coefficients per splat, K = (m+1)(m+2)/2.
     pub fn coeff_count(&self) -> usize {
         num_coeffs(self.degree)

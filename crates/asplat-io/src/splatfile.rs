@@ -55,6 +55,12 @@ pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
         hdr.push_str("ply\nformat binary_little_endian 1.0\n");
         hdr.push_str(&format!("comment asplat splat file version {VERSION}\n"));
         hdr.push_str(&format!("comment asplat degree {}\n", set.degree));
+        if let Some((lo, hi)) = set.source_bbox {
+            hdr.push_str(&format!(
+                "comment asplat source bbox {} {} {} {} {} {}\n",
+                lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+            ));
+        }
         let names: Vec<String> = (0..k).map(monomial_name).collect();
         hdr.push_str(&format!(
             "comment asplat coefficients c0..c{} multiply {}\n",
@@ -152,6 +158,21 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
             ));
         }
     }
+    // the source's box (optional; a malformed one is ignored, not fatal:
+    // it only frames the camera)
+    let source_bbox = hdr.comments.iter().find_map(|c| {
+        let v: Vec<f32> = c
+            .strip_prefix("asplat source bbox ")?
+            .split_whitespace()
+            .map(|x| x.parse::<f32>())
+            .collect::<std::result::Result<_, _>>()
+            .ok()?;
+        if v.len() != 6 {
+            return None;
+        }
+        let (lo, hi) = (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
+        (lo.is_finite() && hi.is_finite() && lo.cmple(hi).all()).then_some((lo, hi))
+    });
     let ci: Vec<usize> = (0..k)
         .map(|i| idx(&format!("c{i}")))
         .collect::<Result<_>>()?;
@@ -201,6 +222,7 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
         degree,
         splats,
         has_color,
+        source_bbox,
     })
 }
 

@@ -219,6 +219,7 @@ fn sample_set(degree: usize, color: bool) -> SplatSet {
         degree,
         splats,
         has_color: color,
+        source_bbox: None,
     }
 }
 

@@ -260,7 +260,7 @@ impl App {
         self.loading = None;
         let Some(gfx) = &self.gfx else { return };
         match res.and_then(|set| {
-            let bbox = set.bbox();
+            let bbox = set.frame_bbox();
             GpuRenderer::new(gfx.ctx.clone(), &set)
                 .map(|r| (r, bbox))
                 .map_err(|e| e.to_string())

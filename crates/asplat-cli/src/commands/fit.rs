@@ -63,6 +63,9 @@ pub struct FitArgs {
     /// toward X,Y,Z (file coordinates).
     #[arg(long, default_value = "auto")]
     pub orient: String,
+    /// Robust (reweighted, RIMLS-like) polynomial fits.
+    #[arg(long)]
+    pub robust: bool,
     /// Allow the output to replace one of the inputs.
     #[arg(long)]
     pub force: bool,
@@ -100,6 +103,7 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
     if a.keep_outliers {
         cfg.outliers = None;
     }
+    cfg.robust = a.robust;
     if a.lipman {
         cfg.lop.repulsion = Repulsion::Lipman;
     }

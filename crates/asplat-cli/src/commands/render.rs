@@ -194,7 +194,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     if let Some(f) = &a.frame_from {
         bb = match input::load(f)?.loaded {
             Loaded::Points(c) => c.bbox(),
-            Loaded::Splats(s) => s.bbox(),
+            Loaded::Splats(s) => s.frame_bbox(),
         };
     }
     let cfg = RenderConfig {

@@ -41,7 +41,7 @@ impl Scene {
                 if reference {
                     bail!("{spec}: is a splat file; --reference draws meshes and point clouds");
                 }
-                let bb = set.bbox();
+                let bb = set.frame_bbox();
                 (set, bb)
             }
             Loaded::Points(cloud) => {

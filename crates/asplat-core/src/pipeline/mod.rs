@@ -57,11 +57,15 @@ pub struct FitConfig {
     pub seed: u64,
     /// LOP parameters (used by [`Selection::Count`]).
     pub lop: LopConfig,
-    /// Statistical outlier removal before the fit (None: keep every point).
+    /// Statistical outlier removal before the fit, for point clouds (a
+    /// mesh's vertices are kept); None: keep every point.
     pub outliers: Option<OutlierFilter>,
     /// Where the normals' orientation comes from.
     pub orientation: Orientation,
     /// Robust (reweighted) polynomial fits ([`crate::mls::fit_poly_robust`]).
+    /// Off by default: measured on the clean shared meshes it costs 0.3–1.6
+    /// dB at s = 1 (it smooths detail as if it were noise) and gains 0.01σ
+    /// on the simulated scans (`asplat bench --only synth-truth`).
     pub robust: bool,
     /// No splat's radius above this multiple of its neighbourhood's scale
     /// (see [`RADIUS_GUARD`]); None: no guard.
@@ -122,7 +126,7 @@ impl Default for FitConfig {
             outliers: Some(OutlierFilter::default()),
             orientation: Orientation::Auto,
             radius_guard: Some(RADIUS_GUARD),
-            robust: true,
+            robust: false,
         }
     }
 }
@@ -269,7 +273,12 @@ pub fn fit_cloud(
     let mut fit = Fit::neighbors(cloud, cfg, progress);
     let (mut outliers, mut kept, mut outlier_seconds) = (0, None, 0.0);
     let filtered;
-    if let Some(f) = &cfg.outliers {
+    // a mesh's vertices are the surface by construction (reconstructed,
+    // resampled): only point clouds are filtered; on the clean shared
+    // meshes the filter would take the tips of thin parts (the horse's
+    // ears) for strays
+    let filter = cfg.outliers.filter(|_| cloud.faces.is_empty());
+    if let Some(f) = &filter {
         // the strays, from the neighbour table the fit made anyway; only
         // when there are some is the neighbour stage run again without them
         let t = std::time::Instant::now();
@@ -286,6 +295,7 @@ pub fn fit_cloud(
     }
     fit.planes(progress)?;
     let mut out = fit.select(progress)?;
+    out.splats.source_bbox = Some(cloud.bbox());
     out.outliers = outliers;
     out.kept = kept;
     out.times.outliers = outlier_seconds;

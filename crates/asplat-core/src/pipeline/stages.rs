@@ -37,9 +37,9 @@ pub struct Fit<'a> {
     /// neighbours coincide with it)
     nn_dist: Vec<f32>,
     spacing: f64,
-    /// the noise level σ: the median RMS distance of a point's k_normal
-    /// neighbours from its plane (an over-estimate on curved clean data,
-    /// where it is small anyway)
+    /// the noise level σ: the median weighted RMS residual of a quadric
+    /// fitted to each point's k_normal neighbours (curvature is fitted
+    /// away; what is left is noise, and detail finer than the spacing)
     noise: f64,
     degenerate: usize,
     times: StageTimes,
@@ -154,8 +154,9 @@ impl<'a> Fit<'a> {
                 match mls::fit_plane(p, buf) {
                     Some(pl) => {
                         let (n, o) = (pl.frame.n, pl.frame.origin);
-                        let r2 = buf.iter().map(|q| n.dot(*q - o).powi(2)).sum::<f64>();
-                        let rms = (r2 / buf.len().max(1) as f64).sqrt() as f32;
+                        // the noise: what a quadric over the neighbourhood
+                        // leaves (a plane's residual would count curvature)
+                        let rms = mls::fit_poly_with(&pl.frame, pl.h, p, buf, 2, true).rms as f32;
                         (n, n.dot(p - o), pl.h, rms)
                     }
                     None => (DVec3::ZERO, 0.0, 0.0, f32::NAN),
@@ -431,6 +432,7 @@ impl<'a> Fit<'a> {
                 degree: self.cfg.degree,
                 splats,
                 has_color: self.cloud.colors.is_some(),
+                source_bbox: None,
             },
             times: self.times,
             spacing: self.spacing,

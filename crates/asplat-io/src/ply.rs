@@ -390,33 +390,7 @@ impl<'a, R: BufRead> BodyReader<'a, R> {
             Format::BinaryLe | Format::BinaryBe => {
                 let big = self.format == Format::BinaryBe;
                 if n_list == 0 {
-                    // fixed-size records: read in large chunks
-                    let types: Vec<Scalar> = el
-                        .props
-                        .iter()
-                        .map(|p| match p {
-                            Property::Scalar { ty, .. } => *ty,
-                            Property::List { .. } => unreachable!(),
-                        })
-                        .collect();
-                    let rec_size: usize = types.iter().map(|t| t.size()).sum();
-                    let chunk_recs = (1 << 20) / rec_size.max(1) + 1;
-                    let mut buf = vec![0u8; chunk_recs * rec_size];
-                    let mut rec = 0;
-                    while rec < el.count {
-                        let take = chunk_recs.min(el.count - rec);
-                        let bytes = &mut buf[..take * rec_size];
-                        read_exact_or(self.r, bytes, self.path, &what(rec)())?;
-                        for r in bytes.chunks_exact(rec_size) {
-                            let mut off = 0;
-                            for (s, t) in scalars.iter_mut().zip(&types) {
-                                *s = t.decode(&r[off..], big);
-                                off += t.size();
-                            }
-                            f(rec, &scalars, &lists)?;
-                            rec += 1;
-                        }
-                    }
+                    self.read_fixed_records(el, big, &mut scalars, &lists, &mut f)?;
                 } else {
                     let mut b = [0u8; 8];
                     for rec in 0..el.count {
@@ -464,6 +438,46 @@ impl<'a, R: BufRead> BodyReader<'a, R> {
                         f(rec, &scalars, &lists)?;
                     }
                 }
+            }
+        }
+        Ok(())
+    }
+
+    /// Binary records of scalars only (fixed size), read in chunks of
+    /// about a megabyte.
+    fn read_fixed_records(
+        &mut self,
+        el: &Element,
+        big: bool,
+        scalars: &mut [f64],
+        lists: &[Vec<f64>],
+        f: &mut impl FnMut(usize, &[f64], &[Vec<f64>]) -> Result<()>,
+    ) -> Result<()> {
+        let what = |rec: usize| format!("{} {} of {}", el.name, rec, el.count);
+        let types: Vec<Scalar> = el
+            .props
+            .iter()
+            .filter_map(|p| match p {
+                Property::Scalar { ty, .. } => Some(*ty),
+                Property::List { .. } => None,
+            })
+            .collect();
+        let rec_size: usize = types.iter().map(|t| t.size()).sum();
+        let chunk_recs = (1 << 20) / rec_size.max(1) + 1;
+        let mut buf = vec![0u8; chunk_recs * rec_size];
+        let mut rec = 0;
+        while rec < el.count {
+            let take = chunk_recs.min(el.count - rec);
+            let bytes = &mut buf[..take * rec_size];
+            read_exact_or(self.r, bytes, self.path, &what(rec))?;
+            for r in bytes.chunks_exact(rec_size) {
+                let mut off = 0;
+                for (s, t) in scalars.iter_mut().zip(&types) {
+                    *s = t.decode(&r[off..], big);
+                    off += t.size();
+                }
+                f(rec, scalars, lists)?;
+                rec += 1;
             }
         }
         Ok(())

@@ -73,6 +73,31 @@ impl RadiusClasses {
     }
 }
 
+/// Which of `points` lie in some splat's bounding cylinder (u² + v² ≤ R²,
+/// |w| ≤ R: the coverage [`evaluate`] counts).
+pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
+    if set.is_empty() {
+        return vec![false; points.len()];
+    }
+    let classes = RadiusClasses::new(set);
+    let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
+    points
+        .par_iter()
+        .map_init(Vec::<Neighbor>::new, |buf, p| {
+            let pd = p.as_dvec3();
+            classes.classes.iter().any(|(rq, ids, index)| {
+                index.within_into(*p, *rq, buf);
+                buf.iter().any(|nb| {
+                    let j = ids[nb.index as usize] as usize;
+                    let r = set.splats[j].radius as f64;
+                    let l = frames[j].to_local(pd);
+                    l.x * l.x + l.y * l.y <= r * r && l.z.abs() <= r
+                })
+            })
+        })
+        .collect()
+}
+
 /// Per point: (squared error, error, uncovered, δ_i).
 type PointError = (f64, f64, usize, f64);
 

@@ -13,7 +13,7 @@ use crate::mls::{self, PolyFit};
 use crate::neighbors::{Neighbor, NeighborIndex};
 use crate::orient::orient_normals_with;
 use crate::poly::MAX_COEFFS;
-use crate::select::{lop_project, select_hole_free, HoleFreeConfig, LopConfig};
+use crate::select::{lop_project, select_hole_free_from, HoleFreeConfig, LopConfig};
 use crate::splat::{Splat, SplatSet};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -418,6 +418,28 @@ impl<'a> Fit<'a> {
             Selection::All => guarded,
             _ => guarded + clamp_to_neighbours(&mut splats, super::RADIUS_CLAMP),
         };
+        // the clamp may leave points its discs used to cover: select again
+        // over those alone, clamp again, up to three rounds (the hole-free
+        // rule then holds again, and no disc stands past the clamp)
+        let mut guarded = guarded;
+        if let Selection::HoleFree { quality } = self.cfg.selection {
+            for _round in 0..3 {
+                let set = SplatSet {
+                    degree: self.cfg.degree,
+                    splats: std::mem::take(&mut splats),
+                    has_color: false,
+                    source_bbox: None,
+                };
+                let cov = crate::metrics::covered_points(&self.cloud.positions, &set);
+                splats = set.splats;
+                if cov.iter().all(|c| *c) {
+                    break;
+                }
+                let (more, _, _) = self.select_hole_free_over(quality, cov);
+                splats.extend(more);
+                guarded += clamp_to_neighbours(&mut splats, super::RADIUS_CLAMP);
+            }
+        }
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
         if splats.is_empty() {
@@ -454,6 +476,15 @@ impl<'a> Fit<'a> {
         progress: &dyn Progress,
     ) -> (Vec<Splat>, usize, usize) {
         progress.start("select", 0);
+        self.select_hole_free_over(quality, vec![false; self.cloud.len()])
+    }
+
+    /// The hole-free selection over the points not yet `covered`.
+    fn select_hole_free_over(
+        &self,
+        quality: f64,
+        covered: Vec<bool>,
+    ) -> (Vec<Splat>, usize, usize) {
         let hf = HoleFreeConfig {
             quality,
             seed: self.cfg.seed,
@@ -462,12 +493,13 @@ impl<'a> Fit<'a> {
         let mut colors = Vec::new();
         let pos = &self.cloud.positions;
         let mut guarded = 0;
-        let chosen = select_hole_free(pos, &self.frames.normals, &self.index, &hf, |i| {
-            let f = self.splat_at(i, &mut nb, &mut buf)?;
-            colors.push(f.color);
-            guarded += f.guarded as usize;
-            Some((f.frame, f.h, f.poly))
-        });
+        let chosen =
+            select_hole_free_from(pos, &self.frames.normals, &self.index, &hf, covered, |i| {
+                let f = self.splat_at(i, &mut nb, &mut buf)?;
+                colors.push(f.color);
+                guarded += f.guarded as usize;
+                Some((f.frame, f.h, f.poly))
+            });
         let lowered = chosen
             .iter()
             .filter(|s| s.poly.degree < self.cfg.degree)

@@ -80,6 +80,20 @@ pub fn select_hole_free(
     normals: &[Vec3],
     index: &NeighborIndex,
     cfg: &HoleFreeConfig,
+    splat_of: impl FnMut(usize) -> Option<(Frame, f64, PolyFit)>,
+) -> Vec<Selected> {
+    let covered = vec![false; positions.len()];
+    select_hole_free_from(positions, normals, index, cfg, covered, splat_of)
+}
+
+/// [`select_hole_free`] over the points not yet `covered` (a repair pass
+/// after splats were shrunk: only what they no longer cover is selected).
+pub fn select_hole_free_from(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    index: &NeighborIndex,
+    cfg: &HoleFreeConfig,
+    mut covered: Vec<bool>,
     mut splat_of: impl FnMut(usize) -> Option<(Frame, f64, PolyFit)>,
 ) -> Vec<Selected> {
     let n = positions.len();
@@ -91,7 +105,6 @@ pub fn select_hole_free(
     for run in order.chunks_mut(4096) {
         run.shuffle(&mut rng);
     }
-    let mut covered = vec![false; n];
     let mut out = Vec::new();
     let mut cand: Vec<Neighbor> = Vec::new();
     for &i in &order {

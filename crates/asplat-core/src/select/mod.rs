@@ -5,5 +5,5 @@
 pub mod holefree;
 pub mod lop;
 
-pub use holefree::{select_hole_free, HoleFreeConfig, Selected};
+pub use holefree::{select_hole_free, select_hole_free_from, HoleFreeConfig, Selected};
 pub use lop::{lop_project, LopConfig, LopResult, Repulsion};

@@ -61,28 +61,8 @@ impl PointCloud {
     /// Drops points with a NaN or infinite coordinate (organised scans mark
     /// missing samples so) and faces that use them; returns how many went.
     pub fn drop_non_finite(&mut self) -> usize {
-        let n = self.positions.len();
-        let keep: Vec<bool> = self.positions.iter().map(|p| p.is_finite()).collect();
-        let dropped = keep.iter().filter(|k| !**k).count();
-        if dropped == 0 {
-            return 0;
-        }
-        let mut remap = vec![u32::MAX; n];
-        let mut next = 0u32;
-        for (i, k) in keep.iter().enumerate() {
-            if *k {
-                remap[i] = next;
-                next += 1;
-            }
-        }
-        self.retain_points(&keep);
-        self.faces.retain(|f| f.iter().all(|&i| keep[i as usize]));
-        for f in &mut self.faces {
-            for i in f.iter_mut() {
-                *i = remap[*i as usize];
-            }
-        }
-        dropped
+        let drop: Vec<bool> = self.positions.iter().map(|p| !p.is_finite()).collect();
+        self.remove(&drop)
     }
 }
 

@@ -191,3 +191,26 @@ pub fn surface_samples(set: &SplatSet, rings: usize, spokes: usize) -> Vec<glam:
     }
     out
 }
+
+/// Per splat, the median radius of its 8 nearest splats (by origin); the
+/// radius clamp and `max_radius_ratio` compare each disc with it.
+pub fn neighbour_median_radius(splats: &[crate::splat::Splat]) -> Vec<f32> {
+    let origins: Vec<Vec3> = splats.iter().map(|s| s.origin).collect();
+    if origins.len() < 2 {
+        return splats.iter().map(|s| s.radius).collect();
+    }
+    let index = NeighborIndex::new(&origins);
+    (0..splats.len())
+        .into_par_iter()
+        .map_init(Vec::new, |buf, i| {
+            index.knn_into(origins[i], 9, buf);
+            let mut r: Vec<f32> = buf
+                .iter()
+                .filter(|n| n.index as usize != i)
+                .map(|n| splats[n.index as usize].radius)
+                .collect();
+            r.sort_by(f32::total_cmp);
+            r.get(r.len() / 2).copied().unwrap_or(splats[i].radius)
+        })
+        .collect()
+}

@@ -120,31 +120,21 @@ pub fn summary_json(
 /// nearest splats (by origin): how much bigger than its surroundings the
 /// biggest disc stands.
 pub fn radius_ratio(set: &SplatSet) -> f64 {
-    use asplat_core::neighbors::NeighborIndex;
-    use rayon::prelude::*;
-    let origins: Vec<glam::Vec3> = set.splats.iter().map(|s| s.origin).collect();
-    if origins.len() < 3 {
+    if set.len() < 3 {
         return 1.0;
     }
-    let index = NeighborIndex::new(&origins);
-    (0..origins.len())
-        .into_par_iter()
-        .map_init(Vec::new, |buf, i| {
-            index.knn_into(origins[i], 9, buf);
-            let mut r: Vec<f32> = buf
-                .iter()
-                .filter(|n| n.index as usize != i)
-                .map(|n| set.splats[n.index as usize].radius)
-                .collect();
-            r.sort_by(f32::total_cmp);
-            let med = r[r.len() / 2] as f64;
-            if med > 0.0 {
-                set.splats[i].radius as f64 / med
+    let medians = asplat_core::metrics::neighbour_median_radius(&set.splats);
+    set.splats
+        .iter()
+        .zip(medians)
+        .map(|(s, m)| {
+            if m > 0.0 {
+                s.radius as f64 / m as f64
             } else {
                 1.0
             }
         })
-        .reduce(|| 0.0, f64::max)
+        .fold(0.0, f64::max)
 }
 
 /// Prints the summary for people.

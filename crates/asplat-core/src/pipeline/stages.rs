@@ -576,23 +576,10 @@ fn clamp_to_neighbours(splats: &mut [Splat], limit: f64) -> usize {
     if splats.len() < 9 {
         return 0;
     }
-    let origins: Vec<glam::Vec3> = splats.iter().map(|s| s.origin).collect();
-    let index = NeighborIndex::new(&origins);
-    let caps: Vec<f32> = (0..splats.len())
-        .into_par_iter()
-        .map_init(Vec::new, |buf, i| {
-            index.knn_into(origins[i], 9, buf);
-            let mut r: Vec<f32> = buf
-                .iter()
-                .filter(|n| n.index as usize != i)
-                .map(|n| splats[n.index as usize].radius)
-                .collect();
-            r.sort_by(f32::total_cmp);
-            (limit as f32) * r[r.len() / 2]
-        })
-        .collect();
+    let medians = crate::metrics::neighbour_median_radius(splats);
     let mut n = 0;
-    for (s, cap) in splats.iter_mut().zip(caps) {
+    for (s, med) in splats.iter_mut().zip(medians) {
+        let cap = limit as f32 * med;
         if s.radius > cap {
             s.radius = cap;
             n += 1;

@@ -187,7 +187,7 @@ pub fn fit_poly_robust(
         for (w, e) in scaled.iter_mut().zip(&resid) {
             *w = exp_neg(-(e * inv) * (e * inv));
         }
-        let next = fit_poly_weighted(frame, h, weight_center, nbrs, degree, &scaled);
+        let next = fit_poly_core(frame, h, weight_center, nbrs, degree, true, Some(&scaled));
         if next.degree == 0 {
             break;
         }
@@ -211,19 +211,8 @@ pub fn fit_poly_with(
     fit_poly_core(frame, h, weight_center, nbrs, degree, with_rms, None)
 }
 
-/// The polynomial step with each neighbour's MLS weight multiplied by
-/// `extra` (the robust fit's reweighting); the RMS is always computed.
-fn fit_poly_weighted(
-    frame: &Frame,
-    h: f64,
-    weight_center: DVec3,
-    nbrs: &[DVec3],
-    degree: usize,
-    extra: &[f64],
-) -> PolyFit {
-    fit_poly_core(frame, h, weight_center, nbrs, degree, true, Some(extra))
-}
-
+/// The polynomial step; with `extra`, each neighbour's MLS weight is
+/// multiplied by its entry (the robust fit's reweighting).
 fn fit_poly_core(
     frame: &Frame,
     h: f64,

@@ -413,33 +413,7 @@ impl<'a> Fit<'a> {
             }
         };
         let mut splats = splats;
-        // every point a splat (R = h) has no selection to guard against
-        let guarded = match self.cfg.selection {
-            Selection::All => guarded,
-            _ => guarded + clamp_to_neighbours(&mut splats, super::RADIUS_CLAMP),
-        };
-        // the clamp may leave points its discs used to cover: select again
-        // over those alone, clamp again, up to three rounds (the hole-free
-        // rule then holds again, and no disc stands past the clamp)
-        let mut guarded = guarded;
-        if let Selection::HoleFree { quality } = self.cfg.selection {
-            for _round in 0..3 {
-                let set = SplatSet {
-                    degree: self.cfg.degree,
-                    splats: std::mem::take(&mut splats),
-                    has_color: false,
-                    source_bbox: None,
-                };
-                let cov = crate::metrics::covered_points(&self.cloud.positions, &set);
-                splats = set.splats;
-                if cov.iter().all(|c| *c) {
-                    break;
-                }
-                let (more, _, _) = self.select_hole_free_over(quality, cov);
-                splats.extend(more);
-                guarded += clamp_to_neighbours(&mut splats, super::RADIUS_CLAMP);
-            }
-        }
+        let guarded = guarded + self.clamp_and_repair(&mut splats);
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
         if splats.is_empty() {
@@ -467,6 +441,45 @@ impl<'a> Fit<'a> {
             kept: None,
             guarded,
         })
+    }
+
+    /// The radius clamp ([`super::RADIUS_CLAMP`]), then, for the hole-free
+    /// selection, a repair: the points the shrunk discs no longer cover are
+    /// selected again and the new splats clamped, up to three rounds. The
+    /// coverage is checked only after a clamp that shrank something (the
+    /// selection is hole free by construction otherwise). `--all` (R = h at
+    /// every point) has no selection to guard. Returns the discs clamped.
+    fn clamp_and_repair(&self, splats: &mut Vec<Splat>) -> usize {
+        let quality = match self.cfg.selection {
+            Selection::All => return 0,
+            Selection::HoleFree { quality } => Some(quality),
+            Selection::Count(_) => None,
+        };
+        let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
+        let (Some(quality), mut last) = (quality, clamped) else {
+            return clamped;
+        };
+        for _round in 0..3 {
+            if last == 0 {
+                break;
+            }
+            let set = SplatSet {
+                degree: self.cfg.degree,
+                splats: std::mem::take(splats),
+                has_color: false,
+                source_bbox: None,
+            };
+            let cov = crate::metrics::covered_points(&self.cloud.positions, &set);
+            *splats = set.splats;
+            if cov.iter().all(|c| *c) {
+                break;
+            }
+            let (more, _, _) = self.select_hole_free_over(quality, cov);
+            splats.extend(more);
+            last = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
+            clamped += last;
+        }
+        clamped
     }
 
     /// Hole-free selection with quality s (paper §2.3.2).

@@ -64,6 +64,7 @@ fn main() {
     #[cfg(unix)]
     let runtime_dir = quiet_headless_wayland();
     let cli = Cli::parse();
+    asplat_io::las::quiet_decoder_panics();
     let res = match cli.command {
         Command::Fit(a) => commands::fit::run(a),
         Command::Info(a) => commands::info::run(a),

@@ -478,3 +478,57 @@ fn aerial_lidar_is_read_directly_and_seen_from_above() {
 fn s(p: &Path) -> &str {
     p.to_str().expect("temporary paths are UTF-8")
 }
+
+/// `render --from-sensor`: the camera stands where the scan's sensor stood
+/// (kept in the splat file by `fit`). Sensor 0 of `synth:scan-sphere` is 3
+/// units from the centre of the unit sphere, so the sphere's silhouette is
+/// a disc of half-angle asin(1/3): with a 60° field of view it covers
+/// π·(tan 19.47° / tan 30°)² / 4 = 29.5 % of a square picture; the
+/// splats add a rim (noise, and discs at the limb reaching past it: about
+/// 11 % more), and a camera 0.2 units nearer or farther would change the
+/// share by ±15 %.
+#[test]
+fn render_from_sensor_puts_the_camera_at_the_sensor() {
+    let splats = tmp("sensor-sphere.ply");
+    let o = asplat(&[
+        "fit",
+        "synth:scan-sphere:20000",
+        "-o",
+        splats.to_str().unwrap(),
+        "--no-error",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png = tmp("sensor-sphere.png");
+    let v = json_of(&asplat(&[
+        "render",
+        splats.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--from-sensor",
+        "--fov",
+        "60",
+        "--no-cull",
+        "--json",
+    ]));
+    let covered = v["covered_pixels"].as_f64().unwrap() / (512.0 * 512.0);
+    let t = (1.0f64 / 3.0).asin().tan() / 30f64.to_radians().tan();
+    let want = std::f64::consts::PI * t * t / 4.0;
+    assert!(
+        covered > 0.97 * want && covered < 1.2 * want,
+        "covered {covered:.4} of the picture, the sphere seen from its sensor covers {want:.4}"
+    );
+    // a sensor that is not there is a clean error
+    let bad = tmp("sensor-none.png");
+    fails_cleanly(
+        &[
+            "render",
+            splats.to_str().unwrap(),
+            "-o",
+            bad.to_str().unwrap(),
+            "--from-sensor",
+            "7",
+        ],
+        &bad,
+        &["--from-sensor 7", "3 sensors"],
+    );
+}

@@ -70,6 +70,9 @@ pub struct SplatSet {
     /// file records it, so a splat file and its source render with the
     /// same camera); None when unknown.
     pub source_bbox: Option<(Vec3, Vec3)>,
+    /// Where the source's sensors stood (the cloud's `sensors`), for
+    /// `render --from-sensor`; empty when unknown.
+    pub sensors: Vec<Vec3>,
 }
 
 impl SplatSet {

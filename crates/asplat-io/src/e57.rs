@@ -8,12 +8,19 @@ use crate::error::{IoError, Result};
 use asplat_core::PointCloud;
 use e57::{CartesianCoordinate, E57Reader};
 use glam::{DVec3, Vec3};
+use std::io::{Read, Seek};
 use std::path::Path;
 
 /// Reads an E57 file.
 pub fn read_e57(path: &Path) -> Result<PointCloud> {
+    let f = std::fs::File::open(path).map_err(|e| IoError::os(path, e))?;
+    read_e57_from(std::io::BufReader::new(f), path)
+}
+
+/// Reads E57 from any seekable source; `path` names it in errors.
+pub fn read_e57_from<R: Read + Seek>(source: R, path: &Path) -> Result<PointCloud> {
     let bad = |e: e57::Error| IoError::format(path, format!("bad E57 file: {e}"));
-    let mut reader = E57Reader::from_file(path).map_err(bad)?;
+    let mut reader = E57Reader::new(source).map_err(bad)?;
     let scans = reader.pointclouds();
     if scans.is_empty() {
         return Err(IoError::format(path, "E57 file holds no point cloud"));

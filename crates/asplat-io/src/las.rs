@@ -12,15 +12,179 @@
 use crate::error::{IoError, Result};
 use asplat_core::PointCloud;
 use glam::{DVec3, Vec3};
+use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 
-/// Points read per chunk.
+/// Points read per chunk, at most.
 const CHUNK: u64 = 1 << 16;
+/// Bytes read per chunk, at most (records carry up to 64 KiB of extra
+/// bytes; the `las` crate sizes its buffer as points × record length).
+const CHUNK_BYTES: u64 = 1 << 24;
+
+/// Checks a LAZ file's chunk table before the `laz` crate reads it (both
+/// faults were found by the `las` fuzz target):
+/// * more chunks declared than the file has bytes: the crate sizes its
+///   table from that count alone, so a corrupt one would exhaust memory (a
+///   chunk holds at least one point, stored in at least one byte);
+/// * variable-size chunks holding fewer points in all than the header
+///   declares: the crate indexes past its table and panics.
+///
+/// The table sits where the 8 bytes at the start of the point data say,
+/// or, when the writer could not go back, where the file's last 8 bytes
+/// say. Anything else wrong is left for the `las` crate to report.
+fn check_laz_chunk_table<R: Read + Seek>(r: &mut R, path: &Path) -> Result<()> {
+    let fault = laz_chunk_fault(r).map_err(|e| IoError::os(path, e))?;
+    r.seek(SeekFrom::Start(0))
+        .map_err(|e| IoError::os(path, e))?;
+    match fault {
+        Some(m) => Err(IoError::format(path, format!("bad LAZ file: {m}"))),
+        None => Ok(()),
+    }
+}
+
+fn laz_chunk_fault<R: Read + Seek>(r: &mut R) -> std::io::Result<Option<String>> {
+    let le = |b: &[u8]| b.iter().rev().fold(0u64, |a, &x| (a << 8) | x as u64);
+    let len = r.seek(SeekFrom::End(0))?;
+    let mut head = vec![0u8; 375.min(len as usize)];
+    r.seek(SeekFrom::Start(0))?;
+    r.read_exact(&mut head)?;
+    if head.len() < 227 || &head[..4] != b"LASF" || head[104] & 0xC0 == 0 {
+        return Ok(None); // short, not LAS, or not compressed
+    }
+    let header_size = le(&head[94..96]);
+    let data = le(&head[96..100]);
+    let points = if head[25] >= 4 && head.len() >= 255 {
+        le(&head[247..255])
+    } else {
+        le(&head[107..111])
+    };
+    // the laszip VLR, among the VLRs after the header
+    let mut vlr = None;
+    let mut at = header_size;
+    for _ in 0..le(&head[100..104]).min(1 << 16) {
+        let mut h = [0u8; 54];
+        if at + 54 > len {
+            break;
+        }
+        r.seek(SeekFrom::Start(at))?;
+        r.read_exact(&mut h)?;
+        let size = le(&h[20..22]);
+        if h[2..16].starts_with(b"laszip encoded")
+            && le(&h[18..20]) == 22204
+            && at + 54 + size <= len
+        {
+            let mut d = vec![0u8; size as usize];
+            r.read_exact(&mut d)?;
+            vlr = laz::LazVlr::read_from(&d[..]).ok();
+        }
+        at += 54 + size;
+    }
+    let mut b8 = [0u8; 8];
+    let mut table_at = |r: &mut R, from: SeekFrom| -> std::io::Result<u64> {
+        r.seek(from)?;
+        r.read_exact(&mut b8)?;
+        Ok(i64::from_le_bytes(b8).max(0) as u64)
+    };
+    if data + 8 > len {
+        return Ok(None);
+    }
+    let mut table = table_at(r, SeekFrom::Start(data))?;
+    if table <= data {
+        table = table_at(r, SeekFrom::End(-8))?;
+    }
+    if table <= data || table + 8 > len {
+        return Ok(None); // no table: the laz crate says so
+    }
+    let mut b4 = [0u8; 8];
+    r.seek(SeekFrom::Start(table))?;
+    r.read_exact(&mut b4)?;
+    let chunks = le(&b4[4..8]);
+    if chunks > len {
+        return Ok(Some(format!(
+            "its chunk table declares {chunks} chunks in {len} bytes"
+        )));
+    }
+    if let Some(vlr) = vlr.filter(|v| v.uses_variable_size_chunks()) {
+        r.seek(SeekFrom::Start(data))?;
+        if let Ok(t) = laz::laszip::ChunkTable::read_from(&mut *r, &vlr) {
+            let held: u64 = t.as_ref().iter().map(|e| e.point_count).sum();
+            if held < points {
+                return Ok(Some(format!(
+                    "its chunks hold {held} points, the header declares {points}"
+                )));
+            }
+        }
+    }
+    Ok(None)
+}
 
 /// Reads a LAS or LAZ file.
 pub fn read_las(path: &Path) -> Result<PointCloud> {
+    let f = std::fs::File::open(path).map_err(|e| IoError::os(path, e))?;
+    read_las_from(std::io::BufReader::new(f), path)
+}
+
+/// Reads LAS or LAZ from any seekable source; `path` names it in errors.
+pub fn read_las_from<R: Read + Seek + Send + Sync + 'static>(
+    source: R,
+    path: &Path,
+) -> Result<PointCloud> {
+    // Decoding (the chunk table's check included) runs on its own thread, for two faults of the `laz` crate on
+    // corrupt streams (both found by the `las` fuzz target):
+    // * its GPS-time decoder recurses once per "switch sequence" symbol,
+    //   which a corrupt stream can ask for over and over (an 8 KiB input
+    //   overflowed an 8 MiB stack): the thread has a 512 MiB stack,
+    //   reserved, and only touched as deep as the recursion goes;
+    // * its arithmetic decoder can index past a model's table and panic:
+    //   the panic ends the thread, not the program, and is reported as the
+    //   file's error ([`quiet_decoder_panics`] keeps it off stderr).
+    let owned = path.to_path_buf();
+    std::thread::Builder::new()
+        .name(DECODE_THREAD.into())
+        .stack_size(DECODE_STACK)
+        .spawn(move || decode_las(source, &owned))
+        .map_err(|e| IoError::os(path, e))?
+        .join()
+        .unwrap_or_else(|panic| {
+            let why = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(IoError::format(
+                path,
+                format!("bad LAS/LAZ file: the decoder failed ({why})"),
+            ))
+        })
+}
+
+/// The name of the thread that decodes LAS/LAZ (see [`read_las_from`]).
+pub const DECODE_THREAD: &str = "las-decode";
+
+/// Installs a panic hook that stays silent for a panic on the decoding
+/// thread (the reader reports it as the file's error, in one line) and
+/// defers to the previous hook otherwise. For programs; the library never
+/// installs it itself.
+pub fn quiet_decoder_panics() {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().name() != Some(DECODE_THREAD) {
+            previous(info);
+        }
+    }));
+}
+
+/// The decoding thread's stack (see [`read_las_from`]).
+const DECODE_STACK: usize = 512 << 20;
+
+fn decode_las<R: Read + Seek + Send + Sync + 'static>(
+    source: R,
+    path: &Path,
+) -> Result<PointCloud> {
     let bad = |e: las::Error| IoError::format(path, format!("bad LAS/LAZ file: {e}"));
-    let mut reader = las::Reader::from_path(path).map_err(bad)?;
+    let mut source = source;
+    check_laz_chunk_table(&mut source, path)?;
+    let mut reader = las::Reader::new(source).map_err(bad)?;
     let header = reader.header().clone();
     let declared = header.number_of_points();
     let b = header.bounds();
@@ -40,9 +204,11 @@ pub fn read_las(path: &Path) -> Result<PointCloud> {
     let mut rgb16: Vec<[u16; 3]> = Vec::with_capacity(if has_color { cap } else { 0 });
     let mut intensity = Vec::with_capacity(cap);
     let mut class = Vec::with_capacity(cap);
+    let record = header.point_format().len().max(1) as u64;
+    let chunk = CHUNK.min(CHUNK_BYTES / record).max(1);
     let mut data = las::PointDataBuilder::new().for_header(&header).build();
     loop {
-        let got = reader.fill_points(CHUNK, &mut data).map_err(bad)?;
+        let got = reader.fill_points(chunk, &mut data).map_err(bad)?;
         if got == 0 {
             break;
         }

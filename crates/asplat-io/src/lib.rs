@@ -5,12 +5,15 @@
 //!   LAS/LAZ ([`las`]), PCD ([`pcd`]), E57 ([`mod@e57`]) and registered range
 //!   scans (a scanalyze `.conf`, [`conf`]);
 //! * [`splatfile`]: the algebraic splat file (binary PLY), read and written;
+//! * [`compact`]: the compact splat file (`.asz`, quantised, 24 bytes a
+//!   coloured quadric), read and written; [`write_splats_as`] picks by name;
 //! * [`read_any`]: either kind, told apart by content.
 //!
 //! Errors ([`IoError`]) always name the file and what is wrong. Writers go
 //! through a temporary file and a rename, so no partial output is left.
 
 pub mod atomic;
+pub mod compact;
 pub mod conf;
 pub mod e57;
 pub mod error;
@@ -60,6 +63,8 @@ pub enum Kind {
     E57,
     /// Stanford scanalyze `.conf` (registered range scans)
     Conf,
+    /// asplat's compact splat file
+    Compact,
 }
 
 impl Kind {
@@ -75,6 +80,7 @@ impl Kind {
             Kind::Pcd => "PCD",
             Kind::E57 => "E57",
             Kind::Conf => "scanalyze .conf",
+            Kind::Compact => "asplat compact splat file (.asz)",
         }
     }
 }
@@ -107,6 +113,8 @@ fn kind_of(name: &str, head: &[u8]) -> Option<Kind> {
         "pcd" => Some(Kind::Pcd),
         "e57" => Some(Kind::E57),
         "conf" => Some(Kind::Conf),
+        "asz" => Some(Kind::Compact),
+        _ if compact::is_compact(head) => Some(Kind::Compact),
         _ if head.starts_with(b"ply") => Some(Kind::Ply),
         _ if head.starts_with(b"LASF") => Some(Kind::Las),
         _ if head.starts_with(b"ASTM-E57") => Some(Kind::E57),
@@ -130,6 +138,13 @@ fn read_kind<R: BufRead>(r: &mut R, path: &Path, kind: Kind) -> Result<Loaded> {
         Kind::Xyz => Ok(Loaded::Points(points::read_xyz(r, path)?)),
         Kind::Ifs => Ok(Loaded::Points(points::read_ifs(r, path)?)),
         Kind::Pcd => Ok(Loaded::Points(pcd::read_pcd(r, path)?)),
+        Kind::Compact => {
+            let mut bytes = Vec::new();
+            r.read_to_end(&mut bytes)
+                .map_err(|e| IoError::os(path, e))?;
+            let set = compact::decode(&bytes).map_err(|m| IoError::format(path, m))?;
+            Ok(Loaded::Splats(set))
+        }
         Kind::Zip | Kind::Las | Kind::E57 | Kind::Conf => Err(IoError::format(
             path,
             format!(
@@ -158,7 +173,7 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
     let kind = kind_of(&name, &head).ok_or_else(|| {
         IoError::format(
             path,
-            "unknown format (expected .ply, .obj, .xyz, .ifs, .las, .laz, .pcd, .e57, .conf, or a .zip of one)",
+            "unknown format (expected .ply, .obj, .xyz, .ifs, .las, .laz, .pcd, .e57, .conf, .asz, or a .zip of one)",
         )
     })?;
     match kind {
@@ -170,6 +185,11 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
     if kind != Kind::Zip {
         return read_kind(&mut r, path, kind);
     }
+    read_zip(r, path)
+}
+
+/// The first entry of a zip archive that asplat reads.
+fn read_zip<R: Read + std::io::Seek>(r: R, path: &Path) -> Result<Loaded> {
     let mut zip = zip::ZipArchive::new(r)
         .map_err(|e| IoError::format(path, format!("bad zip archive: {e}")))?;
     for i in 0..zip.len() {
@@ -183,7 +203,8 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
         let Some(k) = kind_of(&ename, b"").filter(|k| *k != Kind::Zip) else {
             continue;
         };
-        let mut bytes = Vec::with_capacity(entry.size() as usize);
+        let cap = (entry.size() as usize).min(points::MAX_PREALLOC);
+        let mut bytes = Vec::with_capacity(cap);
         entry
             .read_to_end(&mut bytes)
             .map_err(|e| IoError::format(path, format!("zip entry {ename}: {e}")))?;
@@ -194,6 +215,52 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
         path,
         "zip archive holds no .ply, .obj, .xyz or .ifs file",
     ))
+}
+
+/// Reads a file held in memory, its format told by `name` and its first
+/// bytes, as [`read_any`] does for a file on disk (the fuzz targets and
+/// the corpus replay test go through here). A `.conf` names other files,
+/// so only its text is parsed: the result is an error naming what it
+/// would read.
+pub fn read_bytes(name: &str, bytes: &[u8]) -> Result<Loaded> {
+    let path = Path::new(name);
+    if bytes.is_empty() {
+        return Err(IoError::format(path, "file is empty"));
+    }
+    let head = &bytes[..bytes.len().min(8)];
+    let kind = kind_of(name, head).ok_or_else(|| IoError::format(path, "unknown format"))?;
+    match kind {
+        Kind::Las => Ok(Loaded::Points(las::read_las_from(
+            Cursor::new(bytes.to_vec()),
+            path,
+        )?)),
+        Kind::E57 => Ok(Loaded::Points(e57::read_e57_from(
+            Cursor::new(bytes),
+            path,
+        )?)),
+        Kind::Conf => {
+            let text = std::str::from_utf8(bytes)
+                .map_err(|_| IoError::format(path, "a .conf must be text"))?;
+            let scans = conf::parse_conf(text, path)?;
+            Err(IoError::format(
+                path,
+                format!("names {} scans on disk; read it with read_any", scans.len()),
+            ))
+        }
+        Kind::Zip => read_zip(Cursor::new(bytes), path),
+        _ => read_kind(&mut Cursor::new(bytes), path, kind),
+    }
+}
+
+/// Writes a splat set in the format its name asks for: the compact file
+/// for `.asz` (zstd-compressed when `zstd`), else the full splat file.
+pub fn write_splats_as(path: &Path, set: &SplatSet, zstd: bool) -> Result<()> {
+    let ext = path.extension().map(|e| e.to_ascii_lowercase());
+    if ext.as_deref() == Some(std::ffi::OsStr::new("asz")) {
+        compact::write_compact(path, set, zstd)
+    } else {
+        write_splats(path, set)
+    }
 }
 
 /// Reads a point cloud (or mesh); a splat file is refused with a clear error.

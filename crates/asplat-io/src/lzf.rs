@@ -6,6 +6,13 @@
 
 /// Decompresses `input` into exactly `out_len` bytes; Err with what is wrong.
 pub fn decompress(input: &[u8], out_len: usize) -> Result<Vec<u8>, String> {
+    // the longest instruction, a 3-byte back reference, gives 264 bytes
+    if out_len > input.len().saturating_mul(88) {
+        return Err(format!(
+            "{} compressed bytes cannot hold the {out_len} bytes declared",
+            input.len()
+        ));
+    }
     let mut out = Vec::with_capacity(out_len);
     let mut ip = 0usize;
     while ip < input.len() {

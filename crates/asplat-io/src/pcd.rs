@@ -12,6 +12,11 @@ use glam::Vec3;
 use std::io::{BufRead, Read};
 use std::path::Path;
 
+/// The largest COUNT of one field (PCL's descriptors stay far below).
+const MAX_COUNT: usize = 1 << 16;
+/// The largest point record, in bytes.
+const MAX_RECORD: usize = 1 << 20;
+
 /// One FIELDS entry.
 #[derive(Debug, Clone)]
 struct Field {
@@ -110,7 +115,7 @@ fn read_header<R: BufRead>(r: &mut R, path: &Path) -> Result<Header> {
                         b'F' => size == 4 || size == 8,
                         _ => matches!(size, 1 | 2 | 4 | 8),
                     };
-                    if !ok || counts[i] == 0 {
+                    if !ok || counts[i] == 0 || counts[i] > MAX_COUNT {
                         return Err(bad(format!(
                             "field `{}`: type {} of size {size} (count {}) is not supported",
                             names[i], kind as char, counts[i]
@@ -122,6 +127,12 @@ fn read_header<R: BufRead>(r: &mut R, path: &Path) -> Result<Header> {
                         kind,
                         count: counts[i],
                     });
+                }
+                let record: usize = fields.iter().map(|f| f.size * f.count).sum();
+                if record > MAX_RECORD {
+                    return Err(bad(format!(
+                        "a point record of {record} bytes is more than the {MAX_RECORD} this reader takes"
+                    )));
                 }
                 let points = match (points, width) {
                     (Some(p), _) => p,

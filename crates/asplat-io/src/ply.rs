@@ -227,6 +227,9 @@ pub fn read_header<R: BufRead>(r: &mut R, path: &Path) -> Result<Header> {
                     return Err(bad("element needs a name and a count"));
                 };
                 let count: usize = count.parse().map_err(|_| bad("bad element count"))?;
+                if elements.iter().any(|e: &Element| e.name == *name) {
+                    return Err(bad("an element is declared twice"));
+                }
                 elements.push(Element {
                     name: name.to_string(),
                     count,
@@ -267,6 +270,16 @@ pub fn read_header<R: BufRead>(r: &mut R, path: &Path) -> Result<Header> {
         }
     }
     let format = format.ok_or_else(|| IoError::format(path, "PLY header has no 'format' line"))?;
+    if let Some(e) = elements.iter().find(|e| e.count > 0 && e.props.is_empty()) {
+        // records of no bytes: nothing to read, and no end to them
+        return Err(IoError::format(
+            path,
+            format!(
+                "element `{}` has {} records but no properties",
+                e.name, e.count
+            ),
+        ));
+    }
     Ok(Header {
         format,
         elements,

@@ -61,6 +61,9 @@ pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
                 lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
             ));
         }
+        for c in &set.sensors {
+            hdr.push_str(&format!("comment asplat sensor {} {} {}\n", c.x, c.y, c.z));
+        }
         let names: Vec<String> = (0..k).map(monomial_name).collect();
         hdr.push_str(&format!(
             "comment asplat coefficients c0..c{} multiply {}\n",
@@ -173,6 +176,20 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
         let (lo, hi) = (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
         (lo.is_finite() && hi.is_finite() && lo.cmple(hi).all()).then_some((lo, hi))
     });
+    // the sensors, likewise optional
+    let sensors: Vec<Vec3> = hdr
+        .comments
+        .iter()
+        .filter_map(|c| {
+            let v: Vec<f32> = c
+                .strip_prefix("asplat sensor ")?
+                .split_whitespace()
+                .map(|x| x.parse::<f32>().ok())
+                .collect::<Option<_>>()?;
+            let p = (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))?;
+            p.is_finite().then_some(p)
+        })
+        .collect();
     let ci: Vec<usize> = (0..k)
         .map(|i| idx(&format!("c{i}")))
         .collect::<Result<_>>()?;
@@ -223,6 +240,7 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
         splats,
         has_color,
         source_bbox,
+        sensors,
     })
 }
 

@@ -219,7 +219,12 @@ fn sample_set(degree: usize, color: bool) -> SplatSet {
         degree,
         splats,
         has_color: color,
-        source_bbox: None,
+        source_bbox: Some((Vec3::new(-1.0, -2.0, -3.0), Vec3::new(1.0, 2.5, 3.25))),
+        sensors: if color {
+            vec![Vec3::new(0.5, 7.25, -3.0), Vec3::new(-1.0, 0.0, 2.0)]
+        } else {
+            Vec::new()
+        },
     }
 }
 

@@ -111,8 +111,39 @@ impl Camera {
         let horiz = -ref_fwd * az.cos() + ref_side * az.sin();
         let to_eye = (horiz * el.cos() + up * el.sin()).normalize();
         let eye = center + to_eye * dist;
-        let forward = -to_eye;
-        let right = forward.cross(up).normalize_or(ref_side);
+        Self::from_axes(eye, -to_eye, up, ref_side, tan_half, width, height)
+    }
+
+    /// A camera at `eye` looking at `target`, upright for `view.up` (a
+    /// sensor's viewpoint: `render --from-sensor`); `view`'s angles and
+    /// distance are not used.
+    pub fn looking_at(eye: Vec3, target: Vec3, view: &View, width: u32, height: u32) -> Self {
+        let forward = (target - eye).normalize_or(-Vec3::Z);
+        let tan_half = (view.fov.to_radians() * 0.5).tan();
+        let side = forward.any_orthonormal_vector();
+        Self::from_axes(
+            eye,
+            forward,
+            view.up.vector(),
+            side,
+            tan_half,
+            width,
+            height,
+        )
+    }
+
+    /// The camera of a unit `forward`, upright for `up` (`side` is the
+    /// right vector when the two are parallel).
+    fn from_axes(
+        eye: Vec3,
+        forward: Vec3,
+        up: Vec3,
+        side: Vec3,
+        tan_half: f32,
+        width: u32,
+        height: u32,
+    ) -> Self {
+        let right = forward.cross(up).normalize_or(side);
         let cam_up = right.cross(forward).normalize();
         Self {
             eye,

@@ -19,9 +19,12 @@ pub struct FitArgs {
     /// .e57, a scanalyze .conf, a .zip of one, or synth:NAME[:N].
     #[arg(required = true, num_args = 1..)]
     pub inputs: Vec<String>,
-    /// Output splat file (binary PLY).
+    /// Output splat file: binary PLY, or the compact file for `.asz`.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// With a `.asz` output: compress its body with zstd.
+    #[arg(long)]
+    pub zstd: bool,
     /// Polynomial degree of the splats (1 = flat, 2 = quadric, 3, 4).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=4))]
     pub degree: u8,
@@ -135,7 +138,7 @@ pub fn run(a: FitArgs) -> Result<()> {
     let s = fit_and_measure(&cloud, &cfg, &bars, !a.no_error).with_context(|| spec.clone())?;
     check_splats(&s.out.splats, &spec)?;
     let t = Instant::now();
-    asplat_io::write_splats(&a.output, &s.out.splats)?;
+    asplat_io::write_splats_as(&a.output, &s.out.splats, a.zstd)?;
     let write = t.elapsed().as_secs_f64();
     let total = t_all.elapsed().as_secs_f64();
     let mut v = summary_json(&spec, &cloud, &cfg, &s, read, write, total, dropped);

@@ -47,8 +47,13 @@ pub fn run(a: InfoArgs) -> Result<()> {
             json!({
                 "file": a.file,
                 "kind": "splats",
-                "format": "asplat splat file (PLY)",
+                "format": match input::format_of(&a.file) {
+                    "PLY" => "asplat splat file (PLY)",
+                    f => f,
+                },
                 "count": s.len(),
+                "bytes_per_splat": i.bytes as f64 / s.len().max(1) as f64,
+                "sensors": s.sensors.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
                 "degree": s.degree,
                 "coefficients": s.coeff_count(),
                 "has_colors": s.has_color,

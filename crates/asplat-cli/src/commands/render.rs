@@ -1,11 +1,10 @@
 //! `asplat render`: splats (or a mesh / cloud) to a PNG, timed.
 use crate::experiment::parse_up;
-use crate::experiment::scene::Scene;
+use crate::experiment::scene::{Framing, Scene};
 use crate::input;
 use crate::report::{check_writable, median};
 use anyhow::{bail, Result};
 use asplat_gpu::BackendChoice;
-use asplat_io::Loaded;
 use asplat_render::{Camera, Image, RenderConfig, View};
 use glam::Vec3;
 use serde_json::json;
@@ -44,6 +43,11 @@ pub struct RenderArgs {
     /// Frame the view on this file's bounding box instead of INPUT's.
     #[arg(long)]
     pub frame_from: Option<String>,
+    /// Put the camera where the source's sensor N stood (0: the first),
+    /// looking at the box's centre: a PCD's VIEWPOINT, an E57 scan's pose,
+    /// a simulated scan's sensor (kept in the splat file by `fit`).
+    #[arg(long, num_args = 0..=1, default_missing_value = "0", value_name = "N")]
+    pub from_sensor: Option<usize>,
     /// Depth offset δ of pass 1, as a fraction of depth (default: half the
     /// mean splat radius over the viewing distance).
     #[arg(long)]
@@ -190,13 +194,30 @@ fn views_of(a: &RenderArgs, view: View) -> Vec<(View, PathBuf)> {
 pub fn run(a: RenderArgs) -> Result<()> {
     let view = view_of(&a)?;
     check_writable(&a.output)?;
-    let (mut scene, mut bb) = Scene::load(&a.input, a.reference, a.backend.into())?;
+    let (mut scene, mut framing) = Scene::load(&a.input, a.reference, a.backend.into())?;
     if let Some(f) = &a.frame_from {
-        bb = match input::load(f)?.loaded {
-            Loaded::Points(c) => c.bbox(),
-            Loaded::Splats(s) => s.frame_bbox(),
-        };
+        framing = Framing::of(&input::load(f)?.loaded);
     }
+    let bb = framing.bbox;
+    let sensor = match a.from_sensor {
+        None => None,
+        Some(k) => match framing.sensors.get(k) {
+            Some(p) => Some(*p),
+            None if framing.sensors.is_empty() => bail!(
+                "--from-sensor: {} records no sensor position",
+                a.frame_from.as_deref().unwrap_or(&a.input)
+            ),
+            None => bail!(
+                "--from-sensor {k}: there are {} sensors (0 to {})",
+                framing.sensors.len(),
+                framing.sensors.len() - 1
+            ),
+        },
+    };
+    let camera = |v: &View| match sensor {
+        Some(eye) => Camera::looking_at(eye, (bb.0 + bb.1) * 0.5, v, a.width, a.height),
+        None => Camera::framing(bb.0, bb.1, v, a.width, a.height),
+    };
     let cfg = RenderConfig {
         delta: a.delta,
         blend_width: a.blend_width,
@@ -209,7 +230,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let mut gpu_times = Vec::new();
     let mut stats = asplat_render::FrameStats::default();
     for (v, path) in &views_of(&a, view) {
-        let cam = Camera::framing(bb.0, bb.1, v, a.width, a.height);
+        let cam = camera(v);
         stats = scene.draw(&cam, &cfg, &mut img, a.depth.is_some(), a.normals.is_some())?;
         if a.frames > 0 {
             let t = scene.time(&cam, &cfg, &mut img, a.frames)?;
@@ -226,8 +247,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let ms_med = median(times.clone()) * 1e3;
     let ms_min = times.iter().cloned().fold(f64::INFINITY, f64::min) * 1e3;
     let ms_max = times.iter().cloned().fold(f64::NEG_INFINITY, f64::max) * 1e3;
-    let delta =
-        backend.map(|b| b.delta(&Camera::framing(bb.0, bb.1, &view, a.width, a.height), &cfg));
+    let delta = backend.map(|b| b.delta(&camera(&view), &cfg));
     let v = json!({
         "input": a.input,
         "output": a.output,

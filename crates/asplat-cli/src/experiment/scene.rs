@@ -26,26 +26,47 @@ pub enum Scene {
     },
 }
 
+/// Where a loaded input puts the camera: the box to frame and the
+/// sensors its source recorded (a cloud's own, or those a splat file kept).
+#[derive(Debug, Clone, Default)]
+pub struct Framing {
+    /// The box to frame.
+    pub bbox: (Vec3, Vec3),
+    /// Sensor positions, for `--from-sensor`.
+    pub sensors: Vec<Vec3>,
+}
+
+impl Framing {
+    /// The framing of a loaded file.
+    pub fn of(loaded: &Loaded) -> Self {
+        match loaded {
+            Loaded::Points(c) => Self {
+                bbox: c.bbox(),
+                sensors: c.sensors.clone(),
+            },
+            Loaded::Splats(s) => Self {
+                bbox: s.frame_bbox(),
+                sensors: s.sensors.clone(),
+            },
+        }
+    }
+}
+
 impl Scene {
     /// Loads INPUT: a splat file as it is; a cloud fitted with the defaults
-    /// (or, with `reference`, its mesh or surfels). Also returns the box
-    /// to frame.
-    pub fn load(
-        spec: &str,
-        reference: bool,
-        choice: BackendChoice,
-    ) -> Result<(Scene, (Vec3, Vec3))> {
+    /// (or, with `reference`, its mesh or surfels). Also returns where to
+    /// put the camera.
+    pub fn load(spec: &str, reference: bool, choice: BackendChoice) -> Result<(Scene, Framing)> {
         let i = input::load(spec)?;
-        let (set, bb) = match i.loaded {
+        let bb = Framing::of(&i.loaded);
+        let set = match i.loaded {
             Loaded::Splats(set) => {
                 if reference {
                     bail!("{spec}: is a splat file; --reference draws meshes and point clouds");
                 }
-                let bb = set.frame_bbox();
-                (set, bb)
+                set
             }
             Loaded::Points(cloud) => {
-                let bb = cloud.bbox();
                 if reference && !cloud.faces.is_empty() {
                     let normals = vertex_normals(&cloud.positions, &cloud.faces);
                     let mesh = Scene::Mesh {
@@ -55,12 +76,11 @@ impl Scene {
                     };
                     return Ok((mesh, bb));
                 }
-                let set = if reference {
+                if reference {
                     surfel_reference(&cloud, spec)?
                 } else {
                     fit_default(&cloud, spec)?
-                };
-                (set, bb)
+                }
             }
         };
         let device = Device::open(choice).map_err(|e| anyhow::anyhow!("--backend gpu: {e}"))?;

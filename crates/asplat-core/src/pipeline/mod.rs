@@ -296,6 +296,7 @@ pub fn fit_cloud(
     fit.planes(progress)?;
     let mut out = fit.select(progress)?;
     out.splats.source_bbox = Some(cloud.bbox());
+    out.splats.sensors = cloud.sensors.clone();
     out.outliers = outliers;
     out.kept = kept;
     out.times.outliers = outlier_seconds;

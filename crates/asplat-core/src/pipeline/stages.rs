@@ -429,6 +429,7 @@ impl<'a> Fit<'a> {
                 splats,
                 has_color: self.cloud.colors.is_some(),
                 source_bbox: None,
+                sensors: Vec::new(),
             },
             times: self.times,
             spacing: self.spacing,
@@ -468,6 +469,7 @@ impl<'a> Fit<'a> {
                 splats: std::mem::take(splats),
                 has_color: false,
                 source_bbox: None,
+                sensors: Vec::new(),
             };
             let cov = crate::metrics::covered_points(&self.cloud.positions, &set);
             *splats = set.splats;

@@ -1,0 +1,551 @@
+//! The compact splat file (`.asz`): every splat quantised into a fixed bit
+//! record, 24 bytes for a coloured quadric (the full file takes 71).
+//!
+//! # Layout, version 1 (all numbers little endian)
+//!
+//! | bytes | what |
+//! |---|---|
+//! | 8 | magic `ASPLATZ\n` |
+//! | 2 | version (1) |
+//! | 1 | degree m (1–4) |
+//! | 1 | flags: bit 0 colour, bit 1 body compressed with zstd |
+//! | 4 | count N |
+//! | 12 + 12 | position grid: `lo` (3 f32) and `step` (3 f32) |
+//! | 4 + 4 | radius: `ln_lo`, `ln_step` (f32) |
+//! | 4 + 4 | h / radius: `ln_lo`, `ln_step` (f32) |
+//! | 4 K | coefficient scales s₀ … s_{K−1} (f32), K = (m+1)(m+2)/2 |
+//! | 1 + 24 | source box present (u8), then lo and hi (6 f32) |
+//! | 2 + 12 S | sensor count S (u16), then S positions (3 f32) |
+//! | 4 | body length in bytes, as stored |
+//! | … | body: N records (zstd-compressed when flag bit 1 is set) |
+//!
+//! A record is `ceil(bits / 8)` bytes, its fields packed from the lowest
+//! bit up, in this order:
+//! * position: 3 × 16 bits, `o = lo + q · step` (a grid of 65,536 steps
+//!   over the origins' box: within 1e-5 of its diagonal);
+//! * normal: 2 × 12 bits, octahedral (Cigolle et al. 2014) over [−1, 1]²;
+//! * radius: 12 bits, `R = exp(ln_lo + q · ln_step)`;
+//! * h: 8 bits, `h = R · exp(ln_lo + q · ln_step)`;
+//! * K coefficients, 12 bits each: a sign bit over 11 bits of `|q|`; the
+//!   coefficient relative to the radius is `d = s · sign · (|q| / 2047)²`
+//!   (square-law companding: fine steps near zero, where most are), and
+//!   `c_ab = d / R^(a+b−1)`, the inverse of the scaling the renderer uses;
+//! * colour: 3 × 8 bits, when flag bit 0 is set.
+//!
+//! The tangent u is not stored: it is [`canonical_tangent`] of the decoded
+//! normal, and the coefficients are refitted (least squares on 37 samples
+//! of the original patch) in that frame about the decoded origin, so the
+//! quantised position, normal and tangent move the frame, not the surface.
+//! Quadrics: 48 + 24 + 12 + 8 + 72 + 24 = 188 bits, 24 bytes.
+use crate::error::{IoError, Result};
+use asplat_core::linalg::cholesky_solve;
+use asplat_core::poly::{self, exponents, num_coeffs, MAX_COEFFS};
+use asplat_core::{Frame, Splat, SplatSet};
+use glam::{Vec2, Vec3};
+use std::io::{Read, Write};
+use std::path::Path;
+
+/// The magic bytes.
+pub const MAGIC: &[u8; 8] = b"ASPLATZ\n";
+/// The layout version this module writes and reads.
+pub const VERSION: u16 = 1;
+const FLAG_COLOR: u8 = 1;
+const FLAG_ZSTD: u8 = 2;
+const COEFF_BITS: u32 = 12;
+const COEFF_MAX: f64 = ((1 << (COEFF_BITS - 1)) - 1) as f64;
+
+/// Bits of one record.
+pub fn record_bits(degree: usize, color: bool) -> usize {
+    48 + 24 + 12 + 8 + COEFF_BITS as usize * num_coeffs(degree) + if color { 24 } else { 0 }
+}
+
+/// Bytes of one record.
+pub fn record_bytes(degree: usize, color: bool) -> usize {
+    record_bits(degree, color).div_ceil(8)
+}
+
+/// The tangent u of a normal n, the same on both sides of the file: n × a
+/// for the world axis a least aligned with n, normalised.
+pub fn canonical_tangent(n: Vec3) -> Vec3 {
+    let a = n.abs();
+    let axis = if a.x <= a.y && a.x <= a.z {
+        Vec3::X
+    } else if a.y <= a.z {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    };
+    n.cross(axis).normalize()
+}
+
+/// Octahedral map of a unit vector to [−1, 1]².
+fn oct_encode(n: Vec3) -> Vec2 {
+    let p = Vec2::new(n.x, n.y) / (n.x.abs() + n.y.abs() + n.z.abs());
+    if n.z >= 0.0 {
+        p
+    } else {
+        let s = Vec2::new(p.x.signum(), p.y.signum());
+        (Vec2::ONE - Vec2::new(p.y.abs(), p.x.abs())) * s
+    }
+}
+
+fn oct_decode(p: Vec2) -> Vec3 {
+    let z = 1.0 - p.x.abs() - p.y.abs();
+    let t = (-z).max(0.0);
+    let x = p.x - t * p.x.signum();
+    let y = p.y - t * p.y.signum();
+    Vec3::new(x, y, z).normalize()
+}
+
+fn oct_unq(q: u32) -> f32 {
+    q as f32 / 4095.0 * 2.0 - 1.0
+}
+
+/// The 12-bit octahedral code of n nearest in angle (of the four around it).
+fn oct_quantise(n: Vec3) -> (u32, u32) {
+    let p = (oct_encode(n) + 1.0) * 0.5 * 4095.0;
+    let mut best = (0, 0, f32::NEG_INFINITY);
+    for dx in [0.0, 1.0] {
+        for dy in [0.0, 1.0] {
+            let q = (
+                (p.x.floor() + dx).clamp(0.0, 4095.0) as u32,
+                (p.y.floor() + dy).clamp(0.0, 4095.0) as u32,
+            );
+            let d = oct_decode(Vec2::new(oct_unq(q.0), oct_unq(q.1))).dot(n);
+            if d > best.2 {
+                best = (q.0, q.1, d);
+            }
+        }
+    }
+    (best.0, best.1)
+}
+
+/// A uniform quantiser of `bits` bits over [lo, lo + step · (2^bits − 1)].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Range {
+    lo: f32,
+    step: f32,
+}
+
+impl Range {
+    fn over(lo: f32, hi: f32, bits: u32) -> Self {
+        let levels = ((1u32 << bits) - 1) as f32;
+        Range {
+            lo,
+            step: ((hi - lo) / levels).max(0.0),
+        }
+    }
+    fn q(&self, x: f32, bits: u32) -> u32 {
+        let max = ((1u32 << bits) - 1) as f32;
+        if self.step > 0.0 {
+            ((x - self.lo) / self.step).round().clamp(0.0, max) as u32
+        } else {
+            0
+        }
+    }
+    fn at(&self, q: u32) -> f32 {
+        self.lo + q as f32 * self.step
+    }
+}
+
+/// Packs fields from the lowest bit up.
+struct BitWriter<'a> {
+    out: &'a mut [u8],
+    bit: usize,
+}
+
+impl BitWriter<'_> {
+    fn put(&mut self, v: u32, bits: u32) {
+        for i in 0..bits as usize {
+            if (v >> i) & 1 == 1 {
+                let b = self.bit + i;
+                self.out[b / 8] |= 1 << (b % 8);
+            }
+        }
+        self.bit += bits as usize;
+    }
+}
+
+struct BitReader<'a> {
+    data: &'a [u8],
+    bit: usize,
+}
+
+impl BitReader<'_> {
+    fn get(&mut self, bits: u32) -> u32 {
+        let mut v = 0;
+        for i in 0..bits as usize {
+            let b = self.bit + i;
+            v |= (((self.data[b / 8] >> (b % 8)) & 1) as u32) << i;
+        }
+        self.bit += bits as usize;
+        v
+    }
+}
+
+/// The coefficients relative to the radius, d_ab = c_ab R^(a+b−1), of the
+/// patch of `s` refitted about `frame` (see the module notes).
+fn refit(s: &Splat, degree: usize, frame: &Frame, r: f64) -> [f64; MAX_COEFFS] {
+    let k = num_coeffs(degree);
+    let mut ata = [[0.0; MAX_COEFFS]; MAX_COEFFS];
+    let mut atb = [0.0; MAX_COEFFS];
+    let mut mono = [0.0; MAX_COEFFS];
+    let r0 = s.radius as f64;
+    let mut add = |u: f64, v: f64| {
+        let l = frame.to_local(s.surface_point(degree, u, v));
+        poly::monomials(degree, l.x / r, l.y / r, &mut mono);
+        for i in 0..k {
+            for j in 0..k {
+                ata[i][j] += mono[i] * mono[j];
+            }
+            atb[i] += mono[i] * l.z / r;
+        }
+    };
+    add(0.0, 0.0);
+    for (ring, n) in [(1.0 / 3.0, 6), (2.0 / 3.0, 12), (1.0, 18)] {
+        for j in 0..n {
+            let a = std::f64::consts::TAU * (j as f64 + 0.5 * ring) / n as f64;
+            add(r0 * ring * a.cos(), r0 * ring * a.sin());
+        }
+    }
+    if cholesky_solve(&mut ata, &mut atb, k, 1e-12) {
+        atb
+    } else {
+        // cannot happen for 37 samples on three rings; keep the original
+        let mut d = [0.0; MAX_COEFFS];
+        for (i, c) in s.coeffs.iter().take(k).enumerate() {
+            let (a, b) = exponents(i);
+            d[i] = *c as f64 * r.powi(a as i32 + b as i32 - 1);
+        }
+        d
+    }
+}
+
+fn finite_bbox(points: impl Iterator<Item = Vec3>) -> (Vec3, Vec3) {
+    points.fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(l, h), p| (l.min(p), h.max(p)),
+    )
+}
+
+/// Encodes a splat set as a compact file's bytes.
+pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String> {
+    let m = set.degree;
+    if !(1..=poly::MAX_DEGREE).contains(&m) {
+        return Err(format!("degree {m} is not 1 to 4"));
+    }
+    let k = num_coeffs(m);
+    let n = set.splats.len();
+    if n > u32::MAX as usize {
+        return Err("more than 2^32 splats".into());
+    }
+    let (lo, hi) = finite_bbox(set.splats.iter().map(|s| s.origin));
+    let (lo, hi) = if n == 0 {
+        (Vec3::ZERO, Vec3::ZERO)
+    } else {
+        (lo, hi)
+    };
+    let grid: [Range; 3] = std::array::from_fn(|i| Range::over(lo[i], hi[i], 16));
+    let ln_r = |s: &Splat| s.radius.max(f32::MIN_POSITIVE).ln();
+    let ln_h = |s: &Splat| (s.h / s.radius).max(f32::MIN_POSITIVE).ln();
+    let span = |f: &dyn Fn(&Splat) -> f32| {
+        set.splats
+            .iter()
+            .map(f)
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let (r_lo, r_hi) = if n == 0 { (0.0, 0.0) } else { span(&ln_r) };
+    let (h_lo, h_hi) = if n == 0 { (0.0, 0.0) } else { span(&ln_h) };
+    let rad = Range::over(r_lo, r_hi, 12);
+    let hr = Range::over(h_lo, h_hi, 8);
+    // first pass: decoded position, normal, radius; coefficients refitted
+    struct Pre {
+        q: [u32; 3],
+        oct: (u32, u32),
+        qr: u32,
+        d: [f64; MAX_COEFFS],
+    }
+    let pre: Vec<Pre> = set
+        .splats
+        .iter()
+        .map(|s| {
+            let q = std::array::from_fn(|i| grid[i].q(s.origin[i], 16));
+            let o = Vec3::new(grid[0].at(q[0]), grid[1].at(q[1]), grid[2].at(q[2]));
+            let oct = oct_quantise(s.normal);
+            let nq = oct_decode(Vec2::new(oct_unq(oct.0), oct_unq(oct.1)));
+            let qr = rad.q(ln_r(s), 12);
+            let r = rad.at(qr).exp() as f64;
+            let u = canonical_tangent(nq).as_dvec3();
+            let nd = nq.as_dvec3();
+            let frame = Frame {
+                origin: o.as_dvec3(),
+                u,
+                v: nd.cross(u),
+                n: nd,
+            };
+            Pre {
+                q,
+                oct,
+                qr,
+                d: refit(s, m, &frame, r),
+            }
+        })
+        .collect();
+    let mut scales = [0.0f32; MAX_COEFFS];
+    for p in &pre {
+        for i in 0..k {
+            scales[i] = scales[i].max(p.d[i].abs() as f32);
+        }
+    }
+    let color = set.has_color;
+    let rb = record_bytes(m, color);
+    let mut body = vec![0u8; rb * n];
+    for ((p, s), rec) in pre.iter().zip(&set.splats).zip(body.chunks_exact_mut(rb)) {
+        let mut w = BitWriter { out: rec, bit: 0 };
+        for q in p.q {
+            w.put(q, 16);
+        }
+        w.put(p.oct.0, 12);
+        w.put(p.oct.1, 12);
+        w.put(p.qr, 12);
+        w.put(hr.q(ln_h(s), 8), 8);
+        for i in 0..k {
+            let sc = scales[i] as f64;
+            let t = if sc > 0.0 {
+                (p.d[i].abs() / sc).sqrt()
+            } else {
+                0.0
+            };
+            let mag = (t * COEFF_MAX).round().min(COEFF_MAX) as u32;
+            let sign = (p.d[i] < 0.0 && mag > 0) as u32;
+            w.put(mag | sign << (COEFF_BITS - 1), COEFF_BITS);
+        }
+        if color {
+            for c in s.color {
+                w.put(c as u32, 8);
+            }
+        }
+    }
+    let body = if zstd {
+        zstd::bulk::compress(&body, 19).map_err(|e| format!("zstd: {e}"))?
+    } else {
+        body
+    };
+    let mut out = Vec::with_capacity(body.len() + 200);
+    out.extend_from_slice(MAGIC);
+    out.extend(VERSION.to_le_bytes());
+    out.push(m as u8);
+    out.push(if color { FLAG_COLOR } else { 0 } | if zstd { FLAG_ZSTD } else { 0 });
+    out.extend((n as u32).to_le_bytes());
+    let f32s = |out: &mut Vec<u8>, v: &[f32]| {
+        for x in v {
+            out.extend(x.to_le_bytes());
+        }
+    };
+    f32s(&mut out, &[lo.x, lo.y, lo.z]);
+    f32s(&mut out, &[grid[0].step, grid[1].step, grid[2].step]);
+    f32s(&mut out, &[rad.lo, rad.step, hr.lo, hr.step]);
+    f32s(&mut out, &scales[..k]);
+    match set.source_bbox {
+        Some((a, b)) => {
+            out.push(1);
+            f32s(&mut out, &[a.x, a.y, a.z, b.x, b.y, b.z]);
+        }
+        None => {
+            out.push(0);
+            f32s(&mut out, &[0.0; 6]);
+        }
+    }
+    let sensors = &set.sensors[..set.sensors.len().min(u16::MAX as usize)];
+    out.extend((sensors.len() as u16).to_le_bytes());
+    for p in sensors {
+        f32s(&mut out, &[p.x, p.y, p.z]);
+    }
+    out.extend((body.len() as u32).to_le_bytes());
+    out.extend(body);
+    Ok(out)
+}
+
+/// Reads fields of the header in order, bounds-checked.
+struct Cursor<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Cursor<'a> {
+    fn take(&mut self, n: usize) -> std::result::Result<&'a [u8], String> {
+        let end = self.at.checked_add(n).filter(|e| *e <= self.b.len());
+        let end = end.ok_or("file is truncated (ends inside its header or body)")?;
+        let s = &self.b[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+    fn u8(&mut self) -> std::result::Result<u8, String> {
+        Ok(self.take(1)?[0])
+    }
+    fn u16(&mut self) -> std::result::Result<u16, String> {
+        Ok(u16::from_le_bytes(self.take(2)?.try_into().unwrap()))
+    }
+    fn u32(&mut self) -> std::result::Result<u32, String> {
+        Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap()))
+    }
+    fn f32(&mut self) -> std::result::Result<f32, String> {
+        let x = f32::from_le_bytes(self.take(4)?.try_into().unwrap());
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err("a header number is not finite".into())
+        }
+    }
+    fn vec3(&mut self) -> std::result::Result<Vec3, String> {
+        Ok(Vec3::new(self.f32()?, self.f32()?, self.f32()?))
+    }
+}
+
+/// Decodes a compact file's bytes.
+pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
+    let mut c = Cursor { b: bytes, at: 0 };
+    if c.take(8)? != MAGIC {
+        return Err("not a compact splat file (no ASPLATZ magic)".into());
+    }
+    let version = c.u16()?;
+    if version != VERSION {
+        return Err(format!(
+            "compact splat file version {version}; this asplat reads {VERSION}"
+        ));
+    }
+    let m = c.u8()? as usize;
+    if !(1..=poly::MAX_DEGREE).contains(&m) {
+        return Err(format!("degree {m} is not 1 to 4"));
+    }
+    let flags = c.u8()?;
+    if flags & !(FLAG_COLOR | FLAG_ZSTD) != 0 {
+        return Err(format!("unknown flags {flags:#04x}"));
+    }
+    let color = flags & FLAG_COLOR != 0;
+    let n = c.u32()? as usize;
+    let lo = c.vec3()?;
+    let step = c.vec3()?;
+    let rad = Range {
+        lo: c.f32()?,
+        step: c.f32()?,
+    };
+    let hr = Range {
+        lo: c.f32()?,
+        step: c.f32()?,
+    };
+    if step.min_element() < 0.0 || rad.step < 0.0 || hr.step < 0.0 {
+        return Err("a negative quantisation step".into());
+    }
+    let k = num_coeffs(m);
+    let mut scales = [0.0f64; MAX_COEFFS];
+    for s in scales.iter_mut().take(k) {
+        *s = c.f32()? as f64;
+    }
+    let has_box = c.u8()?;
+    let (a, b) = (c.vec3()?, c.vec3()?);
+    let source_bbox = (has_box == 1 && a.cmple(b).all()).then_some((a, b));
+    let ns = c.u16()? as usize;
+    let sensors = (0..ns)
+        .map(|_| c.vec3())
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let stored = c.u32()? as usize;
+    let body = c.take(stored)?;
+    if c.at != bytes.len() {
+        return Err(format!("{} bytes after the body", bytes.len() - c.at));
+    }
+    let rb = record_bytes(m, color);
+    let want = n.checked_mul(rb).ok_or("splat count too large")?;
+    let body: std::borrow::Cow<[u8]> = if flags & FLAG_ZSTD != 0 {
+        // streamed: memory grows with what the data holds, never past what
+        // the header's count asks for (plus one byte, to see a longer body)
+        let mut raw = Vec::new();
+        zstd::stream::read::Decoder::new(body)
+            .and_then(|d| d.take(want as u64 + 1).read_to_end(&mut raw))
+            .map_err(|e| format!("zstd body: {e}"))?;
+        std::borrow::Cow::Owned(raw)
+    } else {
+        std::borrow::Cow::Borrowed(body)
+    };
+    if body.len() != want {
+        return Err(format!(
+            "body holds {} bytes; {n} splats of {rb} bytes need {want}",
+            body.len()
+        ));
+    }
+    let mut splats = Vec::with_capacity(n);
+    for (i, rec) in body.chunks_exact(rb).enumerate() {
+        let mut r = BitReader { data: rec, bit: 0 };
+        let q = [r.get(16), r.get(16), r.get(16)];
+        let origin = lo + Vec3::new(q[0] as f32, q[1] as f32, q[2] as f32) * step;
+        let (ox, oy) = (r.get(12), r.get(12));
+        let normal = oct_decode(Vec2::new(oct_unq(ox), oct_unq(oy)));
+        let radius = rad.at(r.get(12)).exp();
+        let h = radius * hr.at(r.get(8)).exp();
+        let mut coeffs = [0.0f32; MAX_COEFFS];
+        for j in 0..k {
+            let v = r.get(COEFF_BITS);
+            let t = (v & ((1 << (COEFF_BITS - 1)) - 1)) as f64 / COEFF_MAX;
+            let sign = if v >> (COEFF_BITS - 1) == 1 {
+                -1.0
+            } else {
+                1.0
+            };
+            let d = sign * scales[j] * t * t;
+            let (a, b) = exponents(j);
+            coeffs[j] = (d / (radius as f64).powi(a as i32 + b as i32 - 1)) as f32;
+        }
+        let col = if color {
+            [r.get(8) as u8, r.get(8) as u8, r.get(8) as u8]
+        } else {
+            [0; 3]
+        };
+        let s = Splat {
+            origin,
+            normal,
+            u: canonical_tangent(normal),
+            radius,
+            h,
+            coeffs,
+            color: col,
+        };
+        if !(origin.is_finite()
+            && normal.is_finite()
+            && radius.is_finite()
+            && radius > 0.0
+            && h.is_finite()
+            && coeffs.iter().all(|c| c.is_finite()))
+        {
+            return Err(format!("splat {i} decodes to a non-finite or empty splat"));
+        }
+        splats.push(s);
+    }
+    Ok(SplatSet {
+        degree: m,
+        splats,
+        has_color: color,
+        source_bbox,
+        sensors,
+    })
+}
+
+/// Whether `head` starts a compact splat file.
+pub fn is_compact(head: &[u8]) -> bool {
+    head.starts_with(MAGIC)
+}
+
+/// Writes the compact file (atomically: no partial file on error).
+pub fn write_compact(path: &Path, set: &SplatSet, zstd: bool) -> Result<()> {
+    let bytes = encode(set, zstd).map_err(|m| IoError::format(path, m))?;
+    // every file asplat writes is one it reads: decode before writing
+    decode(&bytes).map_err(|m| IoError::format(path, format!("would not read back: {m}")))?;
+    crate::atomic::write_atomic(path, |w| w.write_all(&bytes))
+}
+
+/// Reads a compact file.
+pub fn read_compact(path: &Path) -> Result<SplatSet> {
+    let bytes = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    decode(&bytes).map_err(|m| IoError::format(path, m))
+}

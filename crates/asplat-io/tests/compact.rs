@@ -1,0 +1,114 @@
+//! The compact splat file (`.asz`): its size, and how close what it
+//! decodes to is to the full splats (positions, normals, the surface).
+use asplat_core::testing::fit_hole_free;
+use asplat_core::{synth, SplatSet};
+use asplat_io::compact::{decode, encode, record_bytes};
+use asplat_io::{read_any, write_splats_as, Loaded};
+use glam::DVec3;
+
+fn fitted(degree: usize) -> SplatSet {
+    let mut cloud = synth::blob(4000, 7);
+    if cloud.colors.is_none() {
+        cloud.colors = Some(
+            cloud
+                .positions
+                .iter()
+                .map(|p| [(p.x * 100.0) as u8, (p.y * 100.0) as u8, 200])
+                .collect(),
+        );
+    }
+    let mut set = fit_hole_free(&cloud, degree);
+    set.has_color = true;
+    set.source_bbox = Some(cloud.bbox());
+    set.sensors = vec![glam::Vec3::new(0.0, 0.0, 3.0)];
+    set
+}
+
+/// A coloured quadric is 24 bytes; the header is small next to it.
+#[test]
+fn records_are_as_documented() {
+    assert_eq!(record_bytes(2, true), 24);
+    assert_eq!(record_bytes(2, false), 21);
+    assert_eq!(record_bytes(1, true), 19);
+    assert_eq!(record_bytes(4, true), 37);
+    let set = fitted(2);
+    let bytes = encode(&set, false).unwrap();
+    // header: 16 + 24 (grid) + 16 (radius, h) + 4·6 (scales) + 25 (box)
+    // + 2 + 12 (one sensor) + 4 (body length) = 123 bytes
+    assert_eq!(bytes.len(), 123 + 24 * set.len(), "{} splats", set.len());
+}
+
+/// Decoded origins within 1e-4 of the diagonal (the grid gives 1e-5),
+/// normals within 0.1°, radius within 0.1 %, colours exact, and every
+/// point of every original patch (sampled on its disc) within 1e-3 of the
+/// radius of the decoded patch, for every degree.
+#[test]
+fn decoded_splats_stay_on_the_full_ones() {
+    for degree in 1..=4 {
+        let set = fitted(degree);
+        let diag = {
+            let (lo, hi) = set.bbox();
+            (hi - lo).length()
+        };
+        for zstd in [false, true] {
+            let back = decode(&encode(&set, zstd).unwrap()).unwrap();
+            assert_eq!(back.len(), set.len());
+            assert_eq!(back.degree, degree);
+            assert_eq!(back.source_bbox, set.source_bbox);
+            assert_eq!(back.sensors, set.sensors);
+            let mut worst = 0.0f64;
+            for (a, b) in set.splats.iter().zip(&back.splats) {
+                let d = (a.origin - b.origin).length() / diag;
+                assert!(
+                    d < 1e-4,
+                    "degree {degree}: origin off by {d:e} of the diagonal"
+                );
+                let ang = a.normal.dot(b.normal).clamp(-1.0, 1.0).acos().to_degrees();
+                assert!(ang < 0.1, "normal off by {ang}°");
+                assert!((a.radius / b.radius - 1.0).abs() < 1e-3);
+                assert_eq!(a.color, b.color);
+                let fb = b.frame();
+                let cb = b.coeffs_f64();
+                for ring in [0.0, 0.5, 0.95] {
+                    for j in 0..8 {
+                        let t = std::f64::consts::TAU * j as f64 / 8.0;
+                        let r = a.radius as f64 * ring;
+                        let p = a.surface_point(degree, r * t.cos(), r * t.sin());
+                        let l: DVec3 = fb.to_local(p);
+                        let h = asplat_core::poly::eval(degree, &cb, l.x, l.y);
+                        worst = worst.max((l.z - h).abs() / a.radius as f64);
+                    }
+                }
+            }
+            assert!(
+                worst < 1e-3,
+                "degree {degree}: surface off by {worst:e} radii"
+            );
+        }
+    }
+}
+
+/// Written by name, read back by content; a damaged file is an error.
+#[test]
+fn asz_files_round_trip_and_damage_is_refused() {
+    let dir = std::env::temp_dir().join(format!("asplat-compact-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("s.asz");
+    let set = fitted(2);
+    write_splats_as(&p, &set, true).unwrap();
+    let Loaded::Splats(back) = read_any(&p).unwrap() else {
+        panic!("an .asz file reads as splats");
+    };
+    assert_eq!(back.len(), set.len());
+    let bytes = std::fs::read(&p).unwrap();
+    for cut in [4, 40, bytes.len() - 1] {
+        assert!(decode(&bytes[..cut]).is_err(), "truncated at {cut}");
+    }
+    let mut bad = bytes.clone();
+    bad[8] = 9; // version 9
+    assert!(decode(&bad).unwrap_err().contains("version 9"));
+    let mut extra = bytes.clone();
+    extra.push(0);
+    assert!(decode(&extra).is_err());
+    std::fs::remove_dir_all(&dir).ok();
+}

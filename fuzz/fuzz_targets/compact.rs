@@ -1,0 +1,7 @@
+//! Fuzzes the compact splat file reader through `asplat_io::read_bytes`
+//! (as `fuzz.asz`): any input must give `Ok` or a clean `Err`, never a
+//! panic or a hang.
+#![no_main]
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    let _ = asplat_io::read_bytes("fuzz.asz", data);
+});

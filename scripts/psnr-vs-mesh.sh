@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # psnr-vs-mesh.sh BIN: the default fit of each shared mesh model, its splat count and PSNR (dB) at the three views
-# (0/15, 120/15, 240/30) against the mesh drawn by the reference renderer
+# (0/15, 120/15, 240/30) against the mesh drawn by the reference renderer; FIT_ARGS adds fit options
 A=$1; D=${ASPLAT_DATA:-../shared/data}; T=$(mktemp -d)
 for m in bunny.ply horse.zip igea.ply dragon_res3.ply armadillo.obj angel.ifs; do
-  $A fit $D/$m -o $T/s.ply --no-error --json > $T/f.json 2>/dev/null
+  $A fit $D/$m -o $T/s.ply --no-error --json $FIT_ARGS > $T/f.json 2>/dev/null
   n=$(python3 -c "import json; print(json.load(open('$T/f.json'))['splats'])")
   tot=0; ps=""
   for v in "0 15" "120 15" "240 30"; do set -- $v

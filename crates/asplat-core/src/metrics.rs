@@ -13,7 +13,7 @@
 use crate::mls::patch_distance;
 use crate::neighbors::{Neighbor, NeighborIndex};
 use crate::splat::SplatSet;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 /// Error figures of a representation.
@@ -23,6 +23,8 @@ pub struct ErrorReport {
     pub rms: f64,
     /// Maximum geometric error over covered points (model units).
     pub max: f64,
+    /// Mean geometric error over covered points (model units).
+    pub mean: f64,
     /// `rms` divided by the bounding-box diagonal.
     pub rms_rel: f64,
     /// `max` divided by the bounding-box diagonal.
@@ -98,8 +100,8 @@ pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
         .collect()
 }
 
-/// Per point: (squared error, error, uncovered, δ_i).
-type PointError = (f64, f64, usize, f64);
+/// Per point: (squared error, error, uncovered, δ_i, error for the sum).
+type PointError = (f64, f64, usize, f64, f64);
 
 /// Measures `set` against `points`. The sums are taken in a fixed order
 /// (fixed chunks, summed in sequence), so the figures are the same to the
@@ -139,22 +141,23 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
             }
         }
         if best.is_finite() {
-            (best * best, best, 0, delta)
+            (best * best, best, 0, delta, best)
         } else {
-            (0.0, 0.0, 1, 0.0)
+            (0.0, 0.0, 1, 0.0, 0.0)
         }
     };
-    let add = |a: PointError, b: PointError| (a.0 + b.0, a.1.max(b.1), a.2 + b.2, a.3 + b.3);
+    let add =
+        |a: PointError, b: PointError| (a.0 + b.0, a.1.max(b.1), a.2 + b.2, a.3 + b.3, a.4 + b.4);
     let chunks: Vec<PointError> = points
         .par_chunks(4096)
         .map_init(Vec::<Neighbor>::new, |buf, chunk| {
             chunk
                 .iter()
                 .map(|p| point_error(buf, p))
-                .fold((0.0, 0.0, 0, 0.0), add)
+                .fold((0.0, 0.0, 0, 0.0, 0.0), add)
         })
         .collect();
-    let (sum2, max, uncovered, phi) = chunks.into_iter().fold((0.0, 0.0, 0, 0.0), add);
+    let (sum2, max, uncovered, phi, sum) = chunks.into_iter().fold((0.0, 0.0, 0, 0.0, 0.0), add);
     let covered = points.len() - uncovered;
     let rms = if covered > 0 {
         (sum2 / covered as f64).sqrt()
@@ -165,11 +168,169 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
     ErrorReport {
         rms,
         max,
+        mean: if covered > 0 {
+            sum / covered as f64
+        } else {
+            0.0
+        },
         rms_rel: rel(rms),
         max_rel: rel(max),
         uncovered,
         phi,
         diagonal,
+    }
+}
+
+/// The other side of the error (issue 11): every patch sampled inside its
+/// disc ([`surface_samples`], 4 rings of 16), each sample's distance to the
+/// data — to the input mesh where it has faces, else to the nearest input
+/// point — and, with [`ErrorReport`]'s side, the symmetric figures.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SurfaceError {
+    /// Samples measured.
+    pub samples: usize,
+    /// Whether the distances are to the mesh (else to the points).
+    pub to_mesh: bool,
+    /// Mean, RMS, 99th percentile and maximum of the sample distances,
+    /// relative to the diagonal.
+    pub mean_rel: f64,
+    /// RMS, relative.
+    pub rms_rel: f64,
+    /// 99th percentile, relative.
+    pub p99_rel: f64,
+    /// Maximum, relative.
+    pub max_rel: f64,
+    /// Symmetric Chamfer distance, relative: the mean of the two sides'
+    /// mean distances (data → patches over the covered points, patches →
+    /// data over the samples).
+    pub chamfer_rel: f64,
+    /// Hausdorff distance, relative: the larger of the two sides' maxima.
+    pub hausdorff_rel: f64,
+}
+
+/// Squared distance from p to the triangle (a, b, c) (Ericson, Real-Time
+/// Collision Detection §5.1.5: the closest point by Voronoi regions).
+fn point_triangle_dist2(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length_squared();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length_squared();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (p - (a + ab * v)).length_squared();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length_squared();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (p - (a + ac * w)).length_squared();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + (c - b) * w)).length_squared();
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    (p - (a + ab * v + ac * w)).length_squared()
+}
+
+/// Measures the patches against the data: `points`, and `faces` over them
+/// when the input is a mesh. `data_side` is [`evaluate`]'s report of the
+/// same set, for the symmetric figures (its mean comes from its RMS's
+/// companion, `mean`). Exact for meshes: a triangle within the best
+/// distance found so far has its centroid within that distance plus its
+/// largest centroid-to-vertex distance.
+pub fn surface_error(
+    points: &[Vec3],
+    faces: &[[u32; 3]],
+    set: &SplatSet,
+    data_side: &ErrorReport,
+) -> SurfaceError {
+    let diag = data_side.diagonal;
+    if set.is_empty() || points.is_empty() || !(diag > 0.0) {
+        return SurfaceError::default();
+    }
+    let samples = surface_samples(set, 4, 16);
+    let faces: Vec<[u32; 3]> = faces
+        .iter()
+        .copied()
+        .filter(|f| f.iter().all(|&i| (i as usize) < points.len()))
+        .collect();
+    let to_mesh = !faces.is_empty();
+    let mut dist: Vec<f64> = if to_mesh {
+        let tri = |f: &[u32; 3]| f.map(|i| points[i as usize].as_dvec3());
+        let centroids: Vec<Vec3> = faces
+            .iter()
+            .map(|f| {
+                let [a, b, c] = tri(f);
+                ((a + b + c) / 3.0).as_vec3()
+            })
+            .collect();
+        let reach = faces
+            .iter()
+            .zip(&centroids)
+            .map(|(f, c)| {
+                tri(f)
+                    .iter()
+                    .map(|v| (*v - c.as_dvec3()).length())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        let index = NeighborIndex::new(&centroids);
+        samples
+            .par_iter()
+            .map_init(Vec::<Neighbor>::new, |buf, q| {
+                let best_of = |buf: &Vec<Neighbor>, best: f64| {
+                    buf.iter().fold(best, |b, nb| {
+                        let [a, bb, c] = tri(&faces[nb.index as usize]);
+                        b.min(point_triangle_dist2(*q, a, bb, c))
+                    })
+                };
+                index.knn_into(q.as_vec3(), 8, buf);
+                let d = best_of(buf, f64::INFINITY).sqrt();
+                index.within_into(q.as_vec3(), (d + reach) as f32 * 1.0001, buf);
+                best_of(buf, d * d).sqrt()
+            })
+            .collect()
+    } else {
+        let index = NeighborIndex::new(points);
+        samples
+            .par_iter()
+            .map_init(Vec::<Neighbor>::new, |buf, q| {
+                index.knn_into(q.as_vec3(), 1, buf);
+                buf.first().map_or(0.0, |nb| {
+                    (points[nb.index as usize].as_dvec3() - *q).length()
+                })
+            })
+            .collect()
+    };
+    let n = dist.len();
+    let mean = dist.iter().sum::<f64>() / n as f64;
+    let rms = (dist.iter().map(|d| d * d).sum::<f64>() / n as f64).sqrt();
+    let max = dist.iter().cloned().fold(0.0, f64::max);
+    let p99_at = ((n as f64 * 0.99).ceil() as usize).clamp(1, n) - 1;
+    let p99 = *dist.select_nth_unstable_by(p99_at, f64::total_cmp).1;
+    SurfaceError {
+        samples: n,
+        to_mesh,
+        mean_rel: mean / diag,
+        rms_rel: rms / diag,
+        p99_rel: p99 / diag,
+        max_rel: max / diag,
+        chamfer_rel: 0.5 * (data_side.mean / diag + mean / diag),
+        hausdorff_rel: data_side.max.max(max) / diag,
     }
 }
 

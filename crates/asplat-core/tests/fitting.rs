@@ -258,3 +258,77 @@ fn inside_out_file_normals_are_turned_outward_but_an_open_cap_keeps_its_own() {
         .iter()
         .all(|s| s.normal.dot(s.origin.normalize()) < -0.99));
 }
+
+/// The two-sided error's oracle: a flat disc of radius 0.5 centred on the
+/// right edge of the unit square mesh (z = 0) stands 0.5 past it; its
+/// samples inside the square lie on it. So the surface side's maximum is
+/// exactly 0.5 / diagonal, and every sample is within it.
+#[test]
+fn surface_error_measures_a_disc_past_a_mesh_edge() {
+    use asplat_core::metrics::{surface_error, ErrorReport};
+    use asplat_core::{Splat, SplatSet};
+    let points = vec![
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    ];
+    let faces = vec![[0, 1, 2], [0, 2, 3]];
+    let set = SplatSet {
+        degree: 1,
+        splats: vec![Splat {
+            origin: Vec3::new(1.0, 0.5, 0.0),
+            normal: Vec3::Z,
+            u: Vec3::X,
+            radius: 0.5,
+            h: 0.5,
+            coeffs: [0.0; 15],
+            color: [0; 3],
+        }],
+        ..Default::default()
+    };
+    let data = ErrorReport {
+        diagonal: 2f64.sqrt(),
+        ..Default::default()
+    };
+    let e = surface_error(&points, &faces, &set, &data);
+    assert!(e.to_mesh);
+    assert_eq!(e.samples, 65);
+    let want = 0.5 / 2f64.sqrt();
+    assert!((e.max_rel - want).abs() < 1e-6, "{} vs {want}", e.max_rel);
+    assert!((e.hausdorff_rel - want).abs() < 1e-6);
+    // half the samples (x ≤ 1) are on the square: the mean is below half the max
+    assert!(e.mean_rel < 0.5 * want && e.mean_rel > 0.0);
+}
+
+/// No overhang: on an open square patch the trim shrinks the border discs,
+/// the farthest reach of any patch from the data drops, and the repair
+/// leaves no point uncovered.
+#[test]
+fn overhang_trim_keeps_discs_on_an_open_patch() {
+    use asplat_core::metrics::surface_error;
+    let cloud = synth::height_field(60, |x, y| 0.1 * (x * x - y * y), 3);
+    let run = |overhang: Option<f64>| {
+        let cfg = FitConfig {
+            overhang,
+            ..FitConfig::default()
+        };
+        let out = fit_cloud(&cloud, &cfg, &NoProgress).unwrap();
+        let data = evaluate(&cloud.positions, &out.splats);
+        let surf = surface_error(&cloud.positions, &[], &out.splats, &data);
+        (out, data, surf)
+    };
+    let (trimmed, data, surf) = run(Some(asplat_core::pipeline::OVERHANG_SPACINGS));
+    let (plain, _, plain_surf) = run(None);
+    assert!(trimmed.trimmed > 0, "border discs are trimmed");
+    assert_eq!(plain.trimmed, 0);
+    assert_eq!(data.uncovered, 0, "the repair covers every point");
+    // the repair's discs are not trimmed (they fill holes), so the reach
+    // left is theirs (measured: 0.214 against 0.252 untrimmed, the corners)
+    assert!(
+        surf.max_rel < plain_surf.max_rel,
+        "the trim lowers the farthest reach: {} vs {}",
+        surf.max_rel,
+        plain_surf.max_rel
+    );
+}

@@ -21,8 +21,11 @@ const CHUNK: u64 = 1 << 16;
 /// bytes; the `las` crate sizes its buffer as points × record length).
 const CHUNK_BYTES: u64 = 1 << 24;
 
-/// Checks a LAZ file's chunk table before the `laz` crate reads it (both
-/// faults were found by the `las` fuzz target):
+/// Checks what the `las` and `laz` crates would size allocations by,
+/// before they read it (every fault here was found by the `las` fuzz
+/// target):
+/// * a LAS 1.4 extended VLR longer than the file (the `las` crate fills a
+///   buffer of that length with zeros first);
 /// * more chunks declared than the file has bytes: the crate sizes its
 ///   table from that count alone, so a corrupt one would exhaust memory (a
 ///   chunk holds at least one point, stored in at least one byte);
@@ -32,24 +35,46 @@ const CHUNK_BYTES: u64 = 1 << 24;
 /// The table sits where the 8 bytes at the start of the point data say,
 /// or, when the writer could not go back, where the file's last 8 bytes
 /// say. Anything else wrong is left for the `las` crate to report.
-fn check_laz_chunk_table<R: Read + Seek>(r: &mut R, path: &Path) -> Result<()> {
-    let fault = laz_chunk_fault(r).map_err(|e| IoError::os(path, e))?;
+fn check_sizes<R: Read + Seek>(r: &mut R, path: &Path) -> Result<()> {
+    let fault = size_fault(r).map_err(|e| IoError::os(path, e))?;
     r.seek(SeekFrom::Start(0))
         .map_err(|e| IoError::os(path, e))?;
     match fault {
-        Some(m) => Err(IoError::format(path, format!("bad LAZ file: {m}"))),
+        Some(m) => Err(IoError::format(path, format!("bad LAS/LAZ file: {m}"))),
         None => Ok(()),
     }
 }
 
-fn laz_chunk_fault<R: Read + Seek>(r: &mut R) -> std::io::Result<Option<String>> {
+fn size_fault<R: Read + Seek>(r: &mut R) -> std::io::Result<Option<String>> {
     let le = |b: &[u8]| b.iter().rev().fold(0u64, |a, &x| (a << 8) | x as u64);
     let len = r.seek(SeekFrom::End(0))?;
     let mut head = vec![0u8; 375.min(len as usize)];
     r.seek(SeekFrom::Start(0))?;
     r.read_exact(&mut head)?;
-    if head.len() < 227 || &head[..4] != b"LASF" || head[104] & 0xC0 == 0 {
-        return Ok(None); // short, not LAS, or not compressed
+    if head.len() < 227 || &head[..4] != b"LASF" {
+        return Ok(None); // short or not LAS: the las crate says so
+    }
+    // LAS 1.4: the first extended VLR, whose length (u64) the las crate
+    // allocates before reading it
+    if head[25] >= 4 && head.len() >= 247 && le(&head[243..247]) > 0 {
+        let start = le(&head[235..243]);
+        if start.checked_add(60).is_none_or(|e| e > len) {
+            return Ok(Some(format!(
+                "its extended VLRs start at byte {start}, past the end ({len} bytes)"
+            )));
+        }
+        let mut b = [0u8; 8];
+        r.seek(SeekFrom::Start(start + 20))?;
+        r.read_exact(&mut b)?;
+        let size = u64::from_le_bytes(b);
+        if size > len - start - 60 {
+            return Ok(Some(format!(
+                "its extended VLR of {size} bytes runs past the end ({len} bytes)"
+            )));
+        }
+    }
+    if head[104] & 0xC0 == 0 {
+        return Ok(None); // not compressed
     }
     let header_size = le(&head[94..96]);
     let data = le(&head[96..100]);
@@ -183,7 +208,7 @@ fn decode_las<R: Read + Seek + Send + Sync + 'static>(
 ) -> Result<PointCloud> {
     let bad = |e: las::Error| IoError::format(path, format!("bad LAS/LAZ file: {e}"));
     let mut source = source;
-    check_laz_chunk_table(&mut source, path)?;
+    check_sizes(&mut source, path)?;
     let mut reader = las::Reader::new(source).map_err(bad)?;
     let header = reader.header().clone();
     let declared = header.number_of_points();

@@ -61,6 +61,9 @@ pub struct FitArgs {
     /// Keep every point (no statistical outlier removal).
     #[arg(long)]
     pub keep_outliers: bool,
+    /// Keep discs that stand past the data (no overhang trim).
+    #[arg(long)]
+    pub no_trim: bool,
     /// Normal orientation: auto (file normals, else toward the sensor,
     /// else up for aerial LiDAR, else the spanning tree), up, mst, or
     /// toward X,Y,Z (file coordinates).
@@ -103,6 +106,9 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
         ..FitConfig::default()
     };
     cfg.lop.density_weights = a.wlop;
+    if a.no_trim {
+        cfg.overhang = None;
+    }
     if a.keep_outliers {
         cfg.outliers = None;
     }

@@ -3,7 +3,7 @@
 use crate::progress::Bars;
 use crate::report::peak_rss_bytes;
 use anyhow::{Context, Result};
-use asplat_core::metrics::{evaluate, ErrorReport};
+use asplat_core::metrics::{evaluate, surface_error, ErrorReport, SurfaceError};
 use asplat_core::{fit_cloud, FitConfig, FitOutput, PointCloud, Selection, SplatSet};
 use serde_json::{json, Value};
 use std::time::Instant;
@@ -12,8 +12,10 @@ use std::time::Instant;
 pub struct Summary {
     /// Fit output.
     pub out: FitOutput,
-    /// Error figures (None with --no-error).
+    /// Error figures, data → patches (None with --no-error).
     pub error: Option<ErrorReport>,
+    /// Error figures, patches → data, and the symmetric ones.
+    pub surface: Option<SurfaceError>,
     /// Seconds evaluating the error.
     pub error_seconds: f64,
 }
@@ -37,9 +39,21 @@ pub fn fit_and_measure(
         }
         None => evaluate(&cloud.positions, &out.splats),
     });
+    // the other side: to the mesh where the input has faces (a mesh's
+    // vertices are all kept), else to the kept points
+    let surface = error.as_ref().map(|e| {
+        if !cloud.faces.is_empty() || out.kept.is_none() {
+            surface_error(&cloud.positions, &cloud.faces, &out.splats, e)
+        } else {
+            let k = out.kept.as_deref().unwrap_or_default();
+            let kept: Vec<glam::Vec3> = k.iter().map(|&i| cloud.positions[i as usize]).collect();
+            surface_error(&kept, &[], &out.splats, e)
+        }
+    });
     Ok(Summary {
         out,
         error,
+        surface,
         error_seconds: t.elapsed().as_secs_f64(),
     })
 }
@@ -112,6 +126,13 @@ pub fn summary_json(
         "uncovered_points": e.map(|e| e.uncovered),
         "phi": e.map(|e| e.phi),
         "diagonal": e.map(|e| e.diagonal),
+        "surface_error_to": s.surface.map(|x| if x.to_mesh { "mesh" } else { "points" }),
+        "surface_rms_error_rel": s.surface.map(|x| x.rms_rel),
+        "surface_p99_error_rel": s.surface.map(|x| x.p99_rel),
+        "surface_max_error_rel": s.surface.map(|x| x.max_rel),
+        "chamfer_rel": s.surface.map(|x| x.chamfer_rel),
+        "hausdorff_rel": s.surface.map(|x| x.hausdorff_rel),
+        "trimmed_splats": s.out.trimmed,
         "peak_rss_bytes": peak_rss_bytes(),
     })
 }
@@ -164,6 +185,15 @@ pub fn print_text(v: &Value) {
             f("max_error_rel"),
             v["uncovered_points"],
             f("phi")
+        );
+        println!(
+            "  patches to the {}: RMS {:.3e}, 99 % {:.3e}, max {:.3e}; Chamfer {:.3e}, Hausdorff {:.3e}",
+            v["surface_error_to"].as_str().unwrap_or("data"),
+            f("surface_rms_error_rel"),
+            f("surface_p99_error_rel"),
+            f("surface_max_error_rel"),
+            f("chamfer_rel"),
+            f("hausdorff_rel")
         );
     }
     let s = &v["seconds"];

@@ -70,7 +70,24 @@ pub struct FitConfig {
     /// No splat's radius above this multiple of its neighbourhood's scale
     /// (see [`RADIUS_GUARD`]); None: no guard.
     pub radius_guard: Option<f64>,
+    /// Shrink the discs that stand past the data by more than this many
+    /// local spacings (plus 3σ of noise; see [`OVERHANG_SPACINGS`]); None:
+    /// no trim.
+    pub overhang: Option<f64>,
 }
+
+/// A point of a disc's patch farther than this many local spacings (the
+/// mean nearest-neighbour distance around the nearest input point), plus
+/// three times the noise level, from every input point stands past the
+/// data (issue 11, "no overhang": an open boundary, a thin tip). On a
+/// surface sampled at spacing d a patch point lies within about 0.7 d of
+/// a sample, so 1.5 spacings leaves the patch room to bridge between
+/// samples and still catches a disc reaching past the last sample row.
+pub const OVERHANG_SPACINGS: f64 = 1.5;
+
+/// Rings (at R·k/6) and spokes of the samples that look for overhang.
+const OVERHANG_RINGS: usize = 6;
+const OVERHANG_SPOKES: usize = 16;
 
 /// The radius guard's multiple: a point whose own feature size h (of its
 /// k_normal neighbours) exceeds 3× the median h of those neighbours is a
@@ -126,6 +143,7 @@ impl Default for FitConfig {
             outliers: Some(OutlierFilter::default()),
             orientation: Orientation::Auto,
             radius_guard: Some(RADIUS_GUARD),
+            overhang: Some(OVERHANG_SPACINGS),
             robust: false,
         }
     }
@@ -194,6 +212,8 @@ pub struct FitOutput {
     pub kept: Option<Vec<u32>>,
     /// Splats whose radius the radius guard reduced.
     pub guarded: usize,
+    /// Discs shrunk because they stood past the data ([`OVERHANG_SPACINGS`]).
+    pub trimmed: usize,
 }
 
 /// Per-point plane fits, compact: normal, offset of o along n, h.

@@ -413,7 +413,8 @@ impl<'a> Fit<'a> {
             }
         };
         let mut splats = splats;
-        let guarded = guarded + self.clamp_and_repair(&mut splats);
+        let (clamped, trimmed) = self.clamp_and_repair(&mut splats);
+        let guarded = guarded + clamped;
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
         if splats.is_empty() {
@@ -441,6 +442,7 @@ impl<'a> Fit<'a> {
             outliers: 0,
             kept: None,
             guarded,
+            trimmed,
         })
     }
 
@@ -450,15 +452,16 @@ impl<'a> Fit<'a> {
     /// coverage is checked only after a clamp that shrank something (the
     /// selection is hole free by construction otherwise). `--all` (R = h at
     /// every point) has no selection to guard. Returns the discs clamped.
-    fn clamp_and_repair(&self, splats: &mut Vec<Splat>) -> usize {
+    fn clamp_and_repair(&self, splats: &mut Vec<Splat>) -> (usize, usize) {
         let quality = match self.cfg.selection {
-            Selection::All => return 0,
+            Selection::All => return (0, 0),
             Selection::HoleFree { quality } => Some(quality),
             Selection::Count(_) => None,
         };
+        let trimmed = self.trim_overhang(splats);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
-        let (Some(quality), mut last) = (quality, clamped) else {
-            return clamped;
+        let (Some(quality), mut last) = (quality, clamped + trimmed) else {
+            return (clamped, trimmed);
         };
         for _round in 0..3 {
             if last == 0 {
@@ -477,11 +480,61 @@ impl<'a> Fit<'a> {
                 break;
             }
             let (more, _, _) = self.select_hole_free_over(quality, cov);
+            // the repair's discs are sized to fill the holes: clamped, not
+            // trimmed again (a trimmed repair could reopen its own hole)
             splats.extend(more);
             last = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
             clamped += last;
         }
-        clamped
+        (clamped, trimmed)
+    }
+
+    /// No overhang (issue 11): the discs whose patch reaches farther than
+    /// [`super::OVERHANG_SPACINGS`] local spacings, or a quarter of their
+    /// radius if more (plus 3σ), from every input point are shrunk to the last ring of
+    /// samples (R·k/6, 16 spokes) that stays within it, but never below one
+    /// spacing. Returns how many were shrunk.
+    fn trim_overhang(&self, splats: &mut [Splat]) -> usize {
+        use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
+        let Some(mult) = self.cfg.overhang else {
+            return 0;
+        };
+        let m = self.cfg.degree;
+        let slack = 3.0 * self.noise;
+        splats
+            .par_iter_mut()
+            .map_init(Vec::new, |buf, s| {
+                let r = s.radius as f64;
+                // a quarter of the radius at least: sampling that is sparser
+                // across scan lines than along them (aerial LiDAR) leaves
+                // gaps wider than the mean spacing inside the data
+                let floor_tol = 0.25 * r;
+                let mut keep = RINGS;
+                'rings: for k in 1..=RINGS {
+                    let rr = r * k as f64 / RINGS as f64;
+                    for a in 0..SPOKES {
+                        let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64)
+                            / SPOKES as f64;
+                        let p = s.surface_point(m, rr * t.cos(), rr * t.sin()).as_vec3();
+                        self.index.knn_into(p, 1, buf);
+                        let Some(nb) = buf.first() else { continue };
+                        let tol =
+                            (mult * self.local_spacing(nb.index as usize)).max(floor_tol) + slack;
+                        if (nb.dist2 as f64).sqrt() > tol {
+                            keep = k - 1;
+                            break 'rings;
+                        }
+                    }
+                }
+                let new_r = (r * keep as f64 / RINGS as f64).max(self.spacing);
+                if new_r < r {
+                    s.radius = new_r as f32;
+                    1
+                } else {
+                    0
+                }
+            })
+            .sum()
     }
 
     /// Hole-free selection with quality s (paper §2.3.2).

@@ -28,6 +28,8 @@ enum Command {
     Render(commands::render::RenderArgs),
     /// Compare two images: PSNR, SSIM, hole fraction.
     Compare(commands::compare::CompareArgs),
+    /// Export splats to other tools' files (3DGS PLY, compact .asz).
+    Export(commands::export::ExportArgs),
     /// Describe a point cloud, mesh or splat file.
     Info(commands::info::InfoArgs),
     /// Fit built-in procedural models (no input file needed) and summarise.
@@ -68,6 +70,7 @@ fn main() {
     let res = match cli.command {
         Command::Fit(a) => commands::fit::run(a),
         Command::Info(a) => commands::info::run(a),
+        Command::Export(a) => commands::export::run(a),
         Command::Render(a) => commands::render::run(a),
         Command::Compare(a) => commands::compare::run(a),
         Command::Demo(a) => commands::demo::run(a),

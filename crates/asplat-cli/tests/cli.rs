@@ -532,3 +532,93 @@ fn render_from_sensor_puts_the_camera_at_the_sensor() {
         &["--from-sensor 7", "3 sensors"],
     );
 }
+
+/// The 3DGS export read by a real client, PlayCanvas's `splat-transform`
+/// (`$ASPLAT_SPLAT_TRANSFORM`, which `.ci/run` installs): the count, the
+/// bounding box and the colours it reports are what was written, and it
+/// converts the file to `.spz`.
+#[test]
+fn splat_transform_reads_the_3dgs_export() {
+    let Some(st) = std::env::var_os("ASPLAT_SPLAT_TRANSFORM") else {
+        eprintln!("SKIPPED: ASPLAT_SPLAT_TRANSFORM is not set (.ci/run installs splat-transform)");
+        return;
+    };
+    let out = tmp("blob-3dgs.ply");
+    let v = json_of(&asplat(&[
+        "export",
+        "synth:blob:6000",
+        "-o",
+        s(&out),
+        "--format",
+        "3dgs",
+        "--json",
+    ]));
+    let written = v["written"].as_u64().unwrap();
+    let o = std::process::Command::new(&st)
+        .args([s(&out), "--stats", "json", "null"])
+        .output()
+        .expect("splat-transform runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let stats: Value = serde_json::from_str(&text[text.find('{').unwrap()..]).unwrap();
+    assert_eq!(stats["numGaussians"].as_u64(), Some(written));
+    let st0 = &stats["stats"][0];
+    let cols: Vec<&str> = st0["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    let col = |name: &str, what: &str| {
+        let i = cols.iter().position(|c| *c == name).unwrap();
+        st0["data"][what][i].as_f64().unwrap()
+    };
+    // our own reading of the same file: the box of the centres, the colours
+    let Ok(asplat_io::Loaded::Points(c)) = asplat_io::read_any(&out) else {
+        panic!("the export reads back as points");
+    };
+    let (lo, hi) = c.bbox();
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        assert!((col(axis, "min") - lo[k] as f64).abs() < 1e-5, "{axis} min");
+        assert!((col(axis, "max") - hi[k] as f64).abs() < 1e-5, "{axis} max");
+    }
+    // the colours as written: f_dc · C0 + 0.5 of each record's fields 6–8
+    let bytes = std::fs::read(&out).unwrap();
+    let body = &bytes[bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11..];
+    let c0 = asplat_io::gaussians::SH_C0 as f64;
+    for (k, ch) in ["f_dc_0", "f_dc_1", "f_dc_2"].iter().enumerate() {
+        let vals: Vec<f64> = body
+            .chunks_exact(68)
+            .map(|r| {
+                let at = 4 * (6 + k);
+                f32::from_le_bytes(r[at..at + 4].try_into().unwrap()) as f64 * c0 + 0.5
+            })
+            .collect();
+        let (mn, mx) = vals
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        assert!(
+            (col(ch, "min") - mn).abs() < 1e-4,
+            "{ch} min {} vs {mn}",
+            col(ch, "min")
+        );
+        assert!(
+            (col(ch, "max") - mx).abs() < 1e-4,
+            "{ch} max {} vs {mx}",
+            col(ch, "max")
+        );
+    }
+    let spz = tmp("blob.spz");
+    let o = std::process::Command::new(&st)
+        .args([s(&out), s(&spz)])
+        .output()
+        .expect("splat-transform runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::metadata(&spz).unwrap().len() > 0);
+}

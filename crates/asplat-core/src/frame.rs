@@ -42,6 +42,11 @@ impl Frame {
         self.origin + self.u * l.x + self.v * l.y + self.n * l.z
     }
 
+    /// A direction from frame coordinates to the world (no origin).
+    pub fn to_world_dir(&self, d: DVec3) -> DVec3 {
+        self.u * d.x + self.v * d.y + self.n * d.z
+    }
+
     /// The same frame with the normal reversed (u kept, v flipped so the
     /// frame stays right-handed).
     pub fn flipped(&self) -> Self {

@@ -7,6 +7,7 @@
 //! * [`splatfile`]: the algebraic splat file (binary PLY), read and written;
 //! * [`compact`]: the compact splat file (`.asz`, quantised, 24 bytes a
 //!   coloured quadric), read and written; [`write_splats_as`] picks by name;
+//! * [`gaussians`]: export to the 3D Gaussian Splatting PLY;
 //! * [`read_any`]: either kind, told apart by content.
 //!
 //! Errors ([`IoError`]) always name the file and what is wrong. Writers go
@@ -17,6 +18,7 @@ pub mod compact;
 pub mod conf;
 pub mod e57;
 pub mod error;
+pub mod gaussians;
 pub mod las;
 mod lzf;
 pub mod pcd;

@@ -1,0 +1,88 @@
+//! `asplat export`: splats to the files other tools read.
+use crate::experiment::fitting::fit_default;
+use crate::input;
+use crate::report::check_writable;
+use anyhow::{bail, Result};
+use asplat_io::Loaded;
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `asplat export`.
+#[derive(clap::Args, Debug)]
+pub struct ExportArgs {
+    /// A splat file (.ply or .asz), or a cloud, fitted first with the
+    /// defaults.
+    pub input: String,
+    /// Output file.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// 3dgs: the 3D Gaussian Splatting PLY (SuperSplat, brush, gsplat,
+    /// web viewers); compact: asplat's quantised `.asz`.
+    #[arg(long, value_enum)]
+    pub format: Format,
+    /// Spherical-harmonic degree of the 3DGS colours (only 0: the splats
+    /// carry one colour each).
+    #[arg(long, default_value_t = 0)]
+    pub sh: u8,
+    /// With --format compact: compress the body with zstd.
+    #[arg(long)]
+    pub zstd: bool,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Export formats.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// 3D Gaussian Splatting PLY.
+    #[value(name = "3dgs")]
+    Gaussians,
+    /// asplat's compact splat file.
+    Compact,
+}
+
+/// Runs `asplat export`.
+pub fn run(a: ExportArgs) -> Result<()> {
+    if a.sh != 0 {
+        bail!("--sh {}: only 0 is written (a splat has one colour)", a.sh);
+    }
+    check_writable(&a.output)?;
+    let set = match input::load(&a.input)?.loaded {
+        Loaded::Splats(s) => s,
+        Loaded::Points(c) => fit_default(&c, &a.input)?,
+    };
+    let t = Instant::now();
+    let written = match a.format {
+        Format::Gaussians => asplat_io::gaussians::write_3dgs(&a.output, &set)?,
+        Format::Compact => {
+            asplat_io::compact::write_compact(&a.output, &set, a.zstd)?;
+            set.len()
+        }
+    };
+    let secs = t.elapsed().as_secs_f64();
+    let bytes = std::fs::metadata(&a.output).map(|m| m.len()).unwrap_or(0);
+    if a.json {
+        let v = json!({
+            "input": a.input,
+            "output": a.output,
+            "splats": set.len(),
+            "written": written,
+            "bytes": bytes,
+            "seconds": secs,
+        });
+        println!("{}", serde_json::to_string(&v)?);
+    } else {
+        println!(
+            "{}: {} splats -> {} ({} records, {} bytes, {:.1} ms)",
+            a.input,
+            set.len(),
+            a.output.display(),
+            written,
+            bytes,
+            secs * 1e3
+        );
+    }
+    Ok(())
+}

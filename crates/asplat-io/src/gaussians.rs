@@ -27,6 +27,7 @@
 use crate::error::{IoError, Result};
 use asplat_core::{poly, SplatSet};
 use glam::{DVec3, Mat3, Quat, Vec3};
+use rayon::prelude::*;
 use std::io::Write;
 use std::path::Path;
 
@@ -66,42 +67,59 @@ pub fn gaussians(set: &SplatSet) -> Vec<Gaussian> {
     let m = set.degree;
     let curved = m >= 2;
     let per = if curved { CURVED_PIECES } else { 1 };
-    let mut out = Vec::with_capacity(set.len() * per);
-    for (j, s) in set.splats.iter().enumerate() {
-        let c = s.coeffs_f64();
-        let f = s.frame();
-        let r = s.radius as f64;
-        let col = if set.has_color { s.color } else { GREY };
-        let rgb = Vec3::new(col[0] as f32, col[1] as f32, col[2] as f32) / 255.0;
-        let mut piece = |u: f64, v: f64, sigma: f64| {
-            let (g, gu, gv) = poly::eval_grad(m, &c, u, v);
-            // tangents and normal of the patch at (u, v), in world space
-            let tu = f.to_world_dir(DVec3::new(1.0, 0.0, gu)).normalize();
-            let n = f.to_world_dir(DVec3::new(-gu, -gv, 1.0)).normalize();
-            let tv = n.cross(tu);
-            let rot = Quat::from_mat3(&Mat3::from_cols(tu.as_vec3(), tv.as_vec3(), n.as_vec3()))
-                .normalize();
-            let sg = sigma as f32;
-            out.push(Gaussian {
-                center: f.to_world(DVec3::new(u, v, g)).as_vec3(),
-                normal: n.as_vec3(),
-                rgb,
-                opacity: OPACITY,
-                scale: Vec3::new(sg, sg, sg * THICKNESS),
-                rotation: rot,
-                splat: j as u32,
-            });
+    let mut out = vec![
+        Gaussian {
+            center: Vec3::ZERO,
+            normal: Vec3::Z,
+            rgb: Vec3::ZERO,
+            opacity: OPACITY,
+            scale: Vec3::ONE,
+            rotation: Quat::IDENTITY,
+            splat: 0,
         };
-        if curved {
-            piece(0.0, 0.0, 0.3 * r);
-            for k in 0..6 {
-                let a = std::f64::consts::TAU * k as f64 / 6.0;
-                piece(0.6 * r * a.cos(), 0.6 * r * a.sin(), 0.3 * r);
+        set.len() * per
+    ];
+    out.par_chunks_mut(per)
+        .zip(set.splats.par_iter())
+        .enumerate()
+        .for_each(|(j, (slot, s))| {
+            let c = s.coeffs_f64();
+            let f = s.frame();
+            let r = s.radius as f64;
+            let col = if set.has_color { s.color } else { GREY };
+            let rgb = Vec3::new(col[0] as f32, col[1] as f32, col[2] as f32) / 255.0;
+            let mut next = 0;
+            let mut piece = |u: f64, v: f64, sigma: f64| {
+                let (g, gu, gv) = poly::eval_grad(m, &c, u, v);
+                // tangents and normal of the patch at (u, v), in world space
+                let tu = f.to_world_dir(DVec3::new(1.0, 0.0, gu)).normalize();
+                let n = f.to_world_dir(DVec3::new(-gu, -gv, 1.0)).normalize();
+                let tv = n.cross(tu);
+                let rot =
+                    Quat::from_mat3(&Mat3::from_cols(tu.as_vec3(), tv.as_vec3(), n.as_vec3()))
+                        .normalize();
+                let sg = sigma as f32;
+                slot[next] = Gaussian {
+                    center: f.to_world(DVec3::new(u, v, g)).as_vec3(),
+                    normal: n.as_vec3(),
+                    rgb,
+                    opacity: OPACITY,
+                    scale: Vec3::new(sg, sg, sg * THICKNESS),
+                    rotation: rot,
+                    splat: j as u32,
+                };
+                next += 1;
+            };
+            if curved {
+                piece(0.0, 0.0, 0.3 * r);
+                for k in 0..6 {
+                    let a = std::f64::consts::TAU * k as f64 / 6.0;
+                    piece(0.6 * r * a.cos(), 0.6 * r * a.sin(), 0.3 * r);
+                }
+            } else {
+                piece(0.0, 0.0, 0.5 * r);
             }
-        } else {
-            piece(0.0, 0.0, 0.5 * r);
-        }
-    }
+        });
     out
 }
 
@@ -120,33 +138,41 @@ pub fn encode_3dgs(gs: &[Gaussian]) -> Vec<u8> {
     }
     out += "end_header\n";
     let mut b = out.into_bytes();
-    b.reserve(gs.len() * 4 * props.len());
+    let head = b.len();
+    let rec = 4 * props.len();
+    b.resize(head + gs.len() * rec, 0);
     let logit = |p: f32| (p / (1.0 - p)).ln();
-    for g in gs {
-        let dc = (g.rgb - 0.5) / SH_C0;
-        let q = g.rotation;
-        for x in [
-            g.center.x,
-            g.center.y,
-            g.center.z,
-            g.normal.x,
-            g.normal.y,
-            g.normal.z,
-            dc.x,
-            dc.y,
-            dc.z,
-            logit(g.opacity),
-            g.scale.x.ln(),
-            g.scale.y.ln(),
-            g.scale.z.ln(),
-            q.w,
-            q.x,
-            q.y,
-            q.z,
-        ] {
-            b.extend(x.to_le_bytes());
-        }
-    }
+    b[head..]
+        .par_chunks_mut(rec)
+        .zip(gs.par_iter())
+        .for_each(|(r, g)| {
+            let dc = (g.rgb - 0.5) / SH_C0;
+            let q = g.rotation;
+            for (i, x) in [
+                g.center.x,
+                g.center.y,
+                g.center.z,
+                g.normal.x,
+                g.normal.y,
+                g.normal.z,
+                dc.x,
+                dc.y,
+                dc.z,
+                logit(g.opacity),
+                g.scale.x.ln(),
+                g.scale.y.ln(),
+                g.scale.z.ln(),
+                q.w,
+                q.x,
+                q.y,
+                q.z,
+            ]
+            .iter()
+            .enumerate()
+            {
+                r[4 * i..4 * i + 4].copy_from_slice(&x.to_le_bytes());
+            }
+        });
     b
 }
 

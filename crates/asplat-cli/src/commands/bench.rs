@@ -507,7 +507,7 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
         ("LOP 10% quadric", 2, Pick::Lop(0.10)),
     ];
     let mut rows = Vec::new();
-    say("model | representation | points | splats | % | fit s | RMS/diag | max/diag | uncovered | ms/frame (median of views) | fps | PSNR | SSIM | holes %".into());
+    say("model | representation | points | splats | % | fit s | RMS/diag | max/diag | patches 99%/diag | patches max/diag | uncovered | ms/frame (median of views) | fps | PSNR | SSIM | holes %".into());
     for f in SHARED_MODELS {
         let path = dir.join(f);
         let (cloud, _) = asplat_io::read_cloud(&path)?;
@@ -523,6 +523,12 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
             let out = fit_cloud(&cloud, &cfg, &NoProgress)?;
             let fit_s = t.elapsed().as_secs_f64();
             let e = asplat_core::metrics::evaluate(&cloud.positions, &out.splats);
+            let se = asplat_core::metrics::surface_error(
+                &cloud.positions,
+                &cloud.faces,
+                &out.splats,
+                &e,
+            );
             let mut r = SplatRenderer::new(&out.splats);
             let mut img = Image::default();
             let (mut ms, mut psnr, mut ssim, mut holes) =
@@ -539,13 +545,15 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
             let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
             let msm = median(ms.clone());
             say(format!(
-                "{f} | {name} | {} | {} | {:.2} | {:.3} | {:.2e} | {:.2e} | {} | {:.2} | {:.0} | {:.2} | {:.4} | {:.3}",
+                "{f} | {name} | {} | {} | {:.2} | {:.3} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {} | {:.2} | {:.0} | {:.2} | {:.4} | {:.3}",
                 cloud.len(),
                 out.splats.len(),
                 100.0 * out.splats.len() as f64 / cloud.len() as f64,
                 fit_s,
                 e.rms_rel,
                 e.max_rel,
+                se.p99_rel,
+                se.max_rel,
                 e.uncovered,
                 msm,
                 1e3 / msm,
@@ -557,6 +565,8 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
                 "model": f, "representation": name, "points": cloud.len(), "splats": out.splats.len(),
                 "percent": 100.0 * out.splats.len() as f64 / cloud.len() as f64, "fit_seconds": fit_s,
                 "rms_error_rel": e.rms_rel, "max_error_rel": e.max_rel, "uncovered_points": e.uncovered, "phi": e.phi,
+                "surface_p99_error_rel": se.p99_rel, "surface_max_error_rel": se.max_rel,
+                "chamfer_rel": se.chamfer_rel, "hausdorff_rel": se.hausdorff_rel,
                 "ms_per_frame": ms, "psnr": psnr, "ssim": ssim, "hole_fraction": holes,
             }));
         }

@@ -61,6 +61,7 @@ struct Ctx<'a> {
 fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
     let (set, fit_s) = pick.fit(c.cloud, degree)?;
     let e = asplat_core::metrics::evaluate(&c.cloud.positions, &set);
+    let se = asplat_core::metrics::surface_error(&c.cloud.positions, &c.cloud.faces, &set, &e);
     asplat_io::write_splats(c.tmp, &set)?;
     let bytes = std::fs::metadata(c.tmp).map(|m| m.len()).unwrap_or(0);
     let _ = std::fs::remove_file(c.tmp);
@@ -109,6 +110,9 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
         rms_error_rel: e.rms_rel,
         max_error_rel: e.max_rel,
         uncovered_points: e.uncovered,
+        surface_p99_error_rel: se.p99_rel,
+        surface_max_error_rel: se.max_rel,
+        hausdorff_rel: se.hausdorff_rel,
         phi: e.phi,
         cpu_ms: median(ms.clone()),
         cpu_ms_views: ms,

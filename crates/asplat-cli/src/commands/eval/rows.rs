@@ -44,6 +44,16 @@ pub struct RepRow {
     pub max_error_rel: f64,
     /// Input points no disc covers.
     pub uncovered_points: usize,
+    /// The patches' side: 99th percentile of the samples' distance to the
+    /// mesh, relative to the diagonal (absent in older reports).
+    #[serde(default)]
+    pub surface_p99_error_rel: f64,
+    /// The patches' side: maximum, relative.
+    #[serde(default)]
+    pub surface_max_error_rel: f64,
+    /// Symmetric Hausdorff distance, relative.
+    #[serde(default)]
+    pub hausdorff_rel: f64,
     /// Φ (eq. 3–4).
     #[serde(deserialize_with = "lenient")]
     pub phi: f64,

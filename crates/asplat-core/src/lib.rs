@@ -14,6 +14,7 @@
 //! | [`select`] | §2.3.2, §2.3.3 | hole-free selection (quality s) and LOP (count M) |
 //! | [`metrics`] | §2.4 | Φ (eq. 3–4), geometric RMS / max error, holes |
 //! | [`pipeline`] | §2.3 | the whole fit: cloud in, [`SplatSet`] out |
+//! | [`resample`] | – | the splat surface as a dense point cloud (export) |
 //! | [`synth`] | – | procedural test and demo shapes |
 //! | [`testing`] | – | what every crate's tests share (data folder, seeded RNG, default fit) |
 
@@ -28,6 +29,7 @@ pub mod neighbors;
 pub mod orient;
 pub mod pipeline;
 pub mod poly;
+pub mod resample;
 pub mod select;
 pub mod splat;
 pub mod synth;

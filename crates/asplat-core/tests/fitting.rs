@@ -332,3 +332,26 @@ fn overhang_trim_keeps_discs_on_an_open_patch() {
         plain_surf.max_rel
     );
 }
+
+/// The surface resampled (export --format points): on the sphere of radius
+/// 2 every sample lies on it and its normal is radial, and the count is the
+/// area over the spacing squared (one layer: overlapping discs would
+/// multiply it).
+#[test]
+fn resampled_sphere_is_one_layer_on_the_surface() {
+    let cloud = synth::sphere(4000, 2.0, 7);
+    let set = fit(&cloud, 2, Selection::HoleFree { quality: 1.0 }).splats;
+    let spacing = 0.05;
+    let pts = asplat_core::resample::resample(&set, spacing);
+    let normals = pts.normals.as_ref().unwrap();
+    for (p, n) in pts.positions.iter().zip(normals) {
+        assert!((p.length() - 2.0).abs() < 2e-3, "|p| = {}", p.length());
+        assert!(n.dot(p.normalize()) > 0.995, "normal not radial");
+    }
+    let want = 4.0 * std::f64::consts::PI * 4.0 / (spacing * spacing);
+    let got = pts.len() as f64;
+    assert!(
+        (got / want - 1.0).abs() < 0.1,
+        "{got} samples, the area gives {want:.0}"
+    );
+}

@@ -437,3 +437,39 @@ pub fn read_ifs<R: Read>(r: &mut R, path: &Path) -> Result<PointCloud> {
     cloud.faces = faces;
     Ok(cloud)
 }
+
+/// Writes a point cloud as binary little-endian PLY (`x y z`, then `nx ny
+/// nz` and `red green blue` where it has them), atomically.
+pub fn write_ply_cloud(path: &Path, cloud: &PointCloud) -> Result<()> {
+    use std::io::Write;
+    let n = cloud.positions.len();
+    let normals = cloud.normals.as_ref().filter(|v| v.len() == n);
+    let colors = cloud.colors.as_ref().filter(|v| v.len() == n);
+    let mut head = format!(
+        "ply\nformat binary_little_endian 1.0\ncomment asplat resampled surface\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\n"
+    );
+    if normals.is_some() {
+        head += "property float nx\nproperty float ny\nproperty float nz\n";
+    }
+    if colors.is_some() {
+        head += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    }
+    head += "end_header\n";
+    crate::atomic::write_atomic(path, |w| {
+        w.write_all(head.as_bytes())?;
+        for i in 0..n {
+            for x in cloud.positions[i].to_array() {
+                w.write_all(&x.to_le_bytes())?;
+            }
+            if let Some(ns) = normals {
+                for x in ns[i].to_array() {
+                    w.write_all(&x.to_le_bytes())?;
+                }
+            }
+            if let Some(cs) = colors {
+                w.write_all(&cs[i])?;
+            }
+        }
+        Ok(())
+    })
+}

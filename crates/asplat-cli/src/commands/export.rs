@@ -18,13 +18,18 @@ pub struct ExportArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// 3dgs: the 3D Gaussian Splatting PLY (SuperSplat, brush, gsplat,
-    /// web viewers); compact: asplat's quantised `.asz`.
+    /// web viewers); compact: asplat's quantised `.asz`; points: the
+    /// surface resampled as a dense cloud.
     #[arg(long, value_enum)]
     pub format: Format,
     /// Spherical-harmonic degree of the 3DGS colours (only 0: the splats
     /// carry one colour each).
     #[arg(long, default_value_t = 0)]
     pub sh: u8,
+    /// With --format points: the samples' spacing in model units (default:
+    /// a third of the mean splat radius).
+    #[arg(long)]
+    pub spacing: Option<f64>,
     /// With --format compact: compress the body with zstd.
     #[arg(long)]
     pub zstd: bool,
@@ -41,6 +46,9 @@ pub enum Format {
     Gaussians,
     /// asplat's compact splat file.
     Compact,
+    /// The surface resampled as a dense point cloud (PLY, with normals and
+    /// colours).
+    Points,
 }
 
 /// Runs `asplat export`.
@@ -59,6 +67,17 @@ pub fn run(a: ExportArgs) -> Result<()> {
         Format::Compact => {
             asplat_io::compact::write_compact(&a.output, &set, a.zstd)?;
             set.len()
+        }
+        Format::Points => {
+            let mean_r =
+                set.splats.iter().map(|s| s.radius as f64).sum::<f64>() / set.len().max(1) as f64;
+            let spacing = a.spacing.unwrap_or(mean_r / 3.0);
+            if !(spacing > 0.0 && spacing.is_finite()) {
+                bail!("--spacing {spacing}: must be a positive length");
+            }
+            let cloud = asplat_core::resample::resample(&set, spacing);
+            asplat_io::points::write_ply_cloud(&a.output, &cloud)?;
+            cloud.len()
         }
     };
     let secs = t.elapsed().as_secs_f64();

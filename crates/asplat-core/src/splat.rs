@@ -96,6 +96,11 @@ impl SplatSet {
         self.splats.is_empty()
     }
 
+    /// The mean disc radius (0 for no splats).
+    pub fn mean_radius(&self) -> f64 {
+        self.splats.iter().map(|s| s.radius as f64).sum::<f64>() / self.len().max(1) as f64
+    }
+
     /// Bounding box of the splat origins.
     pub fn bbox(&self) -> (Vec3, Vec3) {
         let o: Vec<Vec3> = self.splats.iter().map(|s| s.origin).collect();

@@ -32,8 +32,8 @@
 //!   `c_ab = d / R^(a+b−1)`, the inverse of the scaling the renderer uses;
 //! * colour: 3 × 8 bits, when flag bit 0 is set.
 //!
-//! The tangent u is not stored: it is [`canonical_tangent`] of the decoded
-//! normal, and the coefficients are refitted (least squares on 37 samples
+//! The tangent u is not stored: it is [`Frame::from_normal`]'s for the
+//! decoded normal, and the coefficients are refitted (least squares on 37 samples
 //! of the original patch) in that frame about the decoded origin, so the
 //! quantised position, normal and tangent move the frame, not the surface.
 //! Quadrics: 48 + 24 + 12 + 8 + 72 + 24 = 188 bits, 24 bytes.
@@ -64,18 +64,18 @@ pub fn record_bytes(degree: usize, color: bool) -> usize {
     record_bits(degree, color).div_ceil(8)
 }
 
-/// The tangent u of a normal n, the same on both sides of the file: n × a
-/// for the world axis a least aligned with n, normalised.
-pub fn canonical_tangent(n: Vec3) -> Vec3 {
-    let a = n.abs();
-    let axis = if a.x <= a.y && a.x <= a.z {
-        Vec3::X
-    } else if a.y <= a.z {
-        Vec3::Y
-    } else {
-        Vec3::Z
-    };
-    n.cross(axis).normalize()
+/// The frame of a decoded splat: the tangent is [`Frame::from_normal`]'s
+/// (deterministic), the same on both sides of the file.
+fn frame_of(origin: Vec3, normal: Vec3) -> Frame {
+    let f = Frame::from_normal(origin.as_dvec3(), normal.as_dvec3());
+    // the tangent as the decoder stores it (f32), so the refit's frame is
+    // the decoded splat's to the last bit of its axes
+    let u = f.u.as_vec3().as_dvec3();
+    Frame {
+        u,
+        v: f.n.cross(u),
+        ..f
+    }
 }
 
 /// Octahedral map of a unit vector to [−1, 1]².
@@ -221,13 +221,6 @@ fn refit(s: &Splat, degree: usize, frame: &Frame, r: f64) -> [f64; MAX_COEFFS] {
     }
 }
 
-fn finite_bbox(points: impl Iterator<Item = Vec3>) -> (Vec3, Vec3) {
-    points.fold(
-        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-        |(l, h), p| (l.min(p), h.max(p)),
-    )
-}
-
 /// Encodes a splat set as a compact file's bytes.
 pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String> {
     let m = set.degree;
@@ -239,12 +232,7 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     if n > u32::MAX as usize {
         return Err("more than 2^32 splats".into());
     }
-    let (lo, hi) = finite_bbox(set.splats.iter().map(|s| s.origin));
-    let (lo, hi) = if n == 0 {
-        (Vec3::ZERO, Vec3::ZERO)
-    } else {
-        (lo, hi)
-    };
+    let (lo, hi) = set.bbox();
     let grid: [Range; 3] = std::array::from_fn(|i| Range::over(lo[i], hi[i], 16));
     let ln_r = |s: &Splat| s.radius.max(f32::MIN_POSITIVE).ln();
     let ln_h = |s: &Splat| (s.h / s.radius).max(f32::MIN_POSITIVE).ln();
@@ -277,14 +265,7 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
             let nq = oct_decode(Vec2::new(oct_unq(oct.0), oct_unq(oct.1)));
             let qr = rad.q(ln_r(s), 12);
             let r = rad.at(qr).exp() as f64;
-            let u = canonical_tangent(nq).as_dvec3();
-            let nd = nq.as_dvec3();
-            let frame = Frame {
-                origin: o.as_dvec3(),
-                u,
-                v: nd.cross(u),
-                n: nd,
-            };
+            let frame = frame_of(o, nq);
             Pre {
                 q,
                 oct,
@@ -369,12 +350,12 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
 }
 
 /// Reads fields of the header in order, bounds-checked.
-struct Cursor<'a> {
+struct Fields<'a> {
     b: &'a [u8],
     at: usize,
 }
 
-impl<'a> Cursor<'a> {
+impl<'a> Fields<'a> {
     fn take(&mut self, n: usize) -> std::result::Result<&'a [u8], String> {
         let end = self.at.checked_add(n).filter(|e| *e <= self.b.len());
         let end = end.ok_or("file is truncated (ends inside its header or body)")?;
@@ -406,7 +387,7 @@ impl<'a> Cursor<'a> {
 
 /// Decodes a compact file's bytes.
 pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
-    let mut c = Cursor { b: bytes, at: 0 };
+    let mut c = Fields { b: bytes, at: 0 };
     if c.take(8)? != MAGIC {
         return Err("not a compact splat file (no ASPLATZ magic)".into());
     }
@@ -505,20 +486,14 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
         let s = Splat {
             origin,
             normal,
-            u: canonical_tangent(normal),
+            u: frame_of(origin, normal).u.as_vec3(),
             radius,
             h,
             coeffs,
             color: col,
         };
-        if !(origin.is_finite()
-            && normal.is_finite()
-            && radius.is_finite()
-            && radius > 0.0
-            && h.is_finite()
-            && coeffs.iter().all(|c| c.is_finite()))
-        {
-            return Err(format!("splat {i} decodes to a non-finite or empty splat"));
+        if let Some(m) = crate::splatfile::validate(&s, k) {
+            return Err(format!("splat {i} decodes to a bad splat: {m}"));
         }
         splats.push(s);
     }
@@ -542,10 +517,4 @@ pub fn write_compact(path: &Path, set: &SplatSet, zstd: bool) -> Result<()> {
     // every file asplat writes is one it reads: decode before writing
     decode(&bytes).map_err(|m| IoError::format(path, format!("would not read back: {m}")))?;
     crate::atomic::write_atomic(path, |w| w.write_all(&bytes))
-}
-
-/// Reads a compact file.
-pub fn read_compact(path: &Path) -> Result<SplatSet> {
-    let bytes = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
-    decode(&bytes).map_err(|m| IoError::format(path, m))
 }

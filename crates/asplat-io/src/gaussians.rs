@@ -43,7 +43,7 @@ pub const CURVED_PIECES: usize = 7;
 pub const GREY: [u8; 3] = [180, 180, 180];
 
 /// One Gaussian, activated values (the writer stores logit and logs).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Gaussian {
     /// Centre.
     pub center: Vec3,
@@ -67,18 +67,7 @@ pub fn gaussians(set: &SplatSet) -> Vec<Gaussian> {
     let m = set.degree;
     let curved = m >= 2;
     let per = if curved { CURVED_PIECES } else { 1 };
-    let mut out = vec![
-        Gaussian {
-            center: Vec3::ZERO,
-            normal: Vec3::Z,
-            rgb: Vec3::ZERO,
-            opacity: OPACITY,
-            scale: Vec3::ONE,
-            rotation: Quat::IDENTITY,
-            splat: 0,
-        };
-        set.len() * per
-    ];
+    let mut out = vec![Gaussian::default(); set.len() * per];
     out.par_chunks_mut(per)
         .zip(set.splats.par_iter())
         .enumerate()

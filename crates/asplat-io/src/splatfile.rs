@@ -50,6 +50,19 @@ fn monomial_name(i: usize) -> String {
 /// Writes `set` to `path` atomically (temporary file, then rename).
 pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
     let k = set.coeff_count();
+    // every file asplat writes is one it reads: the splats are checked as
+    // the reader checks them, before any byte is written
+    if let Some((i, m)) = set
+        .splats
+        .iter()
+        .enumerate()
+        .find_map(|(i, s)| validate(s, k).map(|m| (i, m)))
+    {
+        return Err(IoError::format(
+            path,
+            format!("splat {i} would not read back ({m}; the data's scale may be outside what f32 holds): nothing written"),
+        ));
+    }
     write_atomic(path, |w| {
         let mut hdr = String::new();
         hdr.push_str("ply\nformat binary_little_endian 1.0\n");
@@ -244,7 +257,10 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
     })
 }
 
-fn validate(s: &Splat, k: usize) -> Option<String> {
+/// What is wrong with a splat read from a file (`k` coefficients), if
+/// anything: non-finite numbers, axes not unit or not orthogonal, a radius
+/// or h not positive.
+pub(crate) fn validate(s: &Splat, k: usize) -> Option<String> {
     let finite = s.origin.is_finite()
         && s.normal.is_finite()
         && s.u.is_finite()

@@ -254,19 +254,39 @@ fn splat_file_round_trip_is_exact() {
     }
 }
 
+/// Writes a good quadric set without colours (17 floats a splat), then
+/// overwrites float `field` of splat `i` with `v`: a file the writer would
+/// refuse to make.
+fn write_damaged(p: &Path, i: usize, field: usize, v: f32) {
+    write_splats(p, &sample_set(2, false)).unwrap();
+    let mut bytes = std::fs::read(p).unwrap();
+    let body = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
+    let at = body + (i * 17 + field) * 4;
+    bytes[at..at + 4].copy_from_slice(&v.to_le_bytes());
+    std::fs::write(p, bytes).unwrap();
+}
+
 #[test]
 fn splat_file_validation() {
+    // the writer refuses what the reader would refuse, and writes nothing
     let mut set = sample_set(2, false);
     set.splats[3].normal = Vec3::new(0.0, 0.0, 2.0);
+    let p = tmp("refused.ply");
+    let e = write_splats(&p, &set).unwrap_err().to_string();
+    assert!(e.contains("splat 3") && e.contains("unit"), "{e}");
+    assert!(!p.exists());
+
     let p = tmp("badn.ply");
-    write_splats(&p, &set).unwrap();
+    write_damaged(&p, 3, 5, 2.0); // n_z = 2
     let e = read_splats(&p).unwrap_err().to_string();
     assert!(e.contains("splat 3") && e.contains("unit"), "{e}");
 
-    let mut set = sample_set(2, false);
-    set.splats[1].coeffs[2] = f32::NAN;
     let p = tmp("badc.ply");
-    write_splats(&p, &set).unwrap();
+    write_damaged(&p, 1, 11 + 2, f32::NAN); // c2
     assert!(read_splats(&p)
         .unwrap_err()
         .to_string()

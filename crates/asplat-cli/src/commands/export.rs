@@ -69,9 +69,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
             set.len()
         }
         Format::Points => {
-            let mean_r =
-                set.splats.iter().map(|s| s.radius as f64).sum::<f64>() / set.len().max(1) as f64;
-            let spacing = a.spacing.unwrap_or(mean_r / 3.0);
+            let spacing = a.spacing.unwrap_or(set.mean_radius() / 3.0);
             if !(spacing > 0.0 && spacing.is_finite()) {
                 bail!("--spacing {spacing}: must be a positive length");
             }

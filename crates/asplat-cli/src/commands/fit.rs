@@ -142,7 +142,6 @@ pub fn run(a: FitArgs) -> Result<()> {
     check_range(&cloud, &spec)?;
     let bars = Bars::new(cloud.len(), a.json);
     let s = fit_and_measure(&cloud, &cfg, &bars, !a.no_error).with_context(|| spec.clone())?;
-    check_splats(&s.out.splats, &spec)?;
     let t = Instant::now();
     asplat_io::write_splats_as(&a.output, &s.out.splats, a.zstd)?;
     let write = t.elapsed().as_secs_f64();
@@ -197,24 +196,6 @@ fn check_range(cloud: &asplat_core::PointCloud, spec: &str) -> Result<()> {
         bail!(
             "{spec}: coordinates reach {m:e}, outside what f32 splat files can hold (|x| up to {MAX_COORD:e} after re-centring); scale the data first"
         );
-    }
-    Ok(())
-}
-
-/// Every splat finite before the file is written (so every file asplat
-/// writes is one it reads back).
-fn check_splats(set: &asplat_core::SplatSet, spec: &str) -> Result<()> {
-    let bad = set.splats.iter().position(|s| {
-        !(s.origin.is_finite()
-            && s.normal.is_finite()
-            && s.u.is_finite()
-            && s.radius.is_finite()
-            && s.radius > 0.0
-            && s.h.is_finite()
-            && s.coeffs.iter().all(|c| c.is_finite()))
-    });
-    if let Some(i) = bad {
-        bail!("{spec}: splat {i} came out non-finite (the data's scale is outside what f32 can fit); no file written");
     }
     Ok(())
 }

@@ -42,8 +42,7 @@ pub fn run(a: InfoArgs) -> Result<()> {
         }
         Loaded::Splats(s) => {
             let (lo, hi) = s.bbox();
-            let mean_r =
-                s.splats.iter().map(|x| x.radius as f64).sum::<f64>() / s.len().max(1) as f64;
+            let mean_r = s.mean_radius();
             json!({
                 "file": a.file,
                 "kind": "splats",

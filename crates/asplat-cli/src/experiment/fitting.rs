@@ -31,25 +31,25 @@ pub fn fit_and_measure(
     bars.finish();
     let t = Instant::now();
     // the error is measured on the points the fit kept: the strays the
-    // outlier filter dropped are counted apart (`outlier_points`)
-    let error = measure.then(|| match &out.kept {
-        Some(k) => {
-            let kept: Vec<glam::Vec3> = k.iter().map(|&i| cloud.positions[i as usize]).collect();
-            evaluate(&kept, &out.splats)
-        }
-        None => evaluate(&cloud.positions, &out.splats),
-    });
-    // the other side: to the mesh where the input has faces (a mesh's
-    // vertices are all kept), else to the kept points
-    let surface = error.as_ref().map(|e| {
-        if !cloud.faces.is_empty() || out.kept.is_none() {
-            surface_error(&cloud.positions, &cloud.faces, &out.splats, e)
+    // outlier filter dropped are counted apart (`outlier_points`); the
+    // other side goes to the mesh where the input has faces (a mesh's
+    // vertices are never filtered), else to the kept points
+    let (error, surface) = if measure {
+        let kept: std::borrow::Cow<[glam::Vec3]> = match &out.kept {
+            Some(k) => k.iter().map(|&i| cloud.positions[i as usize]).collect(),
+            None => (&cloud.positions[..]).into(),
+        };
+        let faces: &[[u32; 3]] = if out.kept.is_none() {
+            &cloud.faces
         } else {
-            let k = out.kept.as_deref().unwrap_or_default();
-            let kept: Vec<glam::Vec3> = k.iter().map(|&i| cloud.positions[i as usize]).collect();
-            surface_error(&kept, &[], &out.splats, e)
-        }
-    });
+            &[]
+        };
+        let e = evaluate(&kept, &out.splats);
+        let se = surface_error(&kept, faces, &out.splats, &e);
+        (Some(e), Some(se))
+    } else {
+        (None, None)
+    };
     Ok(Summary {
         out,
         error,

@@ -622,3 +622,91 @@ fn splat_transform_reads_the_3dgs_export() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::metadata(&spz).unwrap().len() > 0);
 }
+
+/// The mesh export of the bunny's quadrics, drawn by asplat's own mesh
+/// renderer, matches the splats' own rendering against the bunny's mesh:
+/// every view within 1 dB of the splats' PSNR or better. Its OBJ and glTF
+/// forms hold the same triangles.
+#[test]
+fn the_mesh_export_draws_as_the_splats_do() {
+    let Some(bunny) = asplat_core::testing::shared_file("bunny.ply") else {
+        return;
+    };
+    let bunny = s(&bunny);
+    let splats = tmp("bunny-mesh-src.ply");
+    json_of(&asplat(&[
+        "fit",
+        bunny,
+        "-o",
+        s(&splats),
+        "--json",
+        "--no-error",
+    ]));
+    let mut triangles = None;
+    for ext in ["ply", "obj", "glb"] {
+        let mesh = tmp(&format!("bunny-mesh.{ext}"));
+        let v = json_of(&asplat(&[
+            "export",
+            s(&splats),
+            "-o",
+            s(&mesh),
+            "--format",
+            "mesh",
+            "--json",
+        ]));
+        assert_eq!(v["records"], "triangles");
+        let t = v["written"].as_u64().unwrap();
+        assert_eq!(
+            *triangles.get_or_insert(t),
+            t,
+            "{ext} holds other triangles"
+        );
+        if ext != "glb" {
+            let Ok(asplat_io::Loaded::Points(m)) = asplat_io::read_any(&mesh) else {
+                panic!("{ext} reads back as a mesh");
+            };
+            assert_eq!(m.faces.len() as u64, t);
+            assert_eq!(Some(m.len() as u64), v["vertices"].as_u64());
+        }
+    }
+    let mesh = tmp("bunny-mesh.ply");
+    for (az, el) in [("0", "15"), ("120", "15"), ("240", "30")] {
+        let view = |input: &Path, reference: bool, name: &str| {
+            let out = tmp(&format!("bunny-mesh-{name}-{az}.png"));
+            let mut args = vec!["render", s(input), "-o", s(&out)];
+            args.extend(["--azimuth", az, "--elevation", el, "--frame-from", bunny]);
+            if reference {
+                args.push("--reference");
+            }
+            assert!(asplat(&args).status.success(), "render {name}");
+            out
+        };
+        let truth = view(Path::new(bunny), true, "truth");
+        let psnr = |img: &Path| {
+            json_of(&asplat(&["compare", s(&truth), s(img), "--json"]))["psnr"]
+                .as_f64()
+                .unwrap()
+        };
+        let (p_splats, p_mesh) = (
+            psnr(&view(&splats, false, "splats")),
+            psnr(&view(&mesh, true, "mesh")),
+        );
+        eprintln!("view {az}: splats {p_splats:.2} dB, mesh export {p_mesh:.2} dB");
+        assert!(
+            p_mesh >= p_splats - 1.0,
+            "view {az}: the mesh export {p_mesh:.2} dB against the splats' {p_splats:.2} dB"
+        );
+    }
+    fails_cleanly(
+        &[
+            "export",
+            s(&splats),
+            "-o",
+            s(&tmp("m.stl")),
+            "--format",
+            "mesh",
+        ],
+        &tmp("m.stl"),
+        &["m.stl", ".glb"],
+    );
+}

@@ -15,6 +15,7 @@
 //! | [`metrics`] | §2.4 | Φ (eq. 3–4), geometric RMS / max error, holes |
 //! | [`pipeline`] | §2.3 | the whole fit: cloud in, [`SplatSet`] out |
 //! | [`resample`] | – | the splat surface as a dense point cloud (export) |
+//! | [`tessellate`] | – | the splat surface as triangles, a polar grid per disc (export) |
 //! | [`synth`] | – | procedural test and demo shapes |
 //! | [`testing`] | – | what every crate's tests share (data folder, seeded RNG, default fit) |
 
@@ -33,6 +34,7 @@ pub mod resample;
 pub mod select;
 pub mod splat;
 pub mod synth;
+pub mod tessellate;
 pub mod testing;
 
 pub use cloud::PointCloud;

@@ -1,9 +1,9 @@
 //! The splat surface resampled as a dense point cloud (as PCL's MLS
 //! upsampling does): every patch sampled on a square grid of the given
-//! spacing inside its disc, each sample kept only by the splat whose origin
-//! is nearest to it, so overlapping discs give one layer, not several.
-//! Normals are the patch's at the sample; colours are the splat's.
-use crate::neighbors::NeighborIndex;
+//! spacing inside its disc, each sample kept only by the splat that owns it
+//! ([`Owners`]), so overlapping discs give one layer, not several. Normals
+//! are the patch's at the sample; colours are the splat's.
+use crate::neighbors::{Neighbor, NeighborIndex};
 use crate::poly;
 use crate::{PointCloud, SplatSet};
 use glam::{DVec3, Vec3};
@@ -14,8 +14,7 @@ pub fn resample(set: &SplatSet, spacing: f64) -> PointCloud {
     if set.is_empty() || !(spacing > 0.0) {
         return PointCloud::default();
     }
-    let origins: Vec<Vec3> = set.splats.iter().map(|s| s.origin).collect();
-    let index = NeighborIndex::new(&origins);
+    let owners = Owners::new(set);
     let m = set.degree;
     let per: Vec<Vec<(Vec3, Vec3, [u8; 3])>> = set
         .splats
@@ -35,11 +34,10 @@ pub fn resample(set: &SplatSet, spacing: f64) -> PointCloud {
                     }
                     let (g, gu, gv) = poly::eval_grad(m, &c, u, v);
                     let p = f.to_world(DVec3::new(u, v, g)).as_vec3();
-                    index.knn_into(p, 1, buf);
-                    if buf.first().map(|nb| nb.index as usize) != Some(j) {
+                    let nrm = f.to_world_dir(DVec3::new(-gu, -gv, 1.0)).normalize();
+                    if !owners.owns(j, p, nrm.as_vec3(), 0.0, buf) {
                         continue; // a nearer splat owns this part
                     }
-                    let nrm = f.to_world_dir(DVec3::new(-gu, -gv, 1.0)).normalize();
                     out.push((p, nrm.as_vec3(), s.color));
                 }
             }
@@ -58,4 +56,45 @@ pub fn resample(set: &SplatSet, spacing: f64) -> PointCloud {
     cloud.colors = set.has_color.then_some(colors);
     cloud.sensors = set.sensors.clone();
     cloud
+}
+
+/// Which splat a point of the splat surface belongs to, so overlapping
+/// patches give one layer: the splat whose origin is nearest, among those
+/// facing the point's way (normals less than 90° apart). Splats of the
+/// far side of a thin part (an ear, a sheet) face the other way, so they
+/// never take the near side's points.
+pub struct Owners<'a> {
+    set: &'a SplatSet,
+    index: NeighborIndex,
+}
+
+impl<'a> Owners<'a> {
+    /// The owners of `set`'s surface.
+    pub fn new(set: &'a SplatSet) -> Self {
+        let origins: Vec<Vec3> = set.splats.iter().map(|s| s.origin).collect();
+        Self {
+            set,
+            index: NeighborIndex::new(&origins),
+        }
+    }
+
+    /// The index over the splats' origins.
+    pub fn index(&self) -> &NeighborIndex {
+        &self.index
+    }
+
+    /// True when splat `j` owns the point `p` of its patch (normal `n`)
+    /// within `slack`: no splat facing `n`'s way has its origin nearer to
+    /// `p` than |p − o_j| − slack. `buf` is scratch space.
+    pub fn owns(&self, j: usize, p: Vec3, n: Vec3, slack: f32, buf: &mut Vec<Neighbor>) -> bool {
+        let r = p.distance(self.set.splats[j].origin) - slack;
+        if r <= 0.0 {
+            return true;
+        }
+        self.index.within_into(p, r, buf);
+        !buf.iter().any(|nb| {
+            let i = nb.index as usize;
+            i != j && nb.dist2 < r * r && self.set.splats[i].normal.dot(n) > 0.0
+        })
+    }
 }

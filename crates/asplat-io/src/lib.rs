@@ -8,6 +8,8 @@
 //! * [`compact`]: the compact splat file (`.asz`, quantised, 24 bytes a
 //!   coloured quadric), read and written; [`write_splats_as`] picks by name;
 //! * [`gaussians`]: export to the 3D Gaussian Splatting PLY;
+//! * [`mesh`]: triangle meshes out (binary PLY, OBJ, glTF binary), for
+//!   the mesh export;
 //! * [`read_any`]: either kind, told apart by content.
 //!
 //! Errors ([`IoError`]) always name the file and what is wrong. Writers go
@@ -21,6 +23,7 @@ pub mod error;
 pub mod gaussians;
 pub mod las;
 mod lzf;
+pub mod mesh;
 pub mod pcd;
 pub mod ply;
 pub mod png;

@@ -3,6 +3,7 @@ use crate::experiment::fitting::fit_default;
 use crate::input;
 use crate::report::check_writable;
 use anyhow::{bail, Result};
+use asplat_core::tessellate::Trim;
 use asplat_io::Loaded;
 use serde_json::json;
 use std::path::PathBuf;
@@ -18,14 +19,24 @@ pub struct ExportArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// 3dgs: the 3D Gaussian Splatting PLY (SuperSplat, brush, gsplat,
-    /// web viewers); compact: asplat's quantised `.asz`; points: the
-    /// surface resampled as a dense cloud.
+    /// web viewers); mesh: every patch triangulated inside its disc (.ply,
+    /// .obj or .glb, by OUT's extension); points: the surface resampled as
+    /// a dense cloud; compact: asplat's quantised `.asz`.
     #[arg(long, value_enum)]
     pub format: Format,
     /// Spherical-harmonic degree of the 3DGS colours (only 0: the splats
     /// carry one colour each).
     #[arg(long, default_value_t = 0)]
     pub sh: u8,
+    /// With --format mesh: rings of the polar grid on each disc (4 spokes
+    /// per ring on the outermost: the default 4 gives 65 vertices and 112
+    /// triangles a splat).
+    #[arg(long, default_value_t = asplat_core::tessellate::DEFAULT_RINGS)]
+    pub resolution: usize,
+    /// With --format mesh: every disc whole (overlapping patches, as the
+    /// splats are) instead of each patch's own cell on the blended surface.
+    #[arg(long)]
+    pub whole_discs: bool,
     /// With --format points: the samples' spacing in model units (default:
     /// a third of the mean splat radius).
     #[arg(long)]
@@ -44,6 +55,9 @@ pub enum Format {
     /// 3D Gaussian Splatting PLY.
     #[value(name = "3dgs")]
     Gaussians,
+    /// Every patch triangulated inside its disc: PLY, OBJ or glTF binary
+    /// (by the output's extension), with normals and colours.
+    Mesh,
     /// asplat's compact splat file.
     Compact,
     /// The surface resampled as a dense point cloud (PLY, with normals and
@@ -56,17 +70,47 @@ pub fn run(a: ExportArgs) -> Result<()> {
     if a.sh != 0 {
         bail!("--sh {}: only 0 is written (a splat has one colour)", a.sh);
     }
+    if a.format == Format::Mesh {
+        if asplat_io::mesh::MeshFormat::of_path(&a.output).is_none() {
+            bail!(
+                "{}: --format mesh writes .ply, .obj or .glb; the extension names none of them",
+                a.output.display()
+            );
+        }
+        if !(1..=64).contains(&a.resolution) {
+            bail!("--resolution {}: must be 1 to 64 rings", a.resolution);
+        }
+    }
     check_writable(&a.output)?;
     let set = match input::load(&a.input)?.loaded {
         Loaded::Splats(s) => s,
         Loaded::Points(c) => fit_default(&c, &a.input)?,
     };
     let t = Instant::now();
-    let written = match a.format {
-        Format::Gaussians => asplat_io::gaussians::write_3dgs(&a.output, &set)?,
+    let mut vertices = None;
+    // what was written, counted in the format's own records
+    let (written, what) = match a.format {
+        Format::Gaussians => (
+            asplat_io::gaussians::write_3dgs(&a.output, &set)?,
+            "gaussians",
+        ),
+        Format::Mesh => {
+            let mesh = asplat_core::tessellate::tessellate(
+                &set,
+                a.resolution,
+                if a.whole_discs {
+                    Trim::Whole
+                } else {
+                    Trim::Owned
+                },
+            );
+            asplat_io::mesh::write_mesh(&a.output, &mesh)?;
+            vertices = Some(mesh.positions.len());
+            (mesh.faces.len(), "triangles")
+        }
         Format::Compact => {
             asplat_io::compact::write_compact(&a.output, &set, a.zstd)?;
-            set.len()
+            (set.len(), "splats")
         }
         Format::Points => {
             let spacing = a.spacing.unwrap_or(set.mean_radius() / 3.0);
@@ -75,7 +119,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
             }
             let cloud = asplat_core::resample::resample(&set, spacing);
             asplat_io::points::write_ply_cloud(&a.output, &cloud)?;
-            cloud.len()
+            (cloud.len(), "points")
         }
     };
     let secs = t.elapsed().as_secs_f64();
@@ -86,13 +130,15 @@ pub fn run(a: ExportArgs) -> Result<()> {
             "output": a.output,
             "splats": set.len(),
             "written": written,
+            "records": what,
+            "vertices": vertices,
             "bytes": bytes,
             "seconds": secs,
         });
         println!("{}", serde_json::to_string(&v)?);
     } else {
         println!(
-            "{}: {} splats -> {} ({} records, {} bytes, {:.1} ms)",
+            "{}: {} splats -> {} ({} {what}, {} bytes, {:.1} ms)",
             a.input,
             set.len(),
             a.output.display(),

@@ -44,6 +44,9 @@ fn spokes(rings: usize) -> usize {
     SPOKES_PER_RING * rings
 }
 
+/// A mesh vertex: position, normal, colour.
+type Vertex = (Vec3, Vec3, [u8; 3]);
+
 /// How much of each disc is triangulated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Trim {
@@ -91,7 +94,7 @@ pub fn tessellate(set: &SplatSet, rings: usize, trim: Trim) -> PointCloud {
     let owners = Owners::new(set);
     let blend = Blend::new(set, &owners);
     // per splat: its vertices, and the triangles it keeps (local indices)
-    let pieces: Vec<(Vec<(Vec3, Vec3, [u8; 3])>, Vec<[u32; 3]>)> = set
+    let pieces: Vec<(Vec<Vertex>, Vec<[u32; 3]>)> = set
         .splats
         .par_iter()
         .enumerate()
@@ -206,7 +209,7 @@ impl<'a> Blend<'a> {
         p: Vec3,
         n: Vec3,
         buf: &mut Vec<crate::neighbors::Neighbor>,
-    ) -> (Vec3, Vec3, [u8; 3]) {
+    ) -> Vertex {
         let m = self.set.degree;
         let inv_s2 = 1.0 / (BLEND_WIDTH * BLEND_WIDTH);
         self.owners.index().within_into(p, self.max_radius, buf);

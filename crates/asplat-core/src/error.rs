@@ -23,6 +23,9 @@ pub enum CoreError {
     /// The selection kept no splat (every fit failed).
     #[error("no splat could be fitted to the {0} points")]
     NoSplats(usize),
+    /// Coordinates too large for the f32 splat files and renderers.
+    #[error("coordinates reach {0:e}, outside what f32 splat files can hold (|x| up to {max:e} after re-centring); scale the data first", max = crate::pipeline::MAX_COORD)]
+    OutOfRange(f32),
     /// A parameter is out of its range.
     #[error("invalid parameter: {0}")]
     InvalidParameter(String),

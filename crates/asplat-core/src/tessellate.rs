@@ -203,13 +203,7 @@ impl<'a> Blend<'a> {
 
     /// The blended point, normal and colour at `p` (normal `n`) of splat
     /// `j`'s patch.
-    fn at(
-        &self,
-        j: usize,
-        p: Vec3,
-        n: Vec3,
-        buf: &mut Vec<crate::neighbors::Neighbor>,
-    ) -> Vertex {
+    fn at(&self, j: usize, p: Vec3, n: Vec3, buf: &mut Vec<crate::neighbors::Neighbor>) -> Vertex {
         let m = self.set.degree;
         let inv_s2 = 1.0 / (BLEND_WIDTH * BLEND_WIDTH);
         self.owners.index().within_into(p, self.max_radius, buf);

@@ -10,6 +10,7 @@
 //! * [`gaussians`]: export to the 3D Gaussian Splatting PLY;
 //! * [`mesh`]: triangle meshes out (binary PLY, OBJ, glTF binary), for
 //!   the mesh export;
+//! * [`export`]: one entry point for every export format;
 //! * [`read_any`]: either kind, told apart by content.
 //!
 //! Errors ([`IoError`]) always name the file and what is wrong. Writers go
@@ -20,6 +21,7 @@ pub mod compact;
 pub mod conf;
 pub mod e57;
 pub mod error;
+pub mod export;
 pub mod gaussians;
 pub mod las;
 mod lzf;

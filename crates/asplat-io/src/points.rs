@@ -52,7 +52,7 @@ pub fn clean_normals(normals: Vec<Vec3>) -> Option<Vec<Vec3>> {
 
 /// Text colours to 8 bits: values all within [0, 1] are taken as unit
 /// floats, anything else as 0–255.
-fn colors_to_u8(col: &[[f64; 3]]) -> Vec<[u8; 3]> {
+pub fn colors_to_u8(col: &[[f64; 3]]) -> Vec<[u8; 3]> {
     let scale = if col.iter().all(|c| c.iter().all(|v| *v <= 1.0)) {
         255.0
     } else {

@@ -3,7 +3,7 @@ use crate::experiment::fitting::fit_default;
 use crate::input;
 use crate::report::check_writable;
 use anyhow::{bail, Result};
-use asplat_core::tessellate::Trim;
+use asplat_io::export::{ExportFormat, ExportOptions};
 use asplat_io::Loaded;
 use serde_json::json;
 use std::path::PathBuf;
@@ -65,63 +65,37 @@ pub enum Format {
     Points,
 }
 
+impl From<Format> for ExportFormat {
+    fn from(f: Format) -> Self {
+        match f {
+            Format::Gaussians => ExportFormat::Gaussians,
+            Format::Mesh => ExportFormat::Mesh,
+            Format::Compact => ExportFormat::Compact,
+            Format::Points => ExportFormat::Points,
+        }
+    }
+}
+
 /// Runs `asplat export`.
 pub fn run(a: ExportArgs) -> Result<()> {
     if a.sh != 0 {
         bail!("--sh {}: only 0 is written (a splat has one colour)", a.sh);
     }
-    if a.format == Format::Mesh {
-        if asplat_io::mesh::MeshFormat::of_path(&a.output).is_none() {
-            bail!(
-                "{}: --format mesh writes .ply, .obj or .glb; the extension names none of them",
-                a.output.display()
-            );
-        }
-        if !(1..=64).contains(&a.resolution) {
-            bail!("--resolution {}: must be 1 to 64 rings", a.resolution);
-        }
-    }
+    let opts = ExportOptions {
+        resolution: a.resolution,
+        whole_discs: a.whole_discs,
+        spacing: a.spacing,
+        zstd: a.zstd,
+    };
+    let format = ExportFormat::from(a.format);
+    asplat_io::export::check(&a.output, format, &opts)?;
     check_writable(&a.output)?;
     let set = match input::load(&a.input)?.loaded {
         Loaded::Splats(s) => s,
         Loaded::Points(c) => fit_default(&c, &a.input)?,
     };
     let t = Instant::now();
-    let mut vertices = None;
-    // what was written, counted in the format's own records
-    let (written, what) = match a.format {
-        Format::Gaussians => (
-            asplat_io::gaussians::write_3dgs(&a.output, &set)?,
-            "gaussians",
-        ),
-        Format::Mesh => {
-            let mesh = asplat_core::tessellate::tessellate(
-                &set,
-                a.resolution,
-                if a.whole_discs {
-                    Trim::Whole
-                } else {
-                    Trim::Owned
-                },
-            );
-            asplat_io::mesh::write_mesh(&a.output, &mesh)?;
-            vertices = Some(mesh.positions.len());
-            (mesh.faces.len(), "triangles")
-        }
-        Format::Compact => {
-            asplat_io::compact::write_compact(&a.output, &set, a.zstd)?;
-            (set.len(), "splats")
-        }
-        Format::Points => {
-            let spacing = a.spacing.unwrap_or(set.mean_radius() / 3.0);
-            if !(spacing > 0.0 && spacing.is_finite()) {
-                bail!("--spacing {spacing}: must be a positive length");
-            }
-            let cloud = asplat_core::resample::resample(&set, spacing);
-            asplat_io::points::write_ply_cloud(&a.output, &cloud)?;
-            (cloud.len(), "points")
-        }
-    };
+    let w = asplat_io::export::export(&a.output, &set, format, &opts)?;
     let secs = t.elapsed().as_secs_f64();
     let bytes = std::fs::metadata(&a.output).map(|m| m.len()).unwrap_or(0);
     if a.json {
@@ -129,20 +103,21 @@ pub fn run(a: ExportArgs) -> Result<()> {
             "input": a.input,
             "output": a.output,
             "splats": set.len(),
-            "written": written,
-            "records": what,
-            "vertices": vertices,
+            "written": w.records,
+            "records": w.unit,
+            "vertices": w.vertices,
             "bytes": bytes,
             "seconds": secs,
         });
         println!("{}", serde_json::to_string(&v)?);
     } else {
         println!(
-            "{}: {} splats -> {} ({} {what}, {} bytes, {:.1} ms)",
+            "{}: {} splats -> {} ({} {}, {} bytes, {:.1} ms)",
             a.input,
             set.len(),
             a.output.display(),
-            written,
+            w.records,
+            w.unit,
             bytes,
             secs * 1e3
         );

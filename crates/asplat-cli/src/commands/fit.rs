@@ -139,7 +139,6 @@ pub fn run(a: FitArgs) -> Result<()> {
     }
     let mut cfg = config(&a, cloud.len())?;
     cfg.orientation = orientation(&a.orient, cloud.offset)?;
-    check_range(&cloud, &spec)?;
     let bars = Bars::new(cloud.len(), a.json);
     let s = fit_and_measure(&cloud, &cfg, &bars, !a.no_error).with_context(|| spec.clone())?;
     let t = Instant::now();
@@ -182,20 +181,4 @@ fn orientation(s: &str, offset: glam::DVec3) -> Result<Orientation> {
             Orientation::Toward((glam::DVec3::new(p[0], p[1], p[2]) - offset).as_vec3())
         }
     })
-}
-
-/// Largest coordinate (after re-centring) a splat file holds safely: the
-/// renderers square lengths in f32, which overflows past about 1e19.
-const MAX_COORD: f32 = 1e15;
-
-/// Refuses clouds whose coordinates f32 splat files cannot hold.
-fn check_range(cloud: &asplat_core::PointCloud, spec: &str) -> Result<()> {
-    let (lo, hi) = cloud.bbox();
-    let m = lo.abs().max(hi.abs()).max_element();
-    if !(m <= MAX_COORD) {
-        bail!(
-            "{spec}: coordinates reach {m:e}, outside what f32 splat files can hold (|x| up to {MAX_COORD:e} after re-centring); scale the data first"
-        );
-    }
-    Ok(())
 }

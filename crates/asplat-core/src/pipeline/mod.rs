@@ -239,7 +239,12 @@ impl PointFrames {
     }
 }
 
-/// Checks that the cloud can carry a surface at all.
+/// Largest coordinate (after re-centring) a splat file holds safely: the
+/// renderers square lengths in f32, which overflows past about 1e19.
+pub const MAX_COORD: f32 = 1e15;
+
+/// Checks that the cloud can carry a surface at all, in coordinates the
+/// splat files hold.
 pub fn validate_cloud(positions: &[Vec3], k: usize) -> Result<(), CoreError> {
     let n = positions.len();
     if n < k + 1 || n < 3 {
@@ -250,6 +255,10 @@ pub fn validate_cloud(positions: &[Vec3], k: usize) -> Result<(), CoreError> {
         });
     }
     let (lo, hi) = crate::cloud::bbox(positions);
+    let m = lo.abs().max(hi.abs()).max_element();
+    if !(m <= MAX_COORD) {
+        return Err(CoreError::OutOfRange(m));
+    }
     if (hi - lo).length() == 0.0 {
         return Err(CoreError::SinglePoint(n));
     }

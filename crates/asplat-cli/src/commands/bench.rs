@@ -12,6 +12,8 @@
 //! * `models`: the shared models' table (degrees, s, LOP; error figures;
 //!   CPU frame time; PSNR, SSIM and holes against the mesh, three views);
 //! * `render-scaling`: the bunny quadrics at 256² to 2048²;
+//! * `export`: the bunny quadrics to 3DGS and to a mesh, and a 1-million
+//!   splat set (the bunny's, tiled) to 3DGS, each written to a file;
 //! * `gpu`: the GPU renderer on every shared model at 512² and 1080p beside
 //!   the CPU and the paper's GTX 280 fps.
 use crate::data::data_dir;
@@ -37,7 +39,7 @@ pub struct BenchArgs {
     /// Runs per measurement (the median is reported).
     #[arg(long, default_value_t = 9)]
     pub reps: usize,
-    /// Only these benchmarks (mls-all, fit-process, lop, scaling, models,
+    /// Only these benchmarks (mls-all, fit-process, lop, scaling, models, export,
     /// render-scaling, gpu).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
@@ -141,6 +143,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
             report.insert(key.into(), f(&b)?);
         }
     }
+    if want("export") {
+        report.insert("export".into(), bench_export(&b)?);
+    }
     if want("synth-truth") {
         report.insert("synth_truth".into(), truth_table(&say)?);
     }
@@ -213,6 +218,71 @@ fn bench_fit_process(b: &Bench) -> Result<Value> {
             last["percent"].as_f64().unwrap_or(0.0)
         ));
     Ok(json!({"median_s": med, "runs_s": walls, "splats": last["splats"]}))
+}
+
+/// `export`: 3DGS and mesh exports of the bunny quadrics, 3DGS of a
+/// 1-million-splat set (the bunny's splats tiled side by side).
+fn bench_export(b: &Bench) -> Result<Value> {
+    use asplat_io::export::{export, ExportFormat, ExportOptions};
+    let set = fit_cloud(&b.bunny, &FitConfig::default(), &NoProgress)?.splats;
+    let (lo, hi) = set.bbox();
+    let step = (hi - lo) * 1.1;
+    let mut big = set.clone();
+    big.splats.clear();
+    let copies = 1_000_000usize.div_ceil(set.len());
+    let side = (copies as f64).sqrt().ceil() as usize;
+    for c in 0..copies {
+        let shift = glam::Vec3::new((c % side) as f32 * step.x, (c / side) as f32 * step.y, 0.0);
+        big.splats
+            .extend(set.splats.iter().map(|s| asplat_core::Splat {
+                origin: s.origin + shift,
+                ..*s
+            }));
+    }
+    big.splats.truncate(1_000_000);
+    big.source_bbox = None;
+    let opts = ExportOptions::default();
+    let mut rows = serde_json::Map::new();
+    for (name, what, format, file, reps) in [
+        (
+            "bunny_3dgs",
+            &set,
+            ExportFormat::Gaussians,
+            "bunny.3dgs.ply",
+            b.a.reps,
+        ),
+        (
+            "bunny_mesh",
+            &set,
+            ExportFormat::Mesh,
+            "bunny.mesh.ply",
+            b.a.reps,
+        ),
+        (
+            "million_3dgs",
+            &big,
+            ExportFormat::Gaussians,
+            "million.3dgs.ply",
+            b.a.reps.min(5),
+        ),
+    ] {
+        let path = b.tmp.join(file);
+        let (t, w) = timed(reps, || export(&path, what, format, &opts));
+        let w = w?;
+        let med = median(t.clone());
+        (b.say)(format!(
+            "export  {name}: {} splats -> {} {} in {:.1} ms (median of {reps}, file written)",
+            what.len(),
+            w.records,
+            w.unit,
+            med * 1e3
+        ));
+        rows.insert(
+            name.into(),
+            json!({"splats": what.len(), "records": w.records, "unit": w.unit, "median_s": med, "runs_s": t}),
+        );
+    }
+    Ok(Value::Object(rows))
 }
 
 /// `lop`: LOP to 5 % of the bunny, with the spacing evenness.

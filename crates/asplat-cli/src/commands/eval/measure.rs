@@ -1,6 +1,7 @@
 //! Fitting, rendering and comparing one model for `asplat eval`.
+use super::baseline::decimate_to_bytes;
 use super::grids::{self, Tile};
-use super::rows::{ModelResult, RepRow, ResolutionRow};
+use super::rows::{MeshRow, ModelResult, RepRow, ResolutionRow};
 use super::Plan;
 use crate::experiment::reference::references;
 use crate::experiment::{camera, time_frames, Pick, SIZE, VIEWS};
@@ -65,6 +66,34 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
     asplat_io::write_splats(c.tmp, &set)?;
     let bytes = std::fs::metadata(c.tmp).map(|m| m.len()).unwrap_or(0);
     let _ = std::fs::remove_file(c.tmp);
+    // the same splats as the compact file, decoded and drawn
+    let tmp_asz = c.tmp.with_extension("asz");
+    asplat_io::compact::write_compact(&tmp_asz, &set, false)?;
+    let compact_bytes = std::fs::metadata(&tmp_asz).map(|m| m.len()).unwrap_or(0);
+    let decoded = match asplat_io::read_any(&tmp_asz)? {
+        asplat_io::Loaded::Splats(s) => s,
+        asplat_io::Loaded::Points(_) => anyhow::bail!("the compact file read back as points"),
+    };
+    let _ = std::fs::remove_file(&tmp_asz);
+    let compact_psnr_views = psnr_views(c, |cam| {
+        let mut img = Image::default();
+        SplatRenderer::new(&decoded).render(cam, &RenderConfig::default(), &mut img);
+        img
+    })?;
+    // the baseline: the input mesh decimated to each of those sizes
+    let mesh_at = |budget: u64| -> Result<Option<MeshRow>> {
+        if c.cloud.faces.is_empty() {
+            return Ok(None);
+        }
+        let d = decimate_to_bytes(c.cloud, budget);
+        Ok(Some(MeshRow {
+            bytes: d.bytes,
+            triangles: d.faces.len(),
+            psnr_views: psnr_views(c, |cam| d.render(cam))?,
+        }))
+    };
+    let mesh_at_file = mesh_at(bytes)?;
+    let mesh_at_compact = mesh_at(compact_bytes)?;
     let cfg = RenderConfig::default();
     let mut r = SplatRenderer::new(&set);
     let mut gpu = match c.gpu {
@@ -121,6 +150,10 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
         ssim: mean(&ssim),
         hole_fraction: mean(&holes),
         psnr_views: psnr,
+        compact_bytes,
+        compact_psnr_views,
+        mesh_at_file,
+        mesh_at_compact,
     };
     Ok(Rep {
         pick,
@@ -129,6 +162,19 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
         row,
         first,
     })
+}
+
+/// PSNR against the references of the pictures `draw` makes from each
+/// view.
+fn psnr_views(c: &Ctx, draw: impl Fn(&asplat_render::Camera) -> Image) -> Result<Vec<f64>> {
+    VIEWS
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| {
+            let img = draw(&camera(c.bb, v, SIZE, SIZE));
+            Ok(compare(&c.refs[k].rgb, &img.rgb, SIZE as usize, SIZE as usize)?.psnr)
+        })
+        .collect()
 }
 
 fn ms_at(set: &SplatSet, bb: (Vec3, Vec3), size: u32, frames: usize) -> Result<f64> {

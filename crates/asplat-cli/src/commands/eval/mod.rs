@@ -13,9 +13,12 @@
 //! written from all of them.
 //!
 //! * [`measure`]: fitting, rendering and comparing one model;
+//! * [`baseline`]: the input mesh decimated to each representation's
+//!   bytes (meshoptimizer), the quality-per-byte baseline;
 //! * [`plots`]: the PNG charts;
 //! * [`grids`]: the picture grids;
 //! * [`report`]: the Markdown report.
+mod baseline;
 mod grids;
 mod measure;
 mod plots;

@@ -1,7 +1,7 @@
 //! The report's charts (plotters, drawn into RGB buffers and written with
 //! the project's PNG writer; text in egui's bundled Ubuntu font, so no
 //! system fonts are needed).
-use super::rows::Results;
+use super::rows::{worst, Results};
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
 use std::path::Path;
@@ -176,6 +176,59 @@ pub fn all(results: &Results, dir: &Path) -> Result<Vec<String>> {
             &format!("{name}: quality against splat count (hole-free, s = 0.25 … 2)"),
             "splats",
             "PSNR against the reference (dB)",
+            true,
+            &series,
+        )?;
+        files.push(file);
+    }
+    // quality per byte against the mesh decimated to the same bytes
+    for m in models.iter().filter(|m| m.faces > 0) {
+        let name = m.name.as_str();
+        let hole_free = |d: usize| {
+            m.representations
+                .iter()
+                .filter(move |r| r.kind == "holefree" && r.degree == d)
+        };
+        let mut series: Vec<Series> = Vec::new();
+        for d in 1..=4 {
+            let full: Vec<(f64, f64)> = hole_free(d)
+                .map(|r| (r.file_bytes as f64, worst(&r.psnr_views)))
+                .collect();
+            if full.is_empty() {
+                continue;
+            }
+            let compact: Vec<(f64, f64)> = hole_free(d)
+                .filter(|r| r.compact_bytes > 0)
+                .map(|r| (r.compact_bytes as f64, worst(&r.compact_psnr_views)))
+                .collect();
+            let c = DEGREE_COLORS[d];
+            series.push((format!("{} (full file)", names[d]), c, full));
+            if !compact.is_empty() {
+                let light = RGBColor(c.0 / 2 + 120, c.1 / 2 + 120, c.2 / 2 + 120);
+                series.push((format!("{} (compact .asz)", names[d]), light, compact));
+            }
+        }
+        let mesh: Vec<(f64, f64)> = m
+            .representations
+            .iter()
+            .flat_map(|r| [&r.mesh_at_file, &r.mesh_at_compact])
+            .flatten()
+            .map(|x| (x.bytes as f64, worst(&x.psnr_views)))
+            .collect();
+        if mesh.is_empty() {
+            continue;
+        }
+        series.push((
+            "mesh decimated (meshoptimizer)".into(),
+            DEGREE_COLORS[0],
+            mesh,
+        ));
+        let file = format!("{name}_psnr_vs_bytes.png");
+        chart(
+            &dir.join(&file),
+            &format!("{name}: quality per byte, worst of three views"),
+            "bytes",
+            "worst-view PSNR against the mesh (dB)",
             true,
             &series,
         )?;

@@ -1,5 +1,5 @@
 //! The Markdown report of `asplat eval`.
-use super::rows::{ModelResult, RepRow, Results};
+use super::rows::{worst, ModelResult, RepRow, Results};
 use crate::experiment::paper_row;
 use anyhow::Result;
 use serde_json::Value;
@@ -45,6 +45,7 @@ pub fn write(results: &Results, plots: &[String], grids: &[String], path: &Path)
     intro(&mut s, results);
     table2(&mut s, &results.models);
     findings(&mut s, &results.models);
+    per_byte(&mut s, &results.models);
     media(&mut s, plots, grids);
     every_number(&mut s, &results.models);
     asplat_io::atomic::write_atomic(path, |w| std::io::Write::write_all(w, s.as_bytes()))?;
@@ -131,6 +132,48 @@ fn findings(s: &mut String, models: &[ModelResult]) {
         if !lines.is_empty() {
             let _ = writeln!(s, "- **{}**: {}.", m.name, lines.join("; "));
         }
+    }
+}
+
+/// Quality per byte: each representation, full and compact, beside the
+/// input mesh decimated to the same bytes (meshed models only).
+fn per_byte(s: &mut String, models: &[ModelResult]) {
+    let meshed: Vec<&ModelResult> = models
+        .iter()
+        .filter(|m| m.representations.iter().any(|r| r.mesh_at_file.is_some()))
+        .collect();
+    if meshed.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "\n## Quality per byte: splats against the mesh at equal bytes\n\n\
+         Worst of the three views' PSNR (dB). \"mesh\": the input mesh decimated with meshoptimizer to the same bytes \
+         (12 B a vertex + 13 B a triangle), drawn by the reference renderer. **Bold**: the splats win.\n"
+    );
+    for m in meshed {
+        let _ = writeln!(s, "### {}\n", m.name);
+        let _ = writeln!(s, "| representation | file KiB | PSNR | mesh PSNR | compact KiB | compact PSNR | mesh PSNR |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+        let cell = |ours: f64, mesh: Option<f64>| match mesh {
+            Some(x) if ours > x => format!("**{ours:.2}** | {x:.2}"),
+            Some(x) => format!("{ours:.2} | {x:.2}"),
+            None => format!("{ours:.2} | –"),
+        };
+        for r in &m.representations {
+            let mesh =
+                |row: &Option<super::rows::MeshRow>| row.as_ref().map(|x| worst(&x.psnr_views));
+            let _ = writeln!(
+                s,
+                "| {} | {:.0} | {} | {:.0} | {} |",
+                r.label,
+                r.file_bytes as f64 / 1024.0,
+                cell(worst(&r.psnr_views), mesh(&r.mesh_at_file)),
+                r.compact_bytes as f64 / 1024.0,
+                cell(worst(&r.compact_psnr_views), mesh(&r.mesh_at_compact)),
+            );
+        }
+        let _ = writeln!(s);
     }
 }
 

@@ -77,6 +77,36 @@ pub struct RepRow {
     /// PSNR per view, dB.
     #[serde(deserialize_with = "lenient_vec")]
     pub psnr_views: Vec<f64>,
+    /// Bytes of the same splats as the compact file (`.asz`).
+    #[serde(default)]
+    pub compact_bytes: u64,
+    /// PSNR per view of the compact file (decoded), dB.
+    #[serde(default, deserialize_with = "lenient_vec")]
+    pub compact_psnr_views: Vec<f64>,
+    /// The input mesh decimated to `file_bytes` (meshed models only):
+    /// its bytes and PSNR per view.
+    #[serde(default)]
+    pub mesh_at_file: Option<MeshRow>,
+    /// The input mesh decimated to `compact_bytes`.
+    #[serde(default)]
+    pub mesh_at_compact: Option<MeshRow>,
+}
+
+/// The input mesh decimated to a representation's bytes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshRow {
+    /// Its bytes (12 per vertex + 13 per triangle).
+    pub bytes: u64,
+    /// Its triangles.
+    pub triangles: usize,
+    /// PSNR per view against the reference, dB.
+    #[serde(deserialize_with = "lenient_vec")]
+    pub psnr_views: Vec<f64>,
+}
+
+/// The worst of a row of per-view PSNRs (NaN when empty).
+pub fn worst(v: &[f64]) -> f64 {
+    v.iter().copied().reduce(f64::min).unwrap_or(f64::NAN)
 }
 
 /// Frame time of one representation at one picture size.

@@ -82,7 +82,7 @@ impl Plan {
             }
         } else {
             Self {
-                qualities: vec![0.25, 0.5, 1.0, 2.0],
+                qualities: vec![0.25, 0.5, 0.75, 1.0, 1.5, 2.0],
                 degrees: vec![1, 2, 3, 4],
                 lop_shares: vec![0.05, 0.10],
                 lop_degrees: vec![2, 3],

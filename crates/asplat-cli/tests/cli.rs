@@ -710,3 +710,41 @@ fn the_mesh_export_draws_as_the_splats_do() {
         &["m.stl", ".glb"],
     );
 }
+
+/// `fit --bytes B`: the written file fits in B and uses most of it, for
+/// the compact file and the splat file alike; quartics unless told; a
+/// budget below one splat is refused with nothing written.
+#[test]
+fn fit_to_a_byte_budget() {
+    for (name, budget, degree) in [
+        ("blob.asz", 20_000u64, None),
+        ("blob.ply", 60_000, Some("2")),
+    ] {
+        let out = tmp(&format!("budget-{name}"));
+        let mut args = vec!["fit", "synth:blob:8000", "-o", s(&out), "--bytes"];
+        let b = budget.to_string();
+        args.push(&b);
+        args.extend(["--json", "--no-error"]);
+        if let Some(d) = degree {
+            args.extend(["--degree", d]);
+        }
+        let v = json_of(&asplat(&args));
+        let bytes = std::fs::metadata(&out).unwrap().len();
+        assert!(bytes <= budget, "{name}: {bytes} bytes over {budget}");
+        assert!(
+            bytes as f64 >= 0.9 * budget as f64,
+            "{name}: only {bytes} of {budget}"
+        );
+        assert_eq!(
+            v["degree"].as_u64(),
+            Some(degree.map_or(4, |d| d.parse().unwrap()))
+        );
+        assert!(v["quality"].as_f64().unwrap() > 0.0);
+    }
+    let out = tmp("budget-tiny.asz");
+    fails_cleanly(
+        &["fit", "synth:blob:2000", "-o", s(&out), "--bytes", "100"],
+        &out,
+        &["--bytes 100", "per splat"],
+    );
+}

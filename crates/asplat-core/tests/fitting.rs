@@ -355,3 +355,36 @@ fn resampled_sphere_is_one_layer_on_the_surface() {
         "{got} samples, the area gives {want:.0}"
     );
 }
+
+/// A splat budget: the search finds a hole-free set of at most M splats,
+/// using most of the budget, covering every point, with s between those of
+/// its neighbours' counts; a budget below what any s reaches is refused.
+#[test]
+fn a_splat_budget_gives_the_finest_hole_free_set_within_it() {
+    let cloud = synth::blob(6000, 3);
+    let at = |s: f64| {
+        fit(&cloud, 2, Selection::HoleFree { quality: s })
+            .splats
+            .len()
+    };
+    let n1 = at(1.0);
+    for m in [n1 * 2, n1, n1 / 3] {
+        let out = fit(&cloud, 2, Selection::HoleFreeAtMost(m));
+        let n = out.splats.len();
+        assert!(n <= m, "{n} splats for a budget of {m}");
+        assert!(n as f64 >= 0.9 * m as f64, "only {n} of {m}");
+        assert_eq!(evaluate(&cloud.positions, &out.splats).uncovered, 0);
+        // the chosen s gives that very set when asked for directly
+        let q = out.chosen_quality.expect("the search reports its s");
+        assert_eq!(at(q), n, "s = {q}");
+    }
+    let cfg = FitConfig {
+        degree: 2,
+        selection: Selection::HoleFreeAtMost(1),
+        ..FitConfig::default()
+    };
+    let e = fit_cloud(&cloud, &cfg, &NoProgress)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("at most 1 splats"), "{e}");
+}

@@ -262,12 +262,37 @@ pub fn read_bytes(name: &str, bytes: &[u8]) -> Result<Loaded> {
 /// Writes a splat set in the format its name asks for: the compact file
 /// for `.asz` (zstd-compressed when `zstd`), else the full splat file.
 pub fn write_splats_as(path: &Path, set: &SplatSet, zstd: bool) -> Result<()> {
-    let ext = path.extension().map(|e| e.to_ascii_lowercase());
-    if ext.as_deref() == Some(std::ffi::OsStr::new("asz")) {
+    if is_compact_path(path) {
         compact::write_compact(path, set, zstd)
     } else {
         write_splats(path, set)
     }
+}
+
+/// Bytes `set` takes in the splat file `write_splats_as` would write to
+/// `path` (the compact file for `.asz`, encoded to count; else the PLY
+/// splat file, counted).
+pub fn encoded_len(path: &Path, set: &SplatSet, zstd: bool) -> std::result::Result<usize, String> {
+    if is_compact_path(path) {
+        Ok(compact::encode(set, zstd)?.len())
+    } else {
+        Ok(splatfile::encoded_len(set))
+    }
+}
+
+/// Bytes of one splat record in the file `write_splats_as` writes to
+/// `path` (before any zstd).
+pub fn record_len(path: &Path, degree: usize, color: bool) -> usize {
+    if is_compact_path(path) {
+        compact::record_bytes(degree, color)
+    } else {
+        splatfile::record_bytes(degree, color)
+    }
+}
+
+fn is_compact_path(path: &Path) -> bool {
+    let ext = path.extension().map(|e| e.to_ascii_lowercase());
+    ext.as_deref() == Some(std::ffi::OsStr::new("asz"))
 }
 
 /// Reads a point cloud (or mesh); a splat file is refused with a clear error.

@@ -63,42 +63,8 @@ pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
             format!("splat {i} would not read back ({m}; the data's scale may be outside what f32 holds): nothing written"),
         ));
     }
+    let hdr = header(set);
     write_atomic(path, |w| {
-        let mut hdr = String::new();
-        hdr.push_str("ply\nformat binary_little_endian 1.0\n");
-        hdr.push_str(&format!("comment asplat splat file version {VERSION}\n"));
-        hdr.push_str(&format!("comment asplat degree {}\n", set.degree));
-        if let Some((lo, hi)) = set.source_bbox {
-            hdr.push_str(&format!(
-                "comment asplat source bbox {} {} {} {} {} {}\n",
-                lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
-            ));
-        }
-        for c in &set.sensors {
-            hdr.push_str(&format!("comment asplat sensor {} {} {}\n", c.x, c.y, c.z));
-        }
-        let names: Vec<String> = (0..k).map(monomial_name).collect();
-        hdr.push_str(&format!(
-            "comment asplat coefficients c0..c{} multiply {}\n",
-            k - 1,
-            names.join(" ")
-        ));
-        hdr.push_str(
-            "comment asplat patch: n = g(u,v) in frame (o; u, v = n x u, n), u^2+v^2 <= radius^2\n",
-        );
-        hdr.push_str(&format!("element splat {}\n", set.len()));
-        for p in [
-            "x", "y", "z", "nx", "ny", "nz", "ux", "uy", "uz", "radius", "h",
-        ] {
-            hdr.push_str(&format!("property float {p}\n"));
-        }
-        for i in 0..k {
-            hdr.push_str(&format!("property float c{i}\n"));
-        }
-        if set.has_color {
-            hdr.push_str("property uchar red\nproperty uchar green\nproperty uchar blue\n");
-        }
-        hdr.push_str("end_header\n");
         w.write_all(hdr.as_bytes())?;
         let mut rec = Vec::with_capacity(4 * (11 + k) + 3);
         for s in &set.splats {
@@ -124,6 +90,57 @@ pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
         }
         Ok(())
     })
+}
+
+/// The splat file's header for `set`.
+fn header(set: &SplatSet) -> String {
+    let k = set.coeff_count();
+    let mut hdr = String::new();
+    hdr.push_str("ply\nformat binary_little_endian 1.0\n");
+    hdr.push_str(&format!("comment asplat splat file version {VERSION}\n"));
+    hdr.push_str(&format!("comment asplat degree {}\n", set.degree));
+    if let Some((lo, hi)) = set.source_bbox {
+        hdr.push_str(&format!(
+            "comment asplat source bbox {} {} {} {} {} {}\n",
+            lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+        ));
+    }
+    for c in &set.sensors {
+        hdr.push_str(&format!("comment asplat sensor {} {} {}\n", c.x, c.y, c.z));
+    }
+    let names: Vec<String> = (0..k).map(monomial_name).collect();
+    hdr.push_str(&format!(
+        "comment asplat coefficients c0..c{} multiply {}\n",
+        k - 1,
+        names.join(" ")
+    ));
+    hdr.push_str(
+        "comment asplat patch: n = g(u,v) in frame (o; u, v = n x u, n), u^2+v^2 <= radius^2\n",
+    );
+    hdr.push_str(&format!("element splat {}\n", set.len()));
+    for p in [
+        "x", "y", "z", "nx", "ny", "nz", "ux", "uy", "uz", "radius", "h",
+    ] {
+        hdr.push_str(&format!("property float {p}\n"));
+    }
+    for i in 0..k {
+        hdr.push_str(&format!("property float c{i}\n"));
+    }
+    if set.has_color {
+        hdr.push_str("property uchar red\nproperty uchar green\nproperty uchar blue\n");
+    }
+    hdr.push_str("end_header\n");
+    hdr
+}
+
+/// Bytes of one splat record: 11 + K floats, and 3 colour bytes.
+pub fn record_bytes(degree: usize, color: bool) -> usize {
+    4 * (11 + asplat_core::poly::num_coeffs(degree)) + if color { 3 } else { 0 }
+}
+
+/// Bytes of `set`'s splat file, without writing it.
+pub fn encoded_len(set: &SplatSet) -> usize {
+    header(set).len() + set.len() * record_bytes(set.degree, set.has_color)
 }
 
 /// True when a PLY header describes a splat file.

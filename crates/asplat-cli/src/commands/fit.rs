@@ -13,7 +13,7 @@ use std::time::Instant;
 
 /// Arguments of `asplat fit`.
 #[derive(clap::Args, Debug)]
-#[command(group(clap::ArgGroup::new("selection").args(["quality", "count", "percent", "all"])))]
+#[command(group(clap::ArgGroup::new("selection").args(["quality", "count", "percent", "all", "bytes"])))]
 pub struct FitArgs {
     /// Input clouds (merged): .ply, .obj, .xyz, .ifs, .las, .laz, .pcd,
     /// .e57, a scanalyze .conf, a .zip of one, or synth:NAME[:N].
@@ -25,9 +25,10 @@ pub struct FitArgs {
     /// With a `.asz` output: compress its body with zstd.
     #[arg(long)]
     pub zstd: bool,
-    /// Polynomial degree of the splats (1 = flat, 2 = quadric, 3, 4).
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=4))]
-    pub degree: u8,
+    /// Polynomial degree of the splats (1 = flat, 2 = quadric, 3, 4;
+    /// default 2, with --bytes 4).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=4))]
+    pub degree: Option<u8>,
     /// Hole-free selection with quality factor S (default 1; splat radius S·h).
     #[arg(long)]
     pub quality: Option<f64>,
@@ -40,6 +41,11 @@ pub struct FitArgs {
     /// Every point becomes a splat (the full MLS representation).
     #[arg(long)]
     pub all: bool,
+    /// The finest hole-free set whose output file takes at most B bytes
+    /// (the smallest s that fits; quartics unless --degree says). With an
+    /// `.asz` output the compact file's bytes, else the splat file's.
+    #[arg(long)]
+    pub bytes: Option<u64>,
     /// Neighbourhood size k.
     #[arg(long, default_value_t = DEFAULT_K)]
     pub k: usize,
@@ -79,7 +85,13 @@ pub struct FitArgs {
 
 /// Builds the library config from the arguments.
 pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
-    let selection = if a.all {
+    let selection = if let Some(b) = a.bytes {
+        // the splat count is set from the file's layout in `run`
+        if b == 0 {
+            bail!("--bytes must be at least 1");
+        }
+        Selection::HoleFreeAtMost(usize::MAX)
+    } else if a.all {
         Selection::All
     } else if let Some(m) = a.count {
         if m == 0 {
@@ -99,7 +111,7 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
         Selection::HoleFree { quality: q }
     };
     let mut cfg = FitConfig {
-        degree: a.degree as usize,
+        degree: a.degree.unwrap_or(if a.bytes.is_some() { 4 } else { 2 }) as usize,
         k: a.k,
         selection,
         seed: a.seed,
@@ -140,7 +152,10 @@ pub fn run(a: FitArgs) -> Result<()> {
     let mut cfg = config(&a, cloud.len())?;
     cfg.orientation = orientation(&a.orient, cloud.offset)?;
     let bars = Bars::new(cloud.len(), a.json);
-    let s = fit_and_measure(&cloud, &cfg, &bars, !a.no_error).with_context(|| spec.clone())?;
+    let s = match a.bytes {
+        None => fit_and_measure(&cloud, &cfg, &bars, !a.no_error).with_context(|| spec.clone())?,
+        Some(b) => fit_to_bytes(&cloud, &mut cfg, &a, b, &bars).with_context(|| spec.clone())?,
+    };
     let t = Instant::now();
     asplat_io::write_splats_as(&a.output, &s.out.splats, a.zstd)?;
     let write = t.elapsed().as_secs_f64();
@@ -157,6 +172,51 @@ pub fn run(a: FitArgs) -> Result<()> {
         println!("wrote {}", a.output.display());
     }
     Ok(())
+}
+
+/// `--bytes B`: the finest hole-free set whose output file fits in B
+/// bytes. The splat budget comes from the output's layout: its bytes with
+/// no splats, and each record's (the compact file's record, or the splat
+/// file's); should the written file still come out over (the splat file's
+/// header grows with the count's digits), the budget shrinks by the excess
+/// and the fit runs again.
+fn fit_to_bytes(
+    cloud: &asplat_core::PointCloud,
+    cfg: &mut asplat_core::FitConfig,
+    a: &FitArgs,
+    budget: u64,
+    bars: &Bars,
+) -> Result<crate::experiment::fitting::Summary> {
+    let probe = asplat_core::SplatSet {
+        degree: cfg.degree,
+        splats: Vec::new(),
+        has_color: cloud.colors.is_some(),
+        source_bbox: Some(cloud.bbox()),
+        sensors: cloud.sensors.clone(),
+    };
+    let size = |set: &asplat_core::SplatSet| -> Result<u64> {
+        Ok(asplat_io::encoded_len(&a.output, set, a.zstd).map_err(anyhow::Error::msg)? as u64)
+    };
+    let empty = size(&probe)?;
+    let per = asplat_io::record_len(&a.output, cfg.degree, probe.has_color) as u64;
+    if budget < empty + per {
+        bail!(
+            "--bytes {budget}: the file takes {empty} bytes with no splat and {per} more per splat"
+        );
+    }
+    let mut m = ((budget - empty) / per) as usize;
+    for _ in 0..3 {
+        cfg.selection = asplat_core::Selection::HoleFreeAtMost(m);
+        let s = fit_and_measure(cloud, cfg, bars, !a.no_error)?;
+        let got = size(&s.out.splats)?;
+        if got <= budget {
+            return Ok(s);
+        }
+        m = m
+            .saturating_sub(((got - budget).div_ceil(per)) as usize)
+            .max(1);
+    }
+    bail!("--bytes {budget}: no hole-free set was found to fit")
 }
 
 /// Parses `--orient` (a `toward` point in file coordinates is moved into

@@ -85,6 +85,7 @@ pub fn summary_json(
         Selection::HoleFree { quality } => (json!(quality), Value::Null),
         Selection::Count(c) => (Value::Null, json!(c)),
         Selection::All => (Value::Null, Value::Null),
+        Selection::HoleFreeAtMost(_) => (json!(s.out.chosen_quality), Value::Null),
     };
     let e = s.error;
     json!({
@@ -97,7 +98,7 @@ pub fn summary_json(
         "percent": 100.0 * m as f64 / n as f64,
         "degree": cfg.degree,
         "k": cfg.k,
-        "selection": match cfg.selection { Selection::HoleFree{..} => "hole-free", Selection::Count(_) => "lop", Selection::All => "all" },
+        "selection": match cfg.selection { Selection::HoleFree{..} | Selection::HoleFreeAtMost(_) => "hole-free", Selection::Count(_) => "lop", Selection::All => "all" },
         "quality": quality,
         "count": count,
         "seed": cfg.seed,

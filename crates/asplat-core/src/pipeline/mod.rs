@@ -38,7 +38,16 @@ pub enum Selection {
     Count(usize),
     /// Every point is a splat (the full MLS representation), R = h.
     All,
+    /// The hole-free selection with the smallest quality factor s whose
+    /// splats (after the clamp, trim and repair) number at most M: the
+    /// finest hole-free set for a size budget (`fit --bytes`). s is
+    /// searched in log space from the hole-free law n ∝ 1/s² (at most
+    /// [`BUDGET_TRIALS`] selections over one neighbour and plane stage).
+    HoleFreeAtMost(usize),
 }
+
+/// Selections a [`Selection::HoleFreeAtMost`] search may run.
+pub const BUDGET_TRIALS: usize = 8;
 
 /// Parameters of [`fit_cloud`]; [`FitConfig::validate`] checks them.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -164,6 +173,11 @@ impl FitConfig {
                 return bad(format!("quality {quality} (must be positive)"));
             }
         }
+        if self.selection == Selection::HoleFreeAtMost(0) {
+            return Err(CoreError::InvalidParameter(
+                "a splat budget must allow at least 1 splat".into(),
+            ));
+        }
         if self.selection == Selection::Count(0) {
             return bad("count 0".into());
         }
@@ -214,6 +228,8 @@ pub struct FitOutput {
     pub guarded: usize,
     /// Discs shrunk because they stood past the data ([`OVERHANG_SPACINGS`]).
     pub trimmed: usize,
+    /// The quality factor s a [`Selection::HoleFreeAtMost`] search chose.
+    pub chosen_quality: Option<f64>,
 }
 
 /// Per-point plane fits, compact: normal, offset of o along n, h.

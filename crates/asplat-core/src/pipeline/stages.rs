@@ -398,22 +398,29 @@ impl<'a> Fit<'a> {
     /// Stage 3: the selection, and the polynomials of the chosen points.
     pub fn select(mut self, progress: &dyn Progress) -> Result<FitOutput, CoreError> {
         let t2 = Instant::now();
-        let (splats, lowered, guarded, lop) = match self.cfg.selection {
+        let mut chosen_quality = None;
+        let (splats, lowered, guarded, lop, (clamped, trimmed)) = match self.cfg.selection {
             Selection::HoleFree { quality } => {
-                let (s, l, g) = self.select_hole_free(quality, progress);
-                (s, l, g, None)
+                let (mut s, l, g) = self.select_hole_free(quality, progress);
+                let ct = self.clamp_and_repair(&mut s, Some(quality));
+                (s, l, g, None, ct)
+            }
+            Selection::HoleFreeAtMost(m) => {
+                progress.start("select", 0);
+                let (q, s, l, g, ct) = self.select_hole_free_at_most(m)?;
+                chosen_quality = Some(q);
+                (s, l, g, None, ct)
             }
             Selection::All => {
                 let (s, l, g) = self.select_all(progress);
-                (s, l, g, None)
+                (s, l, g, None, (0, 0))
             }
             Selection::Count(m) => {
-                let (s, l, lop) = self.select_count(m, progress);
-                (s, l, 0, Some(lop))
+                let (mut s, l, lop) = self.select_count(m, progress);
+                let ct = self.clamp_and_repair(&mut s, None);
+                (s, l, 0, Some(lop), ct)
             }
         };
-        let mut splats = splats;
-        let (clamped, trimmed) = self.clamp_and_repair(&mut splats);
         let guarded = guarded + clamped;
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
@@ -443,6 +450,71 @@ impl<'a> Fit<'a> {
             kept: None,
             guarded,
             trimmed,
+            chosen_quality,
+        })
+    }
+
+    /// [`Selection::HoleFreeAtMost`]: the hole-free selection (clamped,
+    /// trimmed and repaired) with the smallest s found whose count is at
+    /// most `m`. Each trial predicts s from the bracket so far by the law
+    /// n ∝ s^−2 fitted in log space; the search stops once a feasible set
+    /// holds 97 % of the budget. Returns s, the splats, the degree-lowered
+    /// and guarded counts, and the clamp and trim counts.
+    #[allow(clippy::type_complexity)]
+    fn select_hole_free_at_most(
+        &self,
+        m: usize,
+    ) -> Result<(f64, Vec<Splat>, usize, usize, (usize, usize)), CoreError> {
+        let trial = |q: f64| {
+            let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
+            let ct = self.clamp_and_repair(&mut s, Some(q));
+            (q, s, l, g, ct)
+        };
+        // (s, count) of the nearest feasible and infeasible trials
+        let (mut lo, mut hi): (Option<(f64, usize)>, Option<(f64, usize)>) = (None, None);
+        let mut best: Option<(f64, Vec<Splat>, usize, usize, (usize, usize))> = None;
+        let mut q = 1.0f64;
+        for _ in 0..super::BUDGET_TRIALS {
+            let t = trial(q);
+            let n = t.1.len();
+            if n <= m {
+                if best.as_ref().is_none_or(|b| n > b.1.len()) {
+                    best = Some(t);
+                }
+                if lo.is_none_or(|(lq, _)| q < lq) {
+                    lo = Some((q, n));
+                }
+                if n as f64 >= 0.97 * m as f64 {
+                    break;
+                }
+            } else if hi.is_none_or(|(hq, _)| q > hq) {
+                hi = Some((q, n));
+            }
+            // n ∝ s^−e: e from the bracket when both ends are known, else 2
+            let next =
+                |(q0, n0): (f64, usize), target: f64| q0 * (n0.max(1) as f64 / target).sqrt();
+            let target = 0.985 * m as f64;
+            q = match (lo, hi) {
+                (Some((q0, n0)), Some((q1, n1))) if n1 > n0 => {
+                    let e = (n1 as f64 / n0.max(1) as f64).ln() / (q0 / q1).ln();
+                    let guess = q0 * (n0.max(1) as f64 / target).powf(1.0 / e.max(0.5));
+                    // stay strictly inside the bracket
+                    guess.clamp(q1 + 0.1 * (q0 - q1), q0 - 0.1 * (q0 - q1))
+                }
+                (Some(l), None) => next(l, target),
+                (None, Some(h)) => next(h, target).max(h.0 * 1.05),
+                (Some(l), Some(_)) => next(l, target),
+                (None, None) => unreachable!("a trial was made"),
+            };
+            if !(q.is_finite() && q > 0.0) {
+                break;
+            }
+        }
+        best.ok_or_else(|| {
+            let (q, n) = hi.unwrap_or((f64::NAN, 0));
+            CoreError::InvalidParameter(format!(
+                "no hole-free set of at most {m} splats was found (the fewest: {n} at s = {q:.3}); allow more"
+            ))
         })
     }
 
@@ -450,14 +522,11 @@ impl<'a> Fit<'a> {
     /// selection, a repair: the points the shrunk discs no longer cover are
     /// selected again and the new splats clamped, up to three rounds. The
     /// coverage is checked only after a clamp that shrank something (the
-    /// selection is hole free by construction otherwise). `--all` (R = h at
-    /// every point) has no selection to guard. Returns the discs clamped.
-    fn clamp_and_repair(&self, splats: &mut Vec<Splat>) -> (usize, usize) {
-        let quality = match self.cfg.selection {
-            Selection::All => return (0, 0),
-            Selection::HoleFree { quality } => Some(quality),
-            Selection::Count(_) => None,
-        };
+    /// selection is hole free by construction otherwise); `quality` is the
+    /// hole-free selection's s (None for LOP: no repair). `--all` (R = h at
+    /// every point) has no selection to guard. Returns the discs clamped
+    /// and trimmed.
+    fn clamp_and_repair(&self, splats: &mut Vec<Splat>, quality: Option<f64>) -> (usize, usize) {
         let trimmed = self.trim_overhang(splats);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(quality), mut last) = (quality, clamped + trimmed) else {

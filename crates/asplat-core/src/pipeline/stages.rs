@@ -17,6 +17,8 @@ use crate::select::{lop_project, select_hole_free_from, HoleFreeConfig, LopConfi
 use crate::splat::{Splat, SplatSet};
 use glam::DVec3;
 use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::Mutex;
 use std::time::Instant;
 
 /// One fit in progress.
@@ -43,9 +45,13 @@ pub struct Fit<'a> {
     noise: f64,
     degenerate: usize,
     times: StageTimes,
+    /// the splats fitted so far, by point, while a budget search runs
+    /// several selections over the same points (none otherwise)
+    memo: Option<Mutex<HashMap<usize, Option<SplatFit>>>>,
 }
 
 /// What the splat at one point is made of before it is stored.
+#[derive(Clone, Copy)]
 struct SplatFit {
     frame: Frame,
     h: f64,
@@ -111,6 +117,7 @@ impl<'a> Fit<'a> {
             degenerate: 0,
             times,
             cloud,
+            memo: None,
         }
     }
 
@@ -283,6 +290,26 @@ impl<'a> Fit<'a> {
     /// the neighbourhood is halved, down to k_normal. This is the local
     /// feature size adapting to the data, so a coarse scan of a detailed
     /// model gets smaller splats where it needs them.
+    /// [`Fit::splat_at`], remembered while a budget search runs (the
+    /// fit at a point does not depend on s; only which points are chosen
+    /// does).
+    fn splat_at_memo(
+        &self,
+        i: usize,
+        nb: &mut Vec<Neighbor>,
+        buf: &mut Vec<DVec3>,
+    ) -> Option<SplatFit> {
+        let Some(memo) = &self.memo else {
+            return self.splat_at(i, nb, buf);
+        };
+        if let Some(f) = memo.lock().expect("no panics while held").get(&i) {
+            return *f;
+        }
+        let f = self.splat_at(i, nb, buf);
+        memo.lock().expect("no panics while held").insert(i, f);
+        f
+    }
+
     fn splat_at(&self, i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>) -> Option<SplatFit> {
         let cfg = self.cfg;
         let pos = &self.cloud.positions;
@@ -407,6 +434,7 @@ impl<'a> Fit<'a> {
             }
             Selection::HoleFreeAtMost(m) => {
                 progress.start("select", 0);
+                self.memo = Some(Mutex::new(HashMap::new()));
                 let (q, s, l, g, ct) = self.select_hole_free_at_most(m)?;
                 chosen_quality = Some(q);
                 (s, l, g, None, ct)
@@ -632,7 +660,7 @@ impl<'a> Fit<'a> {
         let mut guarded = 0;
         let chosen =
             select_hole_free_from(pos, &self.frames.normals, &self.index, &hf, covered, |i| {
-                let f = self.splat_at(i, &mut nb, &mut buf)?;
+                let f = self.splat_at_memo(i, &mut nb, &mut buf)?;
                 colors.push(f.color);
                 guarded += f.guarded as usize;
                 Some((f.frame, f.h, f.poly))

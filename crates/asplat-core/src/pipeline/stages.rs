@@ -503,7 +503,9 @@ impl<'a> Fit<'a> {
         let mut best: Option<(f64, Vec<Splat>, usize, usize, (usize, usize))> = None;
         // the first guess from the hole-free law n ≈ 0.05 N / s² (the
         // paper's 5–7 % of the points at s = 1, §4); the search corrects it
-        let mut q = (0.05 * self.cloud.len() as f64 / m as f64).sqrt().clamp(0.05, 20.0);
+        let mut q = (0.05 * self.cloud.len() as f64 / m as f64)
+            .sqrt()
+            .clamp(0.05, 20.0);
         for _ in 0..super::BUDGET_TRIALS {
             let t = trial(q);
             let n = t.1.len();

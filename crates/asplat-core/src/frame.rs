@@ -15,6 +15,17 @@ pub struct Frame {
     pub n: DVec3,
 }
 
+/// A point of a patch, in the world ([`Frame::patch_at`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatchPoint {
+    /// The point.
+    pub point: DVec3,
+    /// The unit normal there.
+    pub normal: DVec3,
+    /// (g_u, g_v) there.
+    pub grad: (f64, f64),
+}
+
 impl Frame {
     /// The frame at `origin` with normal `n` (need not be unit); `u` is
     /// chosen deterministically orthogonal to it (Frisvad / Duff et al. 2017
@@ -40,6 +51,19 @@ impl Frame {
     #[inline]
     pub fn to_world(&self, l: DVec3) -> DVec3 {
         self.origin + self.u * l.x + self.v * l.y + self.n * l.z
+    }
+
+    /// The patch n = g(u, v) (degree `m`, coefficients `c` in
+    /// [`crate::poly`] order) above (u, v) in this frame: its world point,
+    /// its unit normal (−g_u, −g_v, 1) turned to the world, and g's
+    /// gradient.
+    pub fn patch_at(&self, m: usize, c: &[f64], u: f64, v: f64) -> PatchPoint {
+        let (g, gu, gv) = crate::poly::eval_grad(m, c, u, v);
+        PatchPoint {
+            point: self.to_world(DVec3::new(u, v, g)),
+            normal: self.to_world_dir(DVec3::new(-gu, -gv, 1.0)).normalize(),
+            grad: (gu, gv),
+        }
     }
 
     /// A direction from frame coordinates to the world (no origin).

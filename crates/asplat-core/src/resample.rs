@@ -4,9 +4,8 @@
 //! ([`Owners`]), so overlapping discs give one layer, not several. Normals
 //! are the patch's at the sample; colours are the splat's.
 use crate::neighbors::{Neighbor, NeighborIndex};
-use crate::poly;
 use crate::{PointCloud, SplatSet};
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use rayon::prelude::*;
 
 /// Samples of `set`'s surface about `spacing` apart (model units).
@@ -32,13 +31,12 @@ pub fn resample(set: &SplatSet, spacing: f64) -> PointCloud {
                     if u * u + v * v > r * r {
                         continue;
                     }
-                    let (g, gu, gv) = poly::eval_grad(m, &c, u, v);
-                    let p = f.to_world(DVec3::new(u, v, g)).as_vec3();
-                    let nrm = f.to_world_dir(DVec3::new(-gu, -gv, 1.0)).normalize();
-                    if !owners.owns(j, p, nrm.as_vec3(), 0.0, buf) {
+                    let q = f.patch_at(m, &c, u, v);
+                    let (p, nrm) = (q.point.as_vec3(), q.normal.as_vec3());
+                    if !owners.owns(j, p, nrm, 0.0, buf) {
                         continue; // a nearer splat owns this part
                     }
-                    out.push((p, nrm.as_vec3(), s.color));
+                    out.push((p, nrm, s.color));
                 }
             }
             out

@@ -18,7 +18,7 @@
 //! about a triangle, rather than one stitched manifold. [`Trim::Whole`]
 //! keeps every disc whole.
 use crate::resample::Owners;
-use crate::{poly, PointCloud, SplatSet};
+use crate::{PointCloud, SplatSet};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
@@ -103,10 +103,8 @@ pub fn tessellate(set: &SplatSet, rings: usize, trim: Trim) -> PointCloud {
             let c = s.coeffs_f64();
             let r = s.radius as f64;
             let point = |u: f64, v: f64| {
-                let (g, gu, gv) = poly::eval_grad(m, &c, u, v);
-                let p = f.to_world(DVec3::new(u, v, g)).as_vec3();
-                let n = f.to_world_dir(DVec3::new(-gu, -gv, 1.0)).normalize();
-                (p, n.as_vec3(), s.color)
+                let q = f.patch_at(m, &c, u, v);
+                (q.point.as_vec3(), q.normal.as_vec3(), s.color)
             };
             let mut verts = Vec::with_capacity(nv);
             verts.push(point(0.0, 0.0));
@@ -222,16 +220,15 @@ impl<'a> Blend<'a> {
             if rho2 > 1.0 {
                 continue;
             }
-            let c = s.coeffs_f64();
-            let (g, gu, gv) = poly::eval_grad(m, &c, l.x, l.y);
+            let q = f.patch_at(m, &s.coeffs_f64(), l.x, l.y);
             // a patch that passes far above or below the point is another
             // sheet, not an overlap (the renderer's depth offset δ)
-            if (l.z - g).abs() > 0.25 * r && i != j {
+            if (q.point - pd).dot(f.n).abs() > 0.25 * r && i != j {
                 continue;
             }
             let w = (-rho2 * inv_s2).exp();
-            wp += w * f.to_world(DVec3::new(l.x, l.y, g));
-            wn += w * f.to_world_dir(DVec3::new(-gu, -gv, 1.0)).normalize();
+            wp += w * q.point;
+            wn += w * q.normal;
             wc += w * DVec3::new(s.color[0] as f64, s.color[1] as f64, s.color[2] as f64);
             ws += w;
         }
@@ -250,6 +247,7 @@ impl<'a> Blend<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::poly;
     use crate::Splat;
 
     fn one_splat(degree: usize, coeffs: &[f32]) -> SplatSet {

@@ -25,7 +25,7 @@
 //!   over the whole disc would, so the curvature shows in a viewer that
 //!   only knows Gaussians.
 use crate::error::{IoError, Result};
-use asplat_core::{poly, SplatSet};
+use asplat_core::SplatSet;
 use glam::{DVec3, Mat3, Quat, Vec3};
 use rayon::prelude::*;
 use std::io::Write;
@@ -79,17 +79,17 @@ pub fn gaussians(set: &SplatSet) -> Vec<Gaussian> {
             let rgb = Vec3::new(col[0] as f32, col[1] as f32, col[2] as f32) / 255.0;
             let mut next = 0;
             let mut piece = |u: f64, v: f64, sigma: f64| {
-                let (g, gu, gv) = poly::eval_grad(m, &c, u, v);
+                let q = f.patch_at(m, &c, u, v);
                 // tangents and normal of the patch at (u, v), in world space
-                let tu = f.to_world_dir(DVec3::new(1.0, 0.0, gu)).normalize();
-                let n = f.to_world_dir(DVec3::new(-gu, -gv, 1.0)).normalize();
+                let tu = f.to_world_dir(DVec3::new(1.0, 0.0, q.grad.0)).normalize();
+                let n = q.normal;
                 let tv = n.cross(tu);
                 let rot =
                     Quat::from_mat3(&Mat3::from_cols(tu.as_vec3(), tv.as_vec3(), n.as_vec3()))
                         .normalize();
                 let sg = sigma as f32;
                 slot[next] = Gaussian {
-                    center: f.to_world(DVec3::new(u, v, g)).as_vec3(),
+                    center: q.point.as_vec3(),
                     normal: n.as_vec3(),
                     rgb,
                     opacity: OPACITY,

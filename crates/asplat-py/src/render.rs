@@ -102,8 +102,14 @@ pub fn compare<'py>(
             "compare: images must be (H, W, 3) of one size, got {sa:?} and {sb:?}"
         )));
     }
-    let (va, vb) = (a.as_array(), b.as_array());
-    let (ba, bb): (Vec<u8>, Vec<u8>) = (va.iter().copied().collect(), vb.iter().copied().collect());
+    // read in place when C-contiguous (what render returns), else copied
+    fn bytes<'a>(x: &'a PyReadonlyArray3<'_, u8>) -> std::borrow::Cow<'a, [u8]> {
+        match x.as_slice() {
+            Ok(s) => s.into(),
+            Err(_) => x.as_array().iter().copied().collect::<Vec<u8>>().into(),
+        }
+    }
+    let (ba, bb) = (bytes(&a), bytes(&b));
     let c = py
         .detach(|| asplat_render::compare::compare(&ba, &bb, sa[1], sa[0]))
         .map_err(error)?;

@@ -290,26 +290,6 @@ impl<'a> Fit<'a> {
     /// the neighbourhood is halved, down to k_normal. This is the local
     /// feature size adapting to the data, so a coarse scan of a detailed
     /// model gets smaller splats where it needs them.
-    /// [`Fit::splat_at`], remembered while a budget search runs (the
-    /// fit at a point does not depend on s; only which points are chosen
-    /// does).
-    fn splat_at_memo(
-        &self,
-        i: usize,
-        nb: &mut Vec<Neighbor>,
-        buf: &mut Vec<DVec3>,
-    ) -> Option<SplatFit> {
-        let Some(memo) = &self.memo else {
-            return self.splat_at(i, nb, buf);
-        };
-        if let Some(f) = memo.lock().expect("no panics while held").get(&i) {
-            return *f;
-        }
-        let f = self.splat_at(i, nb, buf);
-        memo.lock().expect("no panics while held").insert(i, f);
-        f
-    }
-
     fn splat_at(&self, i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>) -> Option<SplatFit> {
         let cfg = self.cfg;
         let pos = &self.cloud.positions;
@@ -346,6 +326,26 @@ impl<'a> Fit<'a> {
             color,
             guarded: guard < 1.0,
         })
+    }
+
+    /// [`Fit::splat_at`], remembered while a budget search runs (the
+    /// fit at a point does not depend on s; only which points are chosen
+    /// does).
+    fn splat_at_memo(
+        &self,
+        i: usize,
+        nb: &mut Vec<Neighbor>,
+        buf: &mut Vec<DVec3>,
+    ) -> Option<SplatFit> {
+        let Some(memo) = &self.memo else {
+            return self.splat_at(i, nb, buf);
+        };
+        if let Some(f) = memo.lock().expect("no panics while held").get(&i) {
+            return *f;
+        }
+        let f = self.splat_at(i, nb, buf);
+        memo.lock().expect("no panics while held").insert(i, f);
+        f
     }
 
     /// The radius guard's factor at point i (1 where it does not act): its

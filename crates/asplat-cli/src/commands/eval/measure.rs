@@ -56,25 +56,17 @@ struct Ctx<'a> {
     refs: &'a [Image],
     plan: &'a Plan,
     gpu: Option<&'a Gpu>,
-    tmp: &'a Path,
 }
 
 fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
     let (set, fit_s) = pick.fit(c.cloud, degree)?;
     let e = asplat_core::metrics::evaluate(&c.cloud.positions, &set);
     let se = asplat_core::metrics::surface_error(&c.cloud.positions, &c.cloud.faces, &set, &e);
-    asplat_io::write_splats(c.tmp, &set)?;
-    let bytes = std::fs::metadata(c.tmp).map(|m| m.len()).unwrap_or(0);
-    let _ = std::fs::remove_file(c.tmp);
-    // the same splats as the compact file, decoded and drawn
-    let tmp_asz = c.tmp.with_extension("asz");
-    asplat_io::compact::write_compact(&tmp_asz, &set, false)?;
-    let compact_bytes = std::fs::metadata(&tmp_asz).map(|m| m.len()).unwrap_or(0);
-    let decoded = match asplat_io::read_any(&tmp_asz)? {
-        asplat_io::Loaded::Splats(s) => s,
-        asplat_io::Loaded::Points(_) => anyhow::bail!("the compact file read back as points"),
-    };
-    let _ = std::fs::remove_file(&tmp_asz);
+    // the file sizes counted and the compact file decoded in memory
+    let bytes = asplat_io::splatfile::encoded_len(&set) as u64;
+    let asz = asplat_io::compact::encode(&set, false).map_err(anyhow::Error::msg)?;
+    let compact_bytes = asz.len() as u64;
+    let decoded = asplat_io::compact::decode(&asz).map_err(anyhow::Error::msg)?;
     let compact_psnr_views = psnr_views(c, |cam| {
         let mut img = Image::default();
         SplatRenderer::new(&decoded).render(cam, &RenderConfig::default(), &mut img);
@@ -206,14 +198,12 @@ pub fn model(
     }
     let bb = cloud.bbox();
     let (refs, reference) = references(&cloud, &spec, bb, &VIEWS)?;
-    let tmp = dir.join("models").join(format!(".{name}.tmp.ply"));
     let c = Ctx {
         cloud: &cloud,
         bb,
         refs: &refs,
         plan,
         gpu,
-        tmp: &tmp,
     };
     let mut reps = Vec::new();
     let mut picks: Vec<(usize, Pick)> = Vec::new();

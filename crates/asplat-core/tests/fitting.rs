@@ -358,7 +358,8 @@ fn resampled_sphere_is_one_layer_on_the_surface() {
 
 /// A splat budget: the search finds a hole-free set of at most M splats,
 /// using most of the budget, covering every point, with s between those of
-/// its neighbours' counts; a budget below what any s reaches is refused.
+/// its neighbours' counts; a budget below what any hole-free set reaches
+/// (detail keeps the supports from growing) gets M points placed by LOP.
 #[test]
 fn a_splat_budget_gives_the_finest_hole_free_set_within_it() {
     let cloud = synth::blob(6000, 3);
@@ -368,7 +369,7 @@ fn a_splat_budget_gives_the_finest_hole_free_set_within_it() {
             .len()
     };
     let n1 = at(1.0);
-    for m in [n1 * 2, n1, n1 / 3] {
+    for m in [n1 * 2, n1, n1 / 2] {
         let out = fit(&cloud, 2, Selection::HoleFreeAtMost(m));
         let n = out.splats.len();
         assert!(n <= m, "{n} splats for a budget of {m}");
@@ -378,13 +379,14 @@ fn a_splat_budget_gives_the_finest_hole_free_set_within_it() {
         let q = out.chosen_quality.expect("the search reports its s");
         assert_eq!(at(q), n, "s = {q}");
     }
+    // two splats cannot cover the blob hole free: LOP places them
+    let out = fit(&cloud, 2, Selection::HoleFreeAtMost(2));
+    assert!(out.splats.len() <= 2 && !out.splats.is_empty());
+    assert!(out.chosen_quality.is_none() && out.lop_iterations.is_some());
     let cfg = FitConfig {
         degree: 2,
-        selection: Selection::HoleFreeAtMost(1),
+        selection: Selection::HoleFreeAtMost(0),
         ..FitConfig::default()
     };
-    let e = fit_cloud(&cloud, &cfg, &NoProgress)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("at most 1 splats"), "{e}");
+    assert!(fit_cloud(&cloud, &cfg, &NoProgress).is_err());
 }

@@ -70,6 +70,14 @@ pub struct FitArgs {
     /// Keep discs that stand past the data (no overhang trim).
     #[arg(long)]
     pub no_trim: bool,
+    /// Wrap each disc to the input points it represents (the smallest
+    /// circle holding them, the patch re-centred there).
+    #[arg(long)]
+    pub wrap: bool,
+    /// With a mesh input: fit its vertices only (no samples on its large
+    /// faces).
+    #[arg(long)]
+    pub no_densify: bool,
     /// Normal orientation: auto (file normals, else toward the sensor,
     /// else up for aerial LiDAR, else the spanning tree), up, mst, or
     /// toward X,Y,Z (file coordinates).
@@ -121,6 +129,8 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
     if a.no_trim {
         cfg.overhang = None;
     }
+    cfg.wrap = a.wrap;
+    cfg.densify = !a.no_densify;
     if a.keep_outliers {
         cfg.outliers = None;
     }

@@ -85,8 +85,13 @@ pub fn summary_json(
         Selection::HoleFree { quality } => (json!(quality), Value::Null),
         Selection::Count(c) => (Value::Null, json!(c)),
         Selection::All => (Value::Null, Value::Null),
-        Selection::HoleFreeAtMost(_) => (json!(s.out.chosen_quality), Value::Null),
+        Selection::HoleFreeAtMost(c) => match s.out.chosen_quality {
+            Some(q) => (json!(q), Value::Null),
+            // no hole-free set was that small: LOP placed the budget's count
+            None => (Value::Null, json!(c)),
+        },
     };
+    let lop = s.out.lop_iterations.is_some();
     let e = s.error;
     json!({
         "input": input,
@@ -98,7 +103,7 @@ pub fn summary_json(
         "percent": 100.0 * m as f64 / n as f64,
         "degree": cfg.degree,
         "k": cfg.k,
-        "selection": match cfg.selection { Selection::HoleFree{..} | Selection::HoleFreeAtMost(_) => "hole-free", Selection::Count(_) => "lop", Selection::All => "all" },
+        "selection": match cfg.selection { _ if lop => "lop", Selection::HoleFree{..} | Selection::HoleFreeAtMost(_) => "hole-free", Selection::Count(_) => "lop", Selection::All => "all" },
         "quality": quality,
         "count": count,
         "seed": cfg.seed,

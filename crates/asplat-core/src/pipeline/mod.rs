@@ -8,6 +8,7 @@
 //!    orientation ([`crate::orient`]), and the spacing;
 //! 3. **select**: hole-free (quality s), LOP (count M, [`lop_fit`]) or all
 //!    points, fitting the polynomial of every point that becomes a splat.
+pub mod densify;
 mod lop_fit;
 mod order;
 pub mod orient_hint;
@@ -83,6 +84,14 @@ pub struct FitConfig {
     /// local spacings (plus 3σ of noise; see [`OVERHANG_SPACINGS`]); None:
     /// no trim.
     pub overhang: Option<f64>,
+    /// Wrap each disc to the data its patch represents (the smallest
+    /// circle holding them, the patch re-centred; see `stages/wrap.rs`).
+    /// Off by default: measured over the six shared models at three byte
+    /// budgets it neither gains nor loses beyond the search's noise (the
+    /// overhang trim already shrinks the discs past open edges).
+    pub wrap: bool,
+    /// Sample a mesh's large faces before the fit ([`densify`]).
+    pub densify: bool,
 }
 
 /// A point of a disc's patch farther than this many local spacings (the
@@ -153,6 +162,8 @@ impl Default for FitConfig {
             orientation: Orientation::Auto,
             radius_guard: Some(RADIUS_GUARD),
             overhang: Some(OVERHANG_SPACINGS),
+            wrap: false,
+            densify: true,
             robust: false,
         }
     }
@@ -315,6 +326,15 @@ pub fn fit_cloud(
 ) -> Result<FitOutput, CoreError> {
     cfg.validate()?;
     validate_cloud(&cloud.positions, cfg.k.min(cfg.k_normal).max(3))?;
+    // a mesh: its large faces sampled (`densify`)
+    let meshed;
+    let cloud = match cfg.densify.then(|| densify::densify_faces(cloud)).flatten() {
+        Some(c) => {
+            meshed = c;
+            &meshed
+        }
+        None => cloud,
+    };
     let mut fit = Fit::neighbors(cloud, cfg, progress);
     let (mut outliers, mut kept, mut outlier_seconds) = (0, None, 0.0);
     let filtered;

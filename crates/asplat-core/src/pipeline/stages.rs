@@ -21,6 +21,8 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 use std::time::Instant;
 
+mod wrap;
+
 /// One fit in progress.
 pub struct Fit<'a> {
     cfg: &'a FitConfig,
@@ -47,8 +49,11 @@ pub struct Fit<'a> {
     times: StageTimes,
     /// the splats fitted so far, by point, while a budget search runs
     /// several selections over the same points (none otherwise)
-    memo: Option<Mutex<HashMap<usize, Option<SplatFit>>>>,
+    memo: Option<Mutex<Memo>>,
 }
+
+/// The splats fitted at (point, support) during a budget search.
+type Memo = HashMap<(usize, usize), Option<SplatFit>>;
 
 /// What the splat at one point is made of before it is stored.
 #[derive(Clone, Copy)]
@@ -290,15 +295,33 @@ impl<'a> Fit<'a> {
     /// the neighbourhood is halved, down to k_normal. This is the local
     /// feature size adapting to the data, so a coarse scan of a detailed
     /// model gets smaller splats where it needs them.
-    fn splat_at(&self, i: usize, nb: &mut Vec<Neighbor>, buf: &mut Vec<DVec3>) -> Option<SplatFit> {
+    ///
+    /// Wide discs: a disc of radius s·h over a patch fitted with weights of
+    /// scale h would extrapolate the polynomial past its support, and a
+    /// quartic there leaves the surface within a fraction of h (measured:
+    /// the bunny at a quarter of the default bytes, s = 3.3, rendered as
+    /// spikes at 12 dB). So past s = [`FREE_REACH`] the support grows with
+    /// the disc: `k_wide` = k·(s/FREE_REACH)² neighbours, whose h′ is about
+    /// s/FREE_REACH times h, and the h reported is h′·FREE_REACH/s; the
+    /// disc R = s·h then ends at FREE_REACH·h′ of the final support (also
+    /// where detail halved it).
+    fn splat_at(
+        &self,
+        i: usize,
+        k_wide: usize,
+        nb: &mut Vec<Neighbor>,
+        buf: &mut Vec<DVec3>,
+    ) -> Option<SplatFit> {
         let cfg = self.cfg;
         let pos = &self.cloud.positions;
         let p = pos[i].as_dvec3();
-        let mut k_try = self.k_fit;
+        let k_wide = k_wide.clamp(self.k_fit, self.cloud.len() - 1);
+        let wide = (k_wide as f64 / self.k_fit as f64).sqrt();
+        let mut k_try = k_wide;
         let (frame, h, poly) = loop {
             self.splat_neighbors(i, k_try, nb, buf);
             let (frame, h) = self.splat_plane(i, k_try, buf)?;
-            let smaller = (k_try / 2).max(cfg.k_normal.min(self.k_fit));
+            let smaller = (k_try / 2).max(cfg.k_normal.min(k_wide));
             // the residual decides the support below and the hole-free
             // discard tolerance; --all at the smallest support needs neither
             let need_rms =
@@ -321,7 +344,7 @@ impl<'a> Fit<'a> {
         let guard = self.radius_guard(i);
         Some(SplatFit {
             frame,
-            h: h * guard,
+            h: h * guard / wide,
             poly,
             color,
             guarded: guard < 1.0,
@@ -334,17 +357,20 @@ impl<'a> Fit<'a> {
     fn splat_at_memo(
         &self,
         i: usize,
+        level: usize,
         nb: &mut Vec<Neighbor>,
         buf: &mut Vec<DVec3>,
     ) -> Option<SplatFit> {
         let Some(memo) = &self.memo else {
-            return self.splat_at(i, nb, buf);
+            return self.splat_at(i, level, nb, buf);
         };
-        if let Some(f) = memo.lock().expect("no panics while held").get(&i) {
+        if let Some(f) = memo.lock().expect("no panics while held").get(&(i, level)) {
             return *f;
         }
-        let f = self.splat_at(i, nb, buf);
-        memo.lock().expect("no panics while held").insert(i, f);
+        let f = self.splat_at(i, level, nb, buf);
+        memo.lock()
+            .expect("no panics while held")
+            .insert((i, level), f);
         f
     }
 
@@ -435,9 +461,20 @@ impl<'a> Fit<'a> {
             Selection::HoleFreeAtMost(m) => {
                 progress.start("select", 0);
                 self.memo = Some(Mutex::new(HashMap::new()));
-                let (q, s, l, g, ct) = self.select_hole_free_at_most(m)?;
-                chosen_quality = Some(q);
-                (s, l, g, None, ct)
+                match self.select_hole_free_at_most(m) {
+                    Some((q, s, l, g, ct)) => {
+                        chosen_quality = Some(q);
+                        (s, l, g, None, ct)
+                    }
+                    // no hole-free set is that small (detail keeps the
+                    // supports, and so the discs, from growing): exactly m
+                    // splats by LOP, the paper's fixed-count mode
+                    None => {
+                        let (mut s, l, lop) = self.select_count(m, progress);
+                        let ct = self.clamp_and_repair(&mut s, None);
+                        (s, l, 0, Some(lop), ct)
+                    }
+                }
             }
             Selection::All => {
                 let (s, l, g) = self.select_all(progress);
@@ -487,12 +524,13 @@ impl<'a> Fit<'a> {
     /// most `m`. Each trial predicts s from the bracket so far by the law
     /// n ∝ s^−2 fitted in log space; the search stops once a feasible set
     /// holds 97 % of the budget. Returns s, the splats, the degree-lowered
-    /// and guarded counts, and the clamp and trim counts.
+    /// and guarded counts, and the clamp and trim counts; None when no
+    /// trial fits.
     #[allow(clippy::type_complexity)]
     fn select_hole_free_at_most(
         &self,
         m: usize,
-    ) -> Result<(f64, Vec<Splat>, usize, usize, (usize, usize)), CoreError> {
+    ) -> Option<(f64, Vec<Splat>, usize, usize, (usize, usize))> {
         let trial = |q: f64| {
             let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
             let ct = self.clamp_and_repair(&mut s, Some(q));
@@ -542,12 +580,7 @@ impl<'a> Fit<'a> {
                 break;
             }
         }
-        best.ok_or_else(|| {
-            let (q, n) = hi.unwrap_or((f64::NAN, 0));
-            CoreError::InvalidParameter(format!(
-                "no hole-free set of at most {m} splats was found (the fewest: {n} at s = {q:.3}); allow more"
-            ))
-        })
+        best
     }
 
     /// The radius clamp ([`super::RADIUS_CLAMP`]), then, for the hole-free
@@ -559,7 +592,12 @@ impl<'a> Fit<'a> {
     /// every point) has no selection to guard. Returns the discs clamped
     /// and trimmed.
     fn clamp_and_repair(&self, splats: &mut Vec<Splat>, quality: Option<f64>) -> (usize, usize) {
-        let trimmed = self.trim_overhang(splats);
+        let wrapped = if self.cfg.wrap {
+            self.wrap_discs(splats)
+        } else {
+            0
+        };
+        let trimmed = wrapped + self.trim_overhang(splats);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(quality), mut last) = (quality, clamped + trimmed) else {
             return (clamped, trimmed);
@@ -582,7 +620,9 @@ impl<'a> Fit<'a> {
             }
             let (more, _, _) = self.select_hole_free_over(quality, cov);
             // the repair's discs are sized to fill the holes: clamped, not
-            // trimmed again (a trimmed repair could reopen its own hole)
+            // trimmed again (a trimmed repair could reopen its own hole;
+            // trimming them, wrapping them or halving their s was measured
+            // and gained nothing over the six shared models)
             splats.extend(more);
             last = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
             clamped += last;
@@ -648,6 +688,13 @@ impl<'a> Fit<'a> {
         self.select_hole_free_over(quality, vec![false; self.cloud.len()])
     }
 
+    /// The support of a splat at quality s: k, times (s/[`FREE_REACH`])²
+    /// past FREE_REACH ([`Fit::splat_at`]).
+    fn wide_support(&self, quality: f64) -> usize {
+        let f = (quality / FREE_REACH).max(1.0).powi(2);
+        (self.k_fit as f64 * f).round().min(u32::MAX as f64) as usize
+    }
+
     /// The hole-free selection over the points not yet `covered`.
     fn select_hole_free_over(
         &self,
@@ -658,13 +705,14 @@ impl<'a> Fit<'a> {
             quality,
             seed: self.cfg.seed,
         };
+        let level = self.wide_support(quality);
         let (mut nb, mut buf) = (Vec::new(), Vec::new());
         let mut colors = Vec::new();
         let pos = &self.cloud.positions;
         let mut guarded = 0;
         let chosen =
             select_hole_free_from(pos, &self.frames.normals, &self.index, &hf, covered, |i| {
-                let f = self.splat_at_memo(i, &mut nb, &mut buf)?;
+                let f = self.splat_at_memo(i, level, &mut nb, &mut buf)?;
                 colors.push(f.color);
                 guarded += f.guarded as usize;
                 Some((f.frame, f.h, f.poly))
@@ -693,7 +741,7 @@ impl<'a> Fit<'a> {
             .map_init(
                 || (Vec::new(), Vec::new()),
                 |(nb, buf), i| {
-                    let f = self.splat_at(i, nb, buf)?;
+                    let f = self.splat_at(i, self.k_fit, nb, buf)?;
                     progress.inc(1);
                     let r = f.h + self.local_spacing(i);
                     Some((
@@ -756,6 +804,10 @@ fn clamp_to_neighbours(splats: &mut [Splat], limit: f64) -> usize {
     }
     n
 }
+
+/// How far a disc may reach past its weights' scale h before the support
+/// grows ([`Fit::splat_at`]).
+const FREE_REACH: f64 = 1.25;
 
 /// What the LOP iterations gave.
 struct LopRun {

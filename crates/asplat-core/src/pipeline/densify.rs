@@ -1,0 +1,197 @@
+//! A mesh's large faces sampled (before the fit): a mesh given as input is
+//! a surface, not only its vertices. Where a face is much larger than the
+//! typical one (a flat base, a hoof's sole, a decimated region), its
+//! vertices alone leave the fit no data inside it: the hole-free selection
+//! then covers the vertices but not the face between them, and the
+//! overhang trim takes the face's interior for empty space. A face whose
+//! longest edge exceeds [`EDGE_FACTOR`] times the scale of its corners
+//! (a corner's scale: the median length of its edges) gets the points of a
+//! barycentric grid of about that scale, its long edges split likewise
+//! (once, shared by both faces). A mesh whose faces grow gradually (one
+//! made finer where it curves) is left as it is: its vertex density is
+//! the adaptivity the hole-free selection should follow.
+//! Normals (where the mesh has them) and colours are interpolated from
+//! the corners.
+use crate::cloud::PointCloud;
+use glam::Vec3;
+use std::collections::HashMap;
+
+/// A face is sampled when an edge is longer than this many times its
+/// corners' scale.
+pub const EDGE_FACTOR: f32 = 3.0;
+
+/// The cloud with the extra samples of its large faces, or None where it
+/// has no faces or no face needs them.
+pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
+    if cloud.faces.is_empty() {
+        return None;
+    }
+    let p = &cloud.positions;
+    let len = |a: u32, b: u32| (p[a as usize] - p[b as usize]).length();
+    // each vertex's scale: the median length of the edges at it
+    let mut at: Vec<(u32, f32)> = Vec::with_capacity(cloud.faces.len() * 6);
+    for f in &cloud.faces {
+        for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
+            let l = len(a, b);
+            if l.is_finite() && l > 0.0 {
+                at.extend([(a, l), (b, l)]);
+            }
+        }
+    }
+    at.sort_unstable_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
+    let mut scale = vec![f32::INFINITY; p.len()];
+    for run in at.chunk_by(|x, y| x.0 == y.0) {
+        scale[run[0].0 as usize] = run[run.len() / 2].1;
+    }
+    drop(at);
+    let step_of = |v: &[u32]| {
+        v.iter()
+            .map(|&i| scale[i as usize])
+            .fold(f32::INFINITY, f32::min)
+    };
+    let normals = cloud.normals.as_deref();
+    let mut extra = Samples::default();
+    let mut split: HashMap<(u32, u32), ()> = HashMap::new();
+    for f in &cloud.faces {
+        let longest = [len(f[0], f[1]), len(f[1], f[2]), len(f[2], f[0])]
+            .into_iter()
+            .fold(0.0f32, f32::max);
+        let step = step_of(f);
+        if !(longest > EDGE_FACTOR * step) {
+            continue;
+        }
+        let n = (longest / step).round().max(2.0) as u32;
+        // each long edge once, with its own number of pieces (from its
+        // ends' scale, the same from either face)
+        for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
+            let key = (a.min(b), a.max(b));
+            let pieces = (len(a, b) / step_of(&[a, b])).round() as u32;
+            if pieces < 2 || split.insert(key, ()).is_some() {
+                continue;
+            }
+            for i in 1..pieces {
+                let t = i as f32 / pieces as f32;
+                extra.push(cloud, normals, [(key.0, 1.0 - t), (key.1, t)]);
+            }
+        }
+        // the interior of the n-grid
+        for i in 1..n {
+            for j in 1..n - i {
+                let (wa, wb) = (i as f32 / n as f32, j as f32 / n as f32);
+                extra.push(
+                    cloud,
+                    normals,
+                    [(f[0], wa), (f[1], wb), (f[2], 1.0 - wa - wb)],
+                );
+            }
+        }
+    }
+    if extra.positions.is_empty() {
+        return None;
+    }
+    let mut out = cloud.clone();
+    let mut add = PointCloud::from_positions(extra.positions);
+    add.offset = cloud.offset;
+    add.sensors = cloud.sensors.clone();
+    add.up = cloud.up;
+    add.normals = out.normals.as_ref().map(|_| extra.normals);
+    add.colors = cloud.colors.as_ref().map(|_| extra.colors);
+    out.append(add);
+    Some(out)
+}
+
+/// The new samples, attribute by attribute.
+#[derive(Default)]
+struct Samples {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    colors: Vec<[u8; 3]>,
+}
+
+impl Samples {
+    /// The point of weights `w` over vertices (index, weight).
+    fn push<const K: usize>(
+        &mut self,
+        cloud: &PointCloud,
+        normals: Option<&[Vec3]>,
+        w: [(u32, f32); K],
+    ) {
+        let mix =
+            |v: &dyn Fn(usize) -> Vec3| w.iter().map(|&(i, t)| v(i as usize) * t).sum::<Vec3>();
+        self.positions.push(mix(&|i| cloud.positions[i]));
+        if let Some(n) = normals {
+            self.normals.push(mix(&|i| n[i]).normalize_or_zero());
+        }
+        if let Some(c) = &cloud.colors {
+            let m = mix(&|i| Vec3::from_array(c[i].map(f32::from)));
+            self.colors
+                .push(m.round().to_array().map(|x| x.clamp(0.0, 255.0) as u8));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 10×10 grid of unit cells whose middle 4×4 cells are one big
+    /// square (two triangles, the grid's inner vertices left out): only
+    /// the square is sampled, at about the grid's scale.
+    #[test]
+    fn only_large_faces_are_sampled_and_on_them() {
+        let hole = |x: u32, y: u32| (4..7).contains(&x) && (4..7).contains(&y);
+        let mut pos = Vec::new();
+        let mut id = std::collections::HashMap::new();
+        for y in 0..=10 {
+            for x in 0..=10 {
+                if !hole(x, y) {
+                    id.insert((x, y), pos.len() as u32);
+                    pos.push(Vec3::new(x as f32, y as f32, 0.0));
+                }
+            }
+        }
+        let mut faces = Vec::new();
+        for y in 0..10 {
+            for x in 0..10 {
+                if (3..7).contains(&x) && (3..7).contains(&y) {
+                    continue;
+                }
+                let c = |x, y| id[&(x, y)];
+                faces.push([c(x, y), c(x + 1, y), c(x + 1, y + 1)]);
+                faces.push([c(x, y), c(x + 1, y + 1), c(x, y + 1)]);
+            }
+        }
+        let (a, b, c, d) = (id[&(3, 3)], id[&(7, 3)], id[&(7, 7)], id[&(3, 7)]);
+        faces.extend([[a, b, c], [a, c, d]]);
+        let mut cloud = PointCloud::from_positions(pos.clone());
+        cloud.faces = faces.clone();
+        let out = densify_faces(&cloud).expect("the square is sampled");
+        let added = &out.positions[pos.len()..];
+        assert!(!added.is_empty());
+        let inside =
+            |p: &Vec3| p.z == 0.0 && (3.0..=7.0).contains(&p.x) && (3.0..=7.0).contains(&p.y);
+        assert!(added.iter().all(inside));
+        // no sample repeats (shared edges split once) and none is a vertex
+        for (i, a) in added.iter().enumerate() {
+            assert!(pos.iter().all(|c| c.distance(*a) > 0.1));
+            assert!(added[i + 1..].iter().all(|b| b.distance(*a) > 0.1));
+        }
+        // about one grid step apart: every point of the square near a sample
+        for y in 30..=70 {
+            for x in 30..=70 {
+                let q = Vec3::new(x as f32 / 10.0, y as f32 / 10.0, 0.0);
+                let d = out
+                    .positions
+                    .iter()
+                    .map(|p| p.distance(q))
+                    .fold(f32::MAX, f32::min);
+                assert!(d < 0.8, "{q} is {d} from every sample");
+            }
+        }
+        assert!(out.normals.is_none() && out.faces == cloud.faces);
+        // the same grid with its square made of unit cells gets nothing
+        let mut even = PointCloud::from_positions(pos);
+        even.faces = faces[..faces.len() - 2].to_vec();
+        assert!(densify_faces(&even).is_none());
+    }
+}

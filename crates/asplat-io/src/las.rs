@@ -101,6 +101,16 @@ fn size_fault<R: Read + Seek>(r: &mut R) -> std::io::Result<Option<String>> {
             let mut d = vec![0u8; size as usize];
             r.read_exact(&mut d)?;
             vlr = laz::LazVlr::read_from(&d[..]).ok();
+            // the decompressor sizes its buffers by the items' sizes: a
+            // corrupt item size (64 KiB for a 6-byte colour, found by the
+            // fuzzer) would ask for gigabytes
+            let record = le(&head[105..107]);
+            if let Some(v) = vlr.as_ref().filter(|v| v.items_size() != record) {
+                return Ok(Some(format!(
+                    "its laszip items take {} bytes per point, the header's records {record}",
+                    v.items_size()
+                )));
+            }
         }
         at += 54 + size;
     }
@@ -209,6 +219,10 @@ fn decode_las<R: Read + Seek + Send + Sync + 'static>(
     let bad = |e: las::Error| IoError::format(path, format!("bad LAS/LAZ file: {e}"));
     let mut source = source;
     check_sizes(&mut source, path)?;
+    let file_len = source
+        .seek(SeekFrom::End(0))
+        .and_then(|n| source.seek(SeekFrom::Start(0)).map(|_| n))
+        .map_err(|e| IoError::os(path, e))?;
     let mut reader = las::Reader::new(source).map_err(bad)?;
     let header = reader.header().clone();
     let declared = header.number_of_points();
@@ -224,7 +238,9 @@ fn decode_las<R: Read + Seek + Send + Sync + 'static>(
         DVec3::ZERO
     };
     let has_color = header.point_format().has_color;
-    let cap = (declared as usize).min(crate::points::MAX_PREALLOC);
+    // a hint only (the vectors grow past it): never more points than the
+    // file has bytes, so a corrupt count in a small file costs nothing
+    let cap = (declared.min(file_len) as usize).min(crate::points::MAX_PREALLOC);
     let mut positions = Vec::with_capacity(cap);
     let mut rgb16: Vec<[u16; 3]> = Vec::with_capacity(if has_color { cap } else { 0 });
     let mut intensity = Vec::with_capacity(cap);

@@ -94,7 +94,7 @@ fn fit_json_has_the_documented_keys_and_a_consistent_file() {
     let info = json_of(&asplat(&["info", out.to_str().unwrap(), "--json"]));
     assert_eq!(info["kind"], "splats");
     assert_eq!(info["count"].as_u64().unwrap(), m);
-    assert_eq!(info["degree"], 2);
+    assert_eq!(info["degree"], 4);
     let lo = info["bbox_min"].as_array().unwrap();
     assert!(lo.iter().all(|x| x.as_f64().unwrap() > -1.01));
 }

@@ -2,7 +2,7 @@
 use crate::arrays::{column, rows_array, vec3_array};
 use crate::cloud::Cloud;
 use crate::error;
-use asplat_core::pipeline::{NoProgress, DEFAULT_K};
+use asplat_core::pipeline::{NoProgress, DEFAULT_DEGREE, DEFAULT_K};
 use asplat_core::poly::num_coeffs;
 use asplat_core::{fit_cloud, FitConfig, PointCloud, Selection};
 use asplat_io::export::{export, ExportFormat, ExportOptions};
@@ -164,7 +164,7 @@ impl SplatSet {
 /// outlier filter and the overhang trim. Rows with NaN or infinite
 /// coordinates are dropped, with a warning.
 #[pyfunction]
-#[pyo3(signature = (points, normals = None, colors = None, degree = 2, quality = 1.0, count = None, k = DEFAULT_K, *, faces = None, keep_outliers = false, trim = true, seed = 0))]
+#[pyo3(signature = (points, normals = None, colors = None, degree = DEFAULT_DEGREE, quality = 1.0, count = None, k = DEFAULT_K, *, faces = None, keep_outliers = false, trim = true, seed = 0))]
 pub fn fit(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,

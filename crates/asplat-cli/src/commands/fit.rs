@@ -5,7 +5,7 @@ use crate::progress::Bars;
 use crate::report::check_writable;
 use anyhow::{bail, Context, Result};
 use asplat_core::pipeline::Orientation;
-use asplat_core::pipeline::DEFAULT_K;
+use asplat_core::pipeline::{DEFAULT_DEGREE, DEFAULT_K};
 use asplat_core::select::Repulsion;
 use asplat_core::{FitConfig, Selection};
 use std::path::PathBuf;
@@ -26,7 +26,7 @@ pub struct FitArgs {
     #[arg(long)]
     pub zstd: bool,
     /// Polynomial degree of the splats (1 = flat, 2 = quadric, 3, 4;
-    /// default 2, with --bytes 4).
+    /// default 4: the best per byte; 2 renders fastest).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=4))]
     pub degree: Option<u8>,
     /// Hole-free selection with quality factor S (default 1; splat radius S·h).
@@ -42,7 +42,7 @@ pub struct FitArgs {
     #[arg(long)]
     pub all: bool,
     /// The finest hole-free set whose output file takes at most B bytes
-    /// (the smallest s that fits; quartics unless --degree says). With an
+    /// (the smallest s that fits). With an
     /// `.asz` output the compact file's bytes, else the splat file's.
     #[arg(long)]
     pub bytes: Option<u64>,
@@ -119,7 +119,7 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
         Selection::HoleFree { quality: q }
     };
     let mut cfg = FitConfig {
-        degree: a.degree.unwrap_or(if a.bytes.is_some() { 4 } else { 2 }) as usize,
+        degree: a.degree.map_or(DEFAULT_DEGREE, usize::from),
         k: a.k,
         selection,
         seed: a.seed,

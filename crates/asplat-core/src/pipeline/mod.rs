@@ -149,10 +149,20 @@ pub const NOISE_RESIDUAL: f64 = 2.0;
 /// Open3D use for normal estimation).
 pub const DEFAULT_K_NORMAL: usize = 16;
 
+/// Default polynomial degree: quartics. At equal bytes they beat quadrics
+/// on every shared mesh model (`fit --bytes 170000`, worst of three views:
+/// bunny 36.0 against 33.6 dB, horse 32.3 / 30.6, igea 35.9 / 34.1,
+/// armadillo 30.3 / 24.8, angel 36.2 / 35.8, dragon 24.5 / 24.4): a quartic
+/// patch follows a larger piece of surface, so fewer, larger splats carry
+/// the same detail. They cost more to ray-trace (the CPU renderer: about
+/// 9× a quadric set's time on the bunny at 1024²); `--degree 2` is the
+/// fast choice.
+pub const DEFAULT_DEGREE: usize = 4;
+
 impl Default for FitConfig {
     fn default() -> Self {
         Self {
-            degree: 2,
+            degree: DEFAULT_DEGREE,
             k: DEFAULT_K,
             k_normal: DEFAULT_K_NORMAL,
             selection: Selection::HoleFree { quality: 1.0 },

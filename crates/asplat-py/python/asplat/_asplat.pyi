@@ -90,7 +90,7 @@ def fit(
     points: Union[_Array, Cloud],
     normals: Optional[_Array] = None,
     colors: Optional[_Array] = None,
-    degree: int = 2,
+    degree: int = 4,
     quality: float = 1.0,
     count: Optional[int] = None,
     k: int = 100,

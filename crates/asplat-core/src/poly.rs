@@ -116,25 +116,6 @@ pub fn unscale(m: usize, c_scaled: &[f64], h: f64, out: &mut [f64]) {
     }
 }
 
-/// The coefficients of g(u + a, v + b) (the same patch seen from a frame
-/// whose origin moved by (a, b) in the plane; binomial expansion of each
-/// monomial), into `out[..num_coeffs(m)]`.
-pub fn shift(m: usize, c: &[f64], a: f64, b: f64, out: &mut [f64]) {
-    let k = num_coeffs(m);
-    out[..k].fill(0.0);
-    let binom =
-        |n: usize, r: usize| -> f64 { (1..=r).map(|i| (n + 1 - i) as f64 / i as f64).product() };
-    for (i, ci) in c.iter().enumerate().take(k) {
-        let (p, q) = exponents(i);
-        for x in 0..=p {
-            let cx = binom(p, x) * a.powi((p - x) as i32);
-            for y in 0..=q {
-                out[index(x, y)] += ci * cx * binom(q, y) * b.powi((q - y) as i32);
-            }
-        }
-    }
-}
-
 /// An upper bound of |g| over the disc u² + v² ≤ r² (sum of |c_ab| r^(a+b)).
 pub fn abs_bound(m: usize, c: &[f64], r: f64) -> f64 {
     (0..num_coeffs(m))
@@ -175,20 +156,6 @@ mod tests {
         assert_eq!([1, 2, 3, 4].map(num_coeffs), [3, 6, 10, 15]);
         assert_eq!(degree_of_count(10), Some(3));
         assert_eq!(degree_of_count(7), None);
-    }
-
-    #[test]
-    fn shift_moves_the_origin() {
-        let c: Vec<f64> = (0..15).map(|i| (i as f64 * 1.3).cos()).collect();
-        let (a, b) = (0.42, -0.77);
-        for m in 1..=4 {
-            let mut s = [0.0; MAX_COEFFS];
-            shift(m, &c, a, b, &mut s);
-            for (u, v) in [(0.0, 0.0), (0.3, 0.1), (-1.2, 0.8)] {
-                let want = eval(m, &c, u + a, v + b);
-                assert!((eval(m, &s, u, v) - want).abs() < 1e-12 * want.abs().max(1.0));
-            }
-        }
     }
 
     #[test]

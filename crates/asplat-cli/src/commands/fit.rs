@@ -70,10 +70,6 @@ pub struct FitArgs {
     /// Keep discs that stand past the data (no overhang trim).
     #[arg(long)]
     pub no_trim: bool,
-    /// Wrap each disc to the input points it represents (the smallest
-    /// circle holding them, the patch re-centred there).
-    #[arg(long)]
-    pub wrap: bool,
     /// With a mesh input: fit its vertices only (no samples on its large
     /// faces).
     #[arg(long)]
@@ -129,7 +125,6 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
     if a.no_trim {
         cfg.overhang = None;
     }
-    cfg.wrap = a.wrap;
     cfg.densify = !a.no_densify;
     if a.keep_outliers {
         cfg.outliers = None;

@@ -84,12 +84,6 @@ pub struct FitConfig {
     /// local spacings (plus 3σ of noise; see [`OVERHANG_SPACINGS`]); None:
     /// no trim.
     pub overhang: Option<f64>,
-    /// Wrap each disc to the data its patch represents (the smallest
-    /// circle holding them, the patch re-centred; see `stages/wrap.rs`).
-    /// Off by default: measured over the six shared models at three byte
-    /// budgets it neither gains nor loses beyond the search's noise (the
-    /// overhang trim already shrinks the discs past open edges).
-    pub wrap: bool,
     /// Sample a mesh's large faces before the fit ([`densify`]).
     pub densify: bool,
 }
@@ -172,7 +166,6 @@ impl Default for FitConfig {
             orientation: Orientation::Auto,
             radius_guard: Some(RADIUS_GUARD),
             overhang: Some(OVERHANG_SPACINGS),
-            wrap: false,
             densify: true,
             robust: false,
         }

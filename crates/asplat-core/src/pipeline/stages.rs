@@ -21,8 +21,6 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 use std::time::Instant;
 
-mod wrap;
-
 /// One fit in progress.
 pub struct Fit<'a> {
     cfg: &'a FitConfig,
@@ -592,12 +590,7 @@ impl<'a> Fit<'a> {
     /// every point) has no selection to guard. Returns the discs clamped
     /// and trimmed.
     fn clamp_and_repair(&self, splats: &mut Vec<Splat>, quality: Option<f64>) -> (usize, usize) {
-        let wrapped = if self.cfg.wrap {
-            self.wrap_discs(splats)
-        } else {
-            0
-        };
-        let trimmed = wrapped + self.trim_overhang(splats);
+        let trimmed = self.trim_overhang(splats);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(quality), mut last) = (quality, clamped + trimmed) else {
             return (clamped, trimmed);
@@ -621,8 +614,8 @@ impl<'a> Fit<'a> {
             let (more, _, _) = self.select_hole_free_over(quality, cov);
             // the repair's discs are sized to fill the holes: clamped, not
             // trimmed again (a trimmed repair could reopen its own hole;
-            // trimming them, wrapping them or halving their s was measured
-            // and gained nothing over the six shared models)
+            // trimming them or halving their s was measured and gained
+            // nothing over the six shared models)
             splats.extend(more);
             last = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
             clamped += last;

@@ -390,3 +390,32 @@ fn a_splat_budget_gives_the_finest_hole_free_set_within_it() {
     };
     assert!(fit_cloud(&cloud, &cfg, &NoProgress).is_err());
 }
+
+/// Wide discs (s well above 1) keep their patches on the surface: the
+/// support grows with the disc, so no quartic is evaluated far past the
+/// neighbourhood it was fitted to (before, s = 3.3 on the bunny drew
+/// spikes).
+#[test]
+fn wide_quartic_discs_stay_on_the_surface() {
+    use asplat_core::synth::Star;
+    let cloud = synth::blob(8000, 5);
+    let (lo, hi) = cloud.bbox();
+    let diag = (hi - lo).length() as f64;
+    for s in [1.0, 2.0, 3.3] {
+        let out = fit(&cloud, 4, Selection::HoleFree { quality: s });
+        let samples = asplat_core::metrics::surface_samples(&out.splats, 3, 12);
+        let mut d: Vec<f64> = samples
+            .iter()
+            .map(|p| Star::Blob.distance(*p) / diag)
+            .collect();
+        d.sort_by(f64::total_cmp);
+        let p99 = d[d.len() * 99 / 100];
+        eprintln!(
+            "s = {s}: {} splats, p99 {p99:.5}, max {:.5}",
+            out.splats.len(),
+            d[d.len() - 1]
+        );
+        assert!(p99 < 0.01, "s = {s}: p99 {p99:.4} of the diagonal");
+        assert_eq!(evaluate(&cloud.positions, &out.splats).uncovered, 0);
+    }
+}

@@ -410,11 +410,6 @@ fn wide_quartic_discs_stay_on_the_surface() {
             .collect();
         d.sort_by(f64::total_cmp);
         let p99 = d[d.len() * 99 / 100];
-        eprintln!(
-            "s = {s}: {} splats, p99 {p99:.5}, max {:.5}",
-            out.splats.len(),
-            d[d.len() - 1]
-        );
         assert!(p99 < 0.01, "s = {s}: p99 {p99:.4} of the diagonal");
         assert_eq!(evaluate(&cloud.positions, &out.splats).uncovered, 0);
     }

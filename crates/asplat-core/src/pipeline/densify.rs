@@ -14,7 +14,7 @@
 //! the corners.
 use crate::cloud::PointCloud;
 use glam::Vec3;
-use std::collections::HashMap;
+use std::collections::HashSet;
 
 /// A face is sampled when an edge is longer than this many times its
 /// corners' scale.
@@ -51,7 +51,7 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
     };
     let normals = cloud.normals.as_deref();
     let mut extra = Samples::default();
-    let mut split: HashMap<(u32, u32), ()> = HashMap::new();
+    let mut split: HashSet<(u32, u32)> = HashSet::new();
     for f in &cloud.faces {
         let longest = [len(f[0], f[1]), len(f[1], f[2]), len(f[2], f[0])]
             .into_iter()
@@ -66,7 +66,7 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
         for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
             let key = (a.min(b), a.max(b));
             let pieces = (len(a, b) / step_of(&[a, b])).round() as u32;
-            if pieces < 2 || split.insert(key, ()).is_some() {
+            if pieces < 2 || !split.insert(key) {
                 continue;
             }
             for i in 1..pieces {

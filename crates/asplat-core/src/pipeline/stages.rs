@@ -349,26 +349,26 @@ impl<'a> Fit<'a> {
         })
     }
 
-    /// [`Fit::splat_at`], remembered while a budget search runs (the
-    /// fit at a point does not depend on s; only which points are chosen
-    /// does).
+    /// [`Fit::splat_at`], remembered while a budget search runs (the fit
+    /// at a point depends on s only through its support `k_wide`, so the
+    /// memo is keyed by both).
     fn splat_at_memo(
         &self,
         i: usize,
-        level: usize,
+        k_wide: usize,
         nb: &mut Vec<Neighbor>,
         buf: &mut Vec<DVec3>,
     ) -> Option<SplatFit> {
         let Some(memo) = &self.memo else {
-            return self.splat_at(i, level, nb, buf);
+            return self.splat_at(i, k_wide, nb, buf);
         };
-        if let Some(f) = memo.lock().expect("no panics while held").get(&(i, level)) {
+        if let Some(f) = memo.lock().expect("no panics while held").get(&(i, k_wide)) {
             return *f;
         }
-        let f = self.splat_at(i, level, nb, buf);
+        let f = self.splat_at(i, k_wide, nb, buf);
         memo.lock()
             .expect("no panics while held")
-            .insert((i, level), f);
+            .insert((i, k_wide), f);
         f
     }
 
@@ -468,8 +468,7 @@ impl<'a> Fit<'a> {
                     // supports, and so the discs, from growing): exactly m
                     // splats by LOP, the paper's fixed-count mode
                     None => {
-                        let (mut s, l, lop) = self.select_count(m, progress);
-                        let ct = self.clamp_and_repair(&mut s, None);
+                        let (s, l, lop, ct) = self.select_count_clamped(m, progress);
                         (s, l, 0, Some(lop), ct)
                     }
                 }
@@ -479,8 +478,7 @@ impl<'a> Fit<'a> {
                 (s, l, g, None, (0, 0))
             }
             Selection::Count(m) => {
-                let (mut s, l, lop) = self.select_count(m, progress);
-                let ct = self.clamp_and_repair(&mut s, None);
+                let (s, l, lop, ct) = self.select_count_clamped(m, progress);
                 (s, l, 0, Some(lop), ct)
             }
         };
@@ -698,14 +696,14 @@ impl<'a> Fit<'a> {
             quality,
             seed: self.cfg.seed,
         };
-        let level = self.wide_support(quality);
+        let k_wide = self.wide_support(quality);
         let (mut nb, mut buf) = (Vec::new(), Vec::new());
         let mut colors = Vec::new();
         let pos = &self.cloud.positions;
         let mut guarded = 0;
         let chosen =
             select_hole_free_from(pos, &self.frames.normals, &self.index, &hf, covered, |i| {
-                let f = self.splat_at_memo(i, level, &mut nb, &mut buf)?;
+                let f = self.splat_at_memo(i, k_wide, &mut nb, &mut buf)?;
                 colors.push(f.color);
                 guarded += f.guarded as usize;
                 Some((f.frame, f.h, f.poly))
@@ -752,6 +750,18 @@ impl<'a> Fit<'a> {
             orig[*o as usize] = s.map(|s| s.0);
         }
         (orig.into_iter().flatten().collect(), lowered, guarded)
+    }
+
+    /// [`Fit::select_count`] with the radius clamp (no repair: LOP is not
+    /// hole free by construction); also the budget search's fallback.
+    fn select_count_clamped(
+        &self,
+        m: usize,
+        progress: &dyn Progress,
+    ) -> (Vec<Splat>, usize, LopRun, (usize, usize)) {
+        let (mut s, l, lop) = self.select_count(m, progress);
+        let ct = self.clamp_and_repair(&mut s, None);
+        (s, l, lop, ct)
     }
 
     /// Exactly M splats placed by LOP (paper §2.3.3).

@@ -748,3 +748,61 @@ fn fit_to_a_byte_budget() {
         &["--bytes 100", "per splat"],
     );
 }
+
+/// `fit --error E`: the JSON names the selection and its tolerance, the
+/// data side stays under E (the input points to their patches), every
+/// point is covered, and a tenfold looser E gives fewer splats; `--bytes
+/// --search error` meets its budget; a tolerance that is not positive is
+/// refused with nothing written.
+#[test]
+fn fit_to_an_error_tolerance() {
+    let mut counts = Vec::new();
+    for e in ["0.0005", "0.005"] {
+        let out = tmp(&format!("error-{e}.asz"));
+        let v = json_of(&asplat(&[
+            "fit",
+            "synth:blob:8000",
+            "-o",
+            s(&out),
+            "--error",
+            e,
+            "--json",
+        ]));
+        assert_eq!(v["selection"], "error-bound");
+        let tol: f64 = e.parse().unwrap();
+        assert_eq!(v["error_tolerance"].as_f64(), Some(tol));
+        assert_eq!(v["uncovered_points"].as_u64(), Some(0));
+        let max = v["max_error_rel"].as_f64().unwrap();
+        assert!(max <= tol, "E = {e}: a point {max} from its patch");
+        assert!(v["redundant_splats"].as_u64().is_some());
+        counts.push(v["splats"].as_u64().unwrap());
+    }
+    assert!(
+        counts[1] < counts[0],
+        "splats at E = 0.0005, 0.005: {counts:?}"
+    );
+    // a byte budget met by searching E
+    let out = tmp("error-budget.asz");
+    let v = json_of(&asplat(&[
+        "fit",
+        "synth:blob:8000",
+        "-o",
+        s(&out),
+        "--bytes",
+        "20000",
+        "--search",
+        "error",
+        "--json",
+        "--no-error",
+    ]));
+    let bytes = std::fs::metadata(&out).unwrap().len();
+    assert!(bytes <= 20_000, "{bytes} bytes over 20000");
+    assert_eq!(v["selection"], "error-bound");
+    assert!(v["error_tolerance"].as_f64().unwrap() > 0.0);
+    let out = tmp("error-zero.asz");
+    fails_cleanly(
+        &["fit", "synth:blob:2000", "-o", s(&out), "--error", "0"],
+        &out,
+        &["--error"],
+    );
+}

@@ -414,3 +414,69 @@ fn wide_quartic_discs_stay_on_the_surface() {
         assert_eq!(evaluate(&cloud.positions, &out.splats).uncovered, 0);
     }
 }
+
+/// The error-bound selection (`fit --error E`) keeps both sides of the
+/// error under E on a clean surface: every patch sample lies within E of
+/// the true blob (10 % slack: the fit checks its patches at 6 rings of 32
+/// samples against the nearest point's tangent plane, and a wide quartic
+/// can rise a little between those samples; without the check's dense
+/// rim, 12 spokes, a rim stood 1.8 E off), every input point lies within
+/// E of its patch and is covered, and a looser E needs fewer splats.
+#[test]
+fn error_bound_splats_stay_within_the_tolerance() {
+    use asplat_core::synth::Star;
+    let cloud = synth::blob(30000, 5);
+    let (lo, hi) = cloud.bbox();
+    let diag = (hi - lo).length() as f64;
+    let mut counts = Vec::new();
+    for e in [0.004, 0.001] {
+        let out = fit(&cloud, 4, Selection::ErrorBound { tolerance: e });
+        let samples = asplat_core::metrics::surface_samples(&out.splats, 4, 16);
+        let worst = samples
+            .iter()
+            .map(|p| Star::Blob.distance(*p) / diag)
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= 1.1 * e,
+            "E = {e}: a patch {worst:.5} from the blob"
+        );
+        let data = evaluate(&cloud.positions, &out.splats);
+        assert_eq!(data.uncovered, 0, "E = {e}");
+        assert!(
+            data.max_rel <= e,
+            "E = {e}: a point {:.5} from its patch",
+            data.max_rel
+        );
+        counts.push(out.splats.len());
+    }
+    assert!(
+        counts[0] < counts[1],
+        "splats at E = 0.004, 0.001: {counts:?}"
+    );
+}
+
+/// On a smooth surface the error-bound selection at the two-sided error
+/// of a hole-free set needs fewer splats than it: the splats grow where
+/// the surface lets them (measured: 391 splats against the hole-free
+/// s = 1.5 set's 599, both at 0.085 % of the diagonal).
+#[test]
+fn error_bound_needs_fewer_splats_than_hole_free_at_its_own_error() {
+    use asplat_core::synth::Star;
+    let cloud = synth::blob(30000, 5);
+    let (lo, hi) = cloud.bbox();
+    let diag = (hi - lo).length() as f64;
+    let hf = fit(&cloud, 4, Selection::HoleFree { quality: 1.5 });
+    // the hole-free set's two-sided error: its worst patch sample against
+    // the true blob, and its worst input point
+    let hf_err = asplat_core::metrics::surface_samples(&hf.splats, 4, 16)
+        .iter()
+        .map(|p| Star::Blob.distance(*p) / diag)
+        .fold(evaluate(&cloud.positions, &hf.splats).max_rel, f64::max);
+    let eb = fit(&cloud, 4, Selection::ErrorBound { tolerance: hf_err });
+    assert!(
+        4 * eb.splats.len() <= 3 * hf.splats.len(),
+        "error bound {} splats against hole-free {} (E = {hf_err:.5})",
+        eb.splats.len(),
+        hf.splats.len()
+    );
+}

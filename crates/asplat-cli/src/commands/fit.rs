@@ -13,7 +13,7 @@ use std::time::Instant;
 
 /// Arguments of `asplat fit`.
 #[derive(clap::Args, Debug)]
-#[command(group(clap::ArgGroup::new("selection").args(["quality", "count", "percent", "all", "bytes"])))]
+#[command(group(clap::ArgGroup::new("selection").args(["quality", "count", "percent", "all", "bytes", "error"])))]
 pub struct FitArgs {
     /// Input clouds (merged): .ply, .obj, .xyz, .ifs, .las, .laz, .pcd,
     /// .e57, a scanalyze .conf, a .zip of one, or synth:NAME[:N].
@@ -46,6 +46,15 @@ pub struct FitArgs {
     /// `.asz` output the compact file's bytes, else the splat file's.
     #[arg(long)]
     pub bytes: Option<u64>,
+    /// The fewest splats whose two-sided error stays under E times the
+    /// bounding-box diagonal (e.g. 0.001): each splat grows as far as its
+    /// patch stays within E of the data, then redundant splats go.
+    #[arg(long, value_name = "E")]
+    pub error: Option<f64>,
+    /// With --bytes: what the budget search varies: the hole-free quality
+    /// factor s, or the error tolerance E of the error-bound selection.
+    #[arg(long, default_value = "quality", value_parser = ["quality", "error"], requires = "bytes")]
+    pub search: String,
     /// Neighbourhood size k.
     #[arg(long, default_value_t = DEFAULT_K)]
     pub k: usize,
@@ -94,7 +103,12 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
         if b == 0 {
             bail!("--bytes must be at least 1");
         }
-        Selection::HoleFreeAtMost(usize::MAX)
+        budget_selection(a, usize::MAX)
+    } else if let Some(e) = a.error {
+        if !(e > 0.0 && e.is_finite()) {
+            bail!("--error must be a positive number, got {e}");
+        }
+        Selection::ErrorBound { tolerance: e }
     } else if a.all {
         Selection::All
     } else if let Some(m) = a.count {
@@ -211,7 +225,7 @@ fn fit_to_bytes(
     }
     let mut m = ((budget - empty) / per) as usize;
     for _ in 0..3 {
-        cfg.selection = asplat_core::Selection::HoleFreeAtMost(m);
+        cfg.selection = budget_selection(a, m);
         let s = fit_and_measure(cloud, cfg, bars, !a.no_error)?;
         let got = size(&s.out.splats)?;
         if got <= budget {
@@ -222,6 +236,14 @@ fn fit_to_bytes(
             .max(1);
     }
     bail!("--bytes {budget}: no hole-free set was found to fit")
+}
+
+/// The selection of `--bytes` at a budget of `m` splats (`--search`).
+fn budget_selection(a: &FitArgs, m: usize) -> Selection {
+    match a.search.as_str() {
+        "error" => Selection::ErrorBoundAtMost(m),
+        _ => Selection::HoleFreeAtMost(m),
+    }
 }
 
 /// Parses `--orient` (a `toward` point in file coordinates is moved into

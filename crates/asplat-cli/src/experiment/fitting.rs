@@ -84,7 +84,11 @@ pub fn summary_json(
     let (quality, count) = match cfg.selection {
         Selection::HoleFree { quality } => (json!(quality), Value::Null),
         Selection::Count(c) => (Value::Null, json!(c)),
-        Selection::All => (Value::Null, Value::Null),
+        Selection::All | Selection::ErrorBound { .. } => (Value::Null, Value::Null),
+        Selection::ErrorBoundAtMost(c) => match s.out.chosen_quality {
+            Some(_) => (Value::Null, Value::Null),
+            None => (Value::Null, json!(c)),
+        },
         Selection::HoleFreeAtMost(c) => match s.out.chosen_quality {
             Some(q) => (json!(q), Value::Null),
             // no hole-free set was that small: LOP placed the budget's count
@@ -103,7 +107,9 @@ pub fn summary_json(
         "percent": 100.0 * m as f64 / n as f64,
         "degree": cfg.degree,
         "k": cfg.k,
-        "selection": match cfg.selection { _ if lop => "lop", Selection::HoleFree{..} | Selection::HoleFreeAtMost(_) => "hole-free", Selection::Count(_) => "lop", Selection::All => "all" },
+        "selection": match cfg.selection { _ if lop => "lop", Selection::HoleFree{..} | Selection::HoleFreeAtMost(_) => "hole-free", Selection::Count(_) => "lop", Selection::All => "all", Selection::ErrorBound{..} | Selection::ErrorBoundAtMost(_) => "error-bound" },
+        "error_tolerance": match cfg.selection { Selection::ErrorBound { tolerance } => json!(tolerance), Selection::ErrorBoundAtMost(_) => json!(s.out.chosen_quality), _ => Value::Null },
+        "redundant_splats": s.out.pruned,
         "quality": quality,
         "count": count,
         "seed": cfg.seed,

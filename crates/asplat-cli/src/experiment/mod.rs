@@ -47,6 +47,8 @@ pub enum Pick {
     Lop(f64),
     /// LOP to exactly this many splats (the equal-count grid).
     Count(usize),
+    /// The error-bound selection at this tolerance (relative).
+    Error(f64),
 }
 
 impl Pick {
@@ -57,6 +59,7 @@ impl Pick {
             Pick::HoleFree(s) => format!("{d} s={s}"),
             Pick::Lop(p) => format!("{d} LOP {}%", (p * 100.0).round()),
             Pick::Count(m) => format!("{d} LOP {m}"),
+            Pick::Error(e) => format!("{d} E={}%", e * 100.0),
         }
     }
 
@@ -66,6 +69,7 @@ impl Pick {
             Pick::HoleFree(quality) => Selection::HoleFree { quality },
             Pick::Lop(share) => Selection::Count(((n as f64 * share).round() as usize).max(1)),
             Pick::Count(m) => Selection::Count(m.max(1)),
+            Pick::Error(tolerance) => Selection::ErrorBound { tolerance },
         }
     }
 

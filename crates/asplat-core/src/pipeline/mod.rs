@@ -45,6 +45,19 @@ pub enum Selection {
     /// searched in log space from the hole-free law n ∝ 1/s² (at most
     /// [`BUDGET_TRIALS`] selections over one neighbour and plane stage).
     HoleFreeAtMost(usize),
+    /// The fewest splats found whose two-sided error stays under
+    /// `tolerance` times the bounding-box diagonal (`fit --error`): each
+    /// splat grown as far as its patch stays within the tolerance of the
+    /// data, then the redundant ones removed (see
+    /// `stages::error_bound`).
+    ErrorBound {
+        /// ε relative to the diagonal.
+        tolerance: f64,
+    },
+    /// The error-bound selection with the smallest tolerance found whose
+    /// splats number at most M (`fit --bytes B --search error`): E searched
+    /// as s is for [`Selection::HoleFreeAtMost`].
+    ErrorBoundAtMost(usize),
 }
 
 /// Selections a [`Selection::HoleFreeAtMost`] search may run.
@@ -139,6 +152,17 @@ pub const ADAPT_RESIDUAL: f64 = 0.05;
 /// noise.
 pub const NOISE_RESIDUAL: f64 = 2.0;
 
+/// In the error-bound selection the adaptive support never halves below
+/// this many neighbours per coefficient of the polynomial (nor below
+/// k_normal): a quartic's 15 coefficients over 16 neighbours nearly
+/// interpolate them and swing past them, and a disc that fails its
+/// tolerance there falls back to the smallest one anyway. `--error 0.001`
+/// with the floor at k_normal alone: bunny 4,510 splats at 34.43 dB
+/// (worst of three views, compact file), horse 2,323 at 33.83; with this
+/// floor 2,679 at 35.53 and 1,753 at 34.28. The other selections keep
+/// k_normal: there the floor cost every shared model 0.2–3.4 dB at s = 1.
+pub const SUPPORT_PER_COEFF: usize = 3;
+
 /// Default neighbourhood size of the per-point normals (as PCL, CGAL and
 /// Open3D use for normal estimation).
 pub const DEFAULT_K_NORMAL: usize = 16;
@@ -187,7 +211,15 @@ impl FitConfig {
                 return bad(format!("quality {quality} (must be positive)"));
             }
         }
-        if self.selection == Selection::HoleFreeAtMost(0) {
+        if let Selection::ErrorBound { tolerance } = self.selection {
+            if !(tolerance > 0.0 && tolerance.is_finite()) {
+                return bad(format!("error tolerance {tolerance} (must be positive)"));
+            }
+        }
+        if matches!(
+            self.selection,
+            Selection::HoleFreeAtMost(0) | Selection::ErrorBoundAtMost(0)
+        ) {
             return Err(CoreError::InvalidParameter(
                 "a splat budget must allow at least 1 splat".into(),
             ));
@@ -242,8 +274,11 @@ pub struct FitOutput {
     pub guarded: usize,
     /// Discs shrunk because they stood past the data ([`OVERHANG_SPACINGS`]).
     pub trimmed: usize,
-    /// The quality factor s a [`Selection::HoleFreeAtMost`] search chose.
+    /// The quality factor s a [`Selection::HoleFreeAtMost`] search chose
+    /// (the tolerance E, relative, for [`Selection::ErrorBoundAtMost`]).
     pub chosen_quality: Option<f64>,
+    /// Splats the error-bound selection's global pass removed as redundant.
+    pub pruned: usize,
 }
 
 /// Per-point plane fits, compact: normal, offset of o along n, h.

@@ -21,6 +21,9 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 use std::time::Instant;
 
+mod error_bound;
+pub use error_bound::LADDER;
+
 /// One fit in progress.
 pub struct Fit<'a> {
     cfg: &'a FitConfig,
@@ -48,6 +51,8 @@ pub struct Fit<'a> {
     /// the splats fitted so far, by point, while a budget search runs
     /// several selections over the same points (none otherwise)
     memo: Option<Mutex<Memo>>,
+    /// the same for the error-bound selection's ladder steps
+    step_memo: Option<Mutex<error_bound::StepMemo>>,
 }
 
 /// The splats fitted at (point, support) during a budget search.
@@ -121,6 +126,7 @@ impl<'a> Fit<'a> {
             times,
             cloud,
             memo: None,
+            step_memo: None,
         }
     }
 
@@ -313,13 +319,13 @@ impl<'a> Fit<'a> {
         let cfg = self.cfg;
         let pos = &self.cloud.positions;
         let p = pos[i].as_dvec3();
-        let k_wide = k_wide.clamp(self.k_fit, self.cloud.len() - 1);
+        let k_wide = k_wide.clamp(self.min_support().min(self.k_fit), self.cloud.len() - 1);
         let wide = (k_wide as f64 / self.k_fit as f64).sqrt();
         let mut k_try = k_wide;
         let (frame, h, poly) = loop {
             self.splat_neighbors(i, k_try, nb, buf);
             let (frame, h) = self.splat_plane(i, k_try, buf)?;
-            let smaller = (k_try / 2).max(cfg.k_normal.min(k_wide));
+            let smaller = (k_try / 2).max(self.min_support().min(k_wide));
             // the residual decides the support below and the hole-free
             // discard tolerance; --all at the smallest support needs neither
             let need_rms =
@@ -347,6 +353,19 @@ impl<'a> Fit<'a> {
             color,
             guarded: guard < 1.0,
         })
+    }
+
+    /// The smallest support the adaptive halving goes down to: k_normal,
+    /// and for the error-bound selection at least
+    /// [`super::SUPPORT_PER_COEFF`] neighbours per coefficient.
+    fn min_support(&self) -> usize {
+        match self.cfg.selection {
+            Selection::ErrorBound { .. } | Selection::ErrorBoundAtMost(_) => {
+                let c = crate::poly::num_coeffs(self.cfg.degree);
+                self.cfg.k_normal.max(super::SUPPORT_PER_COEFF * c)
+            }
+            _ => self.cfg.k_normal,
+        }
     }
 
     /// [`Fit::splat_at`], remembered while a budget search runs (the fit
@@ -450,11 +469,41 @@ impl<'a> Fit<'a> {
     pub fn select(mut self, progress: &dyn Progress) -> Result<FitOutput, CoreError> {
         let t2 = Instant::now();
         let mut chosen_quality = None;
+        let mut pruned = 0;
         let (splats, lowered, guarded, lop, (clamped, trimmed)) = match self.cfg.selection {
             Selection::HoleFree { quality } => {
                 let (mut s, l, g) = self.select_hole_free(quality, progress);
-                let ct = self.clamp_and_repair(&mut s, Some(quality));
+                let repair = |cov| self.select_hole_free_over(quality, cov).0;
+                let ct = self.clamp_and_repair(&mut s, Some(&repair));
                 (s, l, g, None, ct)
+            }
+            Selection::ErrorBoundAtMost(m) => {
+                progress.start("select", 0);
+                self.memo = Some(Mutex::new(HashMap::new()));
+                self.step_memo = Some(Mutex::new(HashMap::new()));
+                match self.select_error_bound_at_most(m) {
+                    Some((e, run, ct)) => {
+                        chosen_quality = Some(e);
+                        pruned = run.pruned;
+                        (run.splats, run.lowered, run.guarded, None, ct)
+                    }
+                    None => {
+                        let (s, l, lop, ct) = self.select_count_clamped(m, progress);
+                        (s, l, 0, Some(lop), ct)
+                    }
+                }
+            }
+            Selection::ErrorBound { tolerance } => {
+                progress.start("select", 0);
+                let (lo, hi) = self.cloud.bbox();
+                let tol = tolerance * (hi - lo).length() as f64;
+                let n = self.cloud.len();
+                let run = self.select_error_bound(tol, vec![false; n]);
+                pruned = run.pruned;
+                let mut s = run.splats;
+                let repair = |cov| self.select_error_bound(tol, cov).splats;
+                let ct = self.clamp_and_repair(&mut s, Some(&repair));
+                (s, run.lowered, run.guarded, None, ct)
             }
             Selection::HoleFreeAtMost(m) => {
                 progress.start("select", 0);
@@ -512,85 +561,71 @@ impl<'a> Fit<'a> {
             guarded,
             trimmed,
             chosen_quality,
+            pruned,
         })
     }
 
     /// [`Selection::HoleFreeAtMost`]: the hole-free selection (clamped,
     /// trimmed and repaired) with the smallest s found whose count is at
-    /// most `m`. Each trial predicts s from the bracket so far by the law
-    /// n ∝ s^−2 fitted in log space; the search stops once a feasible set
-    /// holds 97 % of the budget. Returns s, the splats, the degree-lowered
-    /// and guarded counts, and the clamp and trim counts; None when no
-    /// trial fits.
+    /// most `m` ([`search_budget`], n ∝ s^−2; the first s from the
+    /// hole-free law n ≈ 0.05 N / s², the paper's 5–7 % of the points at
+    /// s = 1, §4). Returns s, the splats, the degree-lowered and guarded
+    /// counts, and the clamp and trim counts; None when no trial fits.
     #[allow(clippy::type_complexity)]
     fn select_hole_free_at_most(
         &self,
         m: usize,
     ) -> Option<(f64, Vec<Splat>, usize, usize, (usize, usize))> {
-        let trial = |q: f64| {
-            let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
-            let ct = self.clamp_and_repair(&mut s, Some(q));
-            (q, s, l, g, ct)
-        };
-        // (s, count) of the nearest feasible and infeasible trials
-        let (mut lo, mut hi): (Option<(f64, usize)>, Option<(f64, usize)>) = (None, None);
-        let mut best: Option<(f64, Vec<Splat>, usize, usize, (usize, usize))> = None;
-        // the first guess from the hole-free law n ≈ 0.05 N / s² (the
-        // paper's 5–7 % of the points at s = 1, §4); the search corrects it
-        let mut q = (0.05 * self.cloud.len() as f64 / m as f64)
+        let first = (0.05 * self.cloud.len() as f64 / m as f64)
             .sqrt()
             .clamp(0.05, 20.0);
-        for _ in 0..super::BUDGET_TRIALS {
-            let t = trial(q);
-            let n = t.1.len();
-            if n <= m {
-                if best.as_ref().is_none_or(|b| n > b.1.len()) {
-                    best = Some(t);
-                }
-                if lo.is_none_or(|(lq, _)| q < lq) {
-                    lo = Some((q, n));
-                }
-                if n as f64 >= 0.97 * m as f64 {
-                    break;
-                }
-            } else if hi.is_none_or(|(hq, _)| q > hq) {
-                hi = Some((q, n));
-            }
-            // n ∝ s^−e: e from the bracket when both ends are known, else 2
-            let next =
-                |(q0, n0): (f64, usize), target: f64| q0 * (n0.max(1) as f64 / target).sqrt();
-            let target = 0.985 * m as f64;
-            q = match (lo, hi) {
-                (Some((q0, n0)), Some((q1, n1))) if n1 > n0 => {
-                    let e = (n1 as f64 / n0.max(1) as f64).ln() / (q0 / q1).ln();
-                    let guess = q0 * (n0.max(1) as f64 / target).powf(1.0 / e.max(0.5));
-                    // stay strictly inside the bracket
-                    guess.clamp(q1 + 0.1 * (q0 - q1), q0 - 0.1 * (q0 - q1))
-                }
-                (Some(l), None) => next(l, target),
-                (None, Some(h)) => next(h, target).max(h.0 * 1.05),
-                (Some(l), Some(_)) => next(l, target),
-                (None, None) => unreachable!("a trial was made"),
-            };
-            if !(q.is_finite() && q > 0.0) {
-                break;
-            }
-        }
-        best
+        let (q, (s, l, g, ct)) = search_budget(m, first, 2.0, |q| {
+            let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
+            let repair = |cov| self.select_hole_free_over(q, cov).0;
+            let ct = self.clamp_and_repair(&mut s, Some(&repair));
+            (s.len(), (s, l, g, ct))
+        })?;
+        Some((q, s, l, g, ct))
+    }
+
+    /// [`Selection::ErrorBoundAtMost`]: the error-bound selection with the
+    /// smallest tolerance found whose count is at most `m`
+    /// ([`search_budget`], n ∝ E^−0.8, measured on the shared models
+    /// between E = 0.05 % and 0.2 %; the first E at 0.1 %). The ladder
+    /// steps' errors are remembered across the trials. Returns E
+    /// (relative), the run and the clamp and trim counts.
+    fn select_error_bound_at_most(
+        &self,
+        m: usize,
+    ) -> Option<(f64, error_bound::ErrorBoundRun, (usize, usize))> {
+        let (lo, hi) = self.cloud.bbox();
+        let diag = (hi - lo).length() as f64;
+        let (e, (run, ct)) = search_budget(m, 1e-3, 0.8, |e| {
+            let tol = e * diag;
+            let mut run = self.select_error_bound(tol, vec![false; self.cloud.len()]);
+            let repair = |cov| self.select_error_bound(tol, cov).splats;
+            let ct = self.clamp_and_repair(&mut run.splats, Some(&repair));
+            (run.splats.len(), (run, ct))
+        })?;
+        Some((e, run, ct))
     }
 
     /// The radius clamp ([`super::RADIUS_CLAMP`]), then, for the hole-free
-    /// selection, a repair: the points the shrunk discs no longer cover are
-    /// selected again and the new splats clamped, up to three rounds. The
-    /// coverage is checked only after a clamp that shrank something (the
-    /// selection is hole free by construction otherwise); `quality` is the
-    /// hole-free selection's s (None for LOP: no repair). `--all` (R = h at
-    /// every point) has no selection to guard. Returns the discs clamped
-    /// and trimmed.
-    fn clamp_and_repair(&self, splats: &mut Vec<Splat>, quality: Option<f64>) -> (usize, usize) {
+    /// and error-bound selections, a repair: the points the shrunk discs no
+    /// longer cover are selected again (`repair` runs the selection over
+    /// the points not yet covered) and the new splats clamped, up to three
+    /// rounds. The coverage is checked only after a clamp that shrank
+    /// something (the selection is hole free by construction otherwise);
+    /// LOP has no repair. `--all` (R = h at every point) has no selection
+    /// to guard. Returns the discs clamped and trimmed.
+    fn clamp_and_repair(
+        &self,
+        splats: &mut Vec<Splat>,
+        repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
+    ) -> (usize, usize) {
         let trimmed = self.trim_overhang(splats);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
-        let (Some(quality), mut last) = (quality, clamped + trimmed) else {
+        let (Some(repair), mut last) = (repair, clamped + trimmed) else {
             return (clamped, trimmed);
         };
         for _round in 0..3 {
@@ -609,7 +644,7 @@ impl<'a> Fit<'a> {
             if cov.iter().all(|c| *c) {
                 break;
             }
-            let (more, _, _) = self.select_hole_free_over(quality, cov);
+            let more = repair(cov);
             // the repair's discs are sized to fill the holes: clamped, not
             // trimmed again (a trimmed repair could reopen its own hole;
             // trimming them or halving their s was measured and gained
@@ -817,4 +852,59 @@ struct LopRun {
     seconds: f64,
     iterations: usize,
     points: Vec<glam::Vec3>,
+}
+
+/// The budget search of [`Selection::HoleFreeAtMost`] and
+/// [`Selection::ErrorBoundAtMost`]: the smallest parameter x found (s or
+/// E, where a larger x gives fewer splats) whose `trial` gives at most `m`
+/// splats. Each trial predicts x from the bracket so far by the law
+/// n ∝ x^−e fitted in log space (e = `law` until both ends are known);
+/// the search stops once a feasible set holds 97 % of the budget, after
+/// at most [`super::BUDGET_TRIALS`] trials. None when no trial fits.
+fn search_budget<T>(
+    m: usize,
+    first: f64,
+    law: f64,
+    trial: impl Fn(f64) -> (usize, T),
+) -> Option<(f64, T)> {
+    // (x, count) of the nearest feasible and infeasible trials
+    type Trial = Option<(f64, usize)>;
+    let (mut lo, mut hi): (Trial, Trial) = (None, None);
+    let mut best: Option<(f64, usize, T)> = None;
+    let mut q = first;
+    for _ in 0..super::BUDGET_TRIALS {
+        let (n, t) = trial(q);
+        if n <= m {
+            if lo.is_none_or(|(lq, _)| q < lq) {
+                lo = Some((q, n));
+            }
+            if best.as_ref().is_none_or(|b| n > b.1) {
+                best = Some((q, n, t));
+            }
+            if n as f64 >= 0.97 * m as f64 {
+                break;
+            }
+        } else if hi.is_none_or(|(hq, _)| q > hq) {
+            hi = Some((q, n));
+        }
+        let next =
+            |(q0, n0): (f64, usize), target: f64| q0 * (n0.max(1) as f64 / target).powf(1.0 / law);
+        let target = 0.985 * m as f64;
+        q = match (lo, hi) {
+            (Some((q0, n0)), Some((q1, n1))) if n1 > n0 => {
+                let e = (n1 as f64 / n0.max(1) as f64).ln() / (q0 / q1).ln();
+                let guess = q0 * (n0.max(1) as f64 / target).powf(1.0 / e.max(0.25 * law));
+                // stay strictly inside the bracket
+                guess.clamp(q1 + 0.1 * (q0 - q1), q0 - 0.1 * (q0 - q1))
+            }
+            (Some(l), None) => next(l, target),
+            (None, Some(h)) => next(h, target).max(h.0 * 1.05),
+            (Some(l), Some(_)) => next(l, target),
+            (None, None) => unreachable!("a trial was made"),
+        };
+        if !(q.is_finite() && q > 0.0) {
+            break;
+        }
+    }
+    best.map(|(q, _, t)| (q, t))
 }

@@ -93,15 +93,33 @@ pub fn select_hole_free_from(
     normals: &[Vec3],
     index: &NeighborIndex,
     cfg: &HoleFreeConfig,
-    mut covered: Vec<bool>,
+    covered: Vec<bool>,
     mut splat_of: impl FnMut(usize) -> Option<(Frame, f64, PolyFit)>,
+) -> Vec<Selected> {
+    select_grown_from(positions, normals, index, cfg.seed, covered, |i| {
+        splat_of(i).map(|(f, h, p)| (f, h, p, cfg.quality * h))
+    })
+}
+
+/// The greedy loop of [`select_hole_free_from`] with each splat's radius
+/// R chosen by `splat_of` (frame, h, polynomial, R): the hole-free rule
+/// R = s·h, or a radius grown as far as the patch stays within a
+/// tolerance (the error-bound selection). Each splat discards the points
+/// it [`Represents`].
+pub fn select_grown_from(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    index: &NeighborIndex,
+    seed: u64,
+    mut covered: Vec<bool>,
+    mut splat_of: impl FnMut(usize) -> Option<(Frame, f64, PolyFit, f64)>,
 ) -> Vec<Selected> {
     let n = positions.len();
     // random order within runs of 4096 consecutive points, runs in order:
     // the pipeline's points are in spatial (Morton) order, so this is
     // random locally while the sweep stays cache-friendly on big clouds
     let mut order: Vec<u32> = (0..n as u32).collect();
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(cfg.seed);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
     for run in order.chunks_mut(4096) {
         run.shuffle(&mut rng);
     }
@@ -112,35 +130,17 @@ pub fn select_hole_free_from(
         if covered[i] {
             continue;
         }
-        let Some((frame, h, fit)) = splat_of(i) else {
+        let Some((frame, h, fit, r)) = splat_of(i) else {
             continue;
         };
-        let r = cfg.quality * h;
-        let r_in = r * (1.0 - 1e-5);
-        let tau = (3.0 * fit.rms).max(r / 4.0);
-        let bound = poly::abs_bound(fit.degree, &fit.coeffs, r);
-        let rq = (r * r + (bound + tau) * (bound + tau)).sqrt().min(2.0 * r);
+        let rep = Represents::new(frame, fit, r);
         covered[i] = true;
-        index.within_into(positions[i], rq as f32, &mut cand);
+        index.within_into(positions[i], rep.reach as f32, &mut cand);
         for nb in &cand {
             let j = nb.index as usize;
-            if covered[j] {
-                continue;
+            if !covered[j] && rep.test(positions[j], normals[j]).is_some() {
+                covered[j] = true;
             }
-            let l = frame.to_local(positions[j].as_dvec3());
-            if l.x * l.x + l.y * l.y > r_in * r_in || l.z.abs() > r_in {
-                continue;
-            }
-            if patch_distance(fit.degree, &fit.coeffs, l) > tau {
-                continue;
-            }
-            let (_, gu, gv) = poly::eval_grad(fit.degree, &fit.coeffs, l.x, l.y);
-            let np = (frame.n - frame.u * gu - frame.v * gv).normalize();
-            let nj: DVec3 = normals[j].as_dvec3();
-            if nj.length_squared() > 0.0 && np.dot(nj) < 0.5 * nj.length() {
-                continue;
-            }
-            covered[j] = true;
         }
         out.push(Selected {
             index: i,
@@ -151,4 +151,54 @@ pub fn select_hole_free_from(
         });
     }
     out
+}
+
+/// The discard test of one splat (the module doc's three conditions).
+#[derive(Debug, Clone, Copy)]
+pub struct Represents {
+    frame: Frame,
+    fit: PolyFit,
+    /// R with the f32 margin
+    r_in: f64,
+    /// τ: the patch distance tolerated
+    tau: f64,
+    /// every point the splat represents lies within this of its origin
+    pub reach: f64,
+}
+
+impl Represents {
+    /// The test of the splat (frame, polynomial) with disc radius `r`.
+    pub fn new(frame: Frame, fit: PolyFit, r: f64) -> Self {
+        let tau = (3.0 * fit.rms).max(r / 4.0);
+        let bound = poly::abs_bound(fit.degree, &fit.coeffs, r);
+        let reach = (r * r + (bound + tau) * (bound + tau)).sqrt().min(2.0 * r);
+        Self {
+            frame,
+            fit,
+            r_in: r * (1.0 - 1e-5),
+            tau,
+            reach,
+        }
+    }
+
+    /// The patch distance of the point at `p` with oriented normal `n`
+    /// (zero: unknown) if the splat represents it, else None.
+    pub fn test(&self, p: Vec3, n: Vec3) -> Option<f64> {
+        let (frame, fit, r_in) = (&self.frame, &self.fit, self.r_in);
+        let l = frame.to_local(p.as_dvec3());
+        if l.x * l.x + l.y * l.y > r_in * r_in || l.z.abs() > r_in {
+            return None;
+        }
+        let d = patch_distance(fit.degree, &fit.coeffs, l);
+        if d > self.tau {
+            return None;
+        }
+        let (_, gu, gv) = poly::eval_grad(fit.degree, &fit.coeffs, l.x, l.y);
+        let np = (frame.n - frame.u * gu - frame.v * gv).normalize();
+        let nj: DVec3 = n.as_dvec3();
+        if nj.length_squared() > 0.0 && np.dot(nj) < 0.5 * nj.length() {
+            return None;
+        }
+        Some(d)
+    }
 }

@@ -118,6 +118,7 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
         Pick::HoleFree(s) => ("holefree", s),
         Pick::Lop(p) => ("lop", p * 100.0),
         Pick::Count(m) => ("count", m as f64),
+        Pick::Error(e) => ("error", e),
     };
     let row = RepRow {
         label: pick.label(degree),
@@ -216,6 +217,9 @@ pub fn model(
         for &d in &plan.lop_degrees {
             picks.push((d, Pick::Lop(p)));
         }
+    }
+    for &e in &plan.error_tolerances {
+        picks.push((asplat_core::pipeline::DEFAULT_DEGREE, Pick::Error(e)));
     }
     for (d, p) in picks {
         bar.set_message(format!("{name} {}", p.label(d)));

@@ -63,6 +63,8 @@ pub struct Plan {
     pub lop_shares: Vec<f64>,
     /// LOP degrees.
     pub lop_degrees: Vec<usize>,
+    /// Error-bound tolerances (relative to the diagonal), quartics.
+    pub error_tolerances: Vec<f64>,
     /// Timed frames per view.
     pub frames: usize,
     /// Square sizes for the frame time against resolution.
@@ -77,6 +79,7 @@ impl Plan {
                 degrees: vec![1, 2, 3],
                 lop_shares: vec![0.05],
                 lop_degrees: vec![2],
+                error_tolerances: vec![0.002],
                 frames: 2,
                 resolutions: vec![256, 512],
             }
@@ -86,6 +89,7 @@ impl Plan {
                 degrees: vec![1, 2, 3, 4],
                 lop_shares: vec![0.05, 0.10],
                 lop_degrees: vec![2, 3],
+                error_tolerances: vec![0.0005, 0.001, 0.002, 0.004],
                 frames: 5,
                 resolutions: vec![256, 512, 1024],
             }
@@ -97,6 +101,7 @@ impl Plan {
         serde_json::json!({
             "qualities": self.qualities, "degrees": self.degrees,
             "lop_shares": self.lop_shares, "lop_degrees": self.lop_degrees,
+            "error_tolerances": self.error_tolerances,
             "frames": self.frames, "resolutions": self.resolutions,
             "views": crate::experiment::VIEWS, "size": crate::experiment::SIZE,
         })
@@ -104,7 +109,9 @@ impl Plan {
 
     /// Representations per model (for the progress bar).
     fn count(&self) -> usize {
-        self.qualities.len() * self.degrees.len() + self.lop_shares.len() * self.lop_degrees.len()
+        self.qualities.len() * self.degrees.len()
+            + self.lop_shares.len() * self.lop_degrees.len()
+            + self.error_tolerances.len()
     }
 }
 

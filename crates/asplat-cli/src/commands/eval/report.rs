@@ -58,12 +58,14 @@ fn intro(s: &mut String, results: &Results) {
     let _ = writeln!(s, "# asplat evaluation report\n");
     let _ = writeln!(
         s,
-        "Made by `asplat eval`. Each model is fitted hole-free at s ∈ {} for degrees {} and by LOP at {} % for degrees {}; \
+        "Made by `asplat eval`. Each model is fitted hole-free at s ∈ {} for degrees {}, by LOP at {} % for degrees {} and as quartics by the error-bound selection at E ∈ {{{}}} %; \
          each representation is rendered on the CPU ({} threads) at {}² from {} views and compared with a reference picture \
          (the mesh where the model has faces, else one flat splat per input point, k = 16, radius h). \
          Errors are relative to the bounding-box diagonal. GPU: {}.\n",
         plan["qualities"], plan["degrees"], plan["lop_shares"].as_array().map_or(String::new(), |v| v.iter().map(|x| format!("{:.0}", f(x) * 100.0)).collect::<Vec<_>>().join(", ")),
-        plan["lop_degrees"], results.threads, plan["size"], plan["views"].as_array().map_or(0, |v| v.len()),
+        plan["lop_degrees"],
+        plan["error_tolerances"].as_array().map_or(String::new(), |v| v.iter().map(|x| format!("{}", f(x) * 100.0)).collect::<Vec<_>>().join(", ")),
+        results.threads, plan["size"], plan["views"].as_array().map_or(0, |v| v.len()),
         results.gpu_adapter.as_deref().unwrap_or("none used (no hardware adapter)"),
     );
 }

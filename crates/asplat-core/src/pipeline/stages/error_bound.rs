@@ -1,0 +1,212 @@
+//! The error-bound selection (issue 11, `fit --error E`): the fewest
+//! splats keeping the two-sided error under a tolerance ε.
+//!
+//! The greedy loop is the hole-free one ([`select_grown_from`]), but each
+//! splat's radius is grown rather than fixed at s·h: from s = 1 it climbs
+//! the ladder [`LADDER`] (each step with the support that the wide-disc
+//! rule gives that s, [`Fit::splat_at`], also below s = 1: a smaller disc
+//! gets a more local fit) as long as the patch **stays
+//! within ε of the data on both sides**:
+//! 1. data → patch: every input point the disc represents lies within ε
+//!    of the patch;
+//! 2. patch → data: the patch, sampled inside its stored disc, lies within
+//!    ε of the nearest input point's tangent plane, and no farther from
+//!    that point along the plane than [`super::super::OVERHANG_SPACINGS`]
+//!    local spacings: nothing stands past the data.
+//!
+//! Where s = 1 already fails, the splat steps down the ladder until it
+//! passes (or takes the smallest s). Then the global pass
+//! ([`prune_redundant`], Wu & Kobbelt 2004) removes every splat whose
+//! points others represent too. The discard test is the hole-free one, so
+//! the set stays hole free with respect to the points.
+use super::{make_splat, Fit, SplatFit};
+use crate::neighbors::Neighbor;
+use crate::select::{prune_redundant, select_grown_from, Represents};
+use crate::splat::Splat;
+use glam::DVec3;
+use std::collections::HashMap;
+
+/// The quality factors a splat's radius may take (R = s·h), a geometric
+/// ladder of ratio √2 around s = 1.
+pub const LADDER: [f64; 7] = [0.35, 0.5, 0.71, 1.0, 1.41, 2.0, 2.83];
+
+/// Where on [`LADDER`] the growth starts (s = 1).
+const START: usize = 3;
+
+/// Rings and spokes of the patch samples of the surface-side test.
+const RINGS: usize = 6;
+const SPOKES: usize = 32;
+
+/// The grown splats' errors by (point, ladder step), while a budget
+/// search runs several error-bound selections over the same points: the
+/// fit, its disc radius R and its two-sided error (infinite where a disc
+/// stands past the data).
+pub(in crate::pipeline) type StepMemo = HashMap<(usize, usize), Option<(SplatFit, f64, f64)>>;
+
+/// What the error-bound selection made.
+pub(in crate::pipeline) struct ErrorBoundRun {
+    /// The splats (radius R plus the local spacing, as the hole-free ones).
+    pub splats: Vec<Splat>,
+    /// Splats whose degree fell below the one asked for.
+    pub lowered: usize,
+    /// Splats whose radius the radius guard reduced.
+    pub guarded: usize,
+    /// Splats the global pass removed.
+    pub pruned: usize,
+}
+
+impl Fit<'_> {
+    /// The error-bound selection over the points not yet `covered`, with
+    /// tolerance `tol` (model units).
+    pub(in crate::pipeline) fn select_error_bound(
+        &self,
+        tol: f64,
+        covered: Vec<bool>,
+    ) -> ErrorBoundRun {
+        let (mut nb, mut buf, mut near) = (Vec::new(), Vec::new(), Vec::new());
+        let pos = &self.cloud.positions;
+        let normals = &self.frames.normals;
+        let mut fits: Vec<(usize, SplatFit)> = Vec::new();
+        let chosen = select_grown_from(pos, normals, &self.index, self.cfg.seed, covered, |i| {
+            let (f, r) = self.grown_splat(i, tol, &mut nb, &mut buf, &mut near)?;
+            fits.push((i, f));
+            Some((f.frame, f.h, f.poly, r))
+        });
+        let (chosen, pruned) = prune_redundant(pos, normals, &self.index, chosen);
+        let fit_of: std::collections::HashMap<usize, SplatFit> = fits.into_iter().collect();
+        let mut out = ErrorBoundRun {
+            splats: Vec::with_capacity(chosen.len()),
+            lowered: 0,
+            guarded: 0,
+            pruned,
+        };
+        for s in &chosen {
+            let f = &fit_of[&s.index];
+            out.lowered += (s.poly.degree < self.cfg.degree) as usize;
+            out.guarded += f.guarded as usize;
+            let r = s.radius + self.local_spacing(s.index);
+            out.splats
+                .push(make_splat(&s.frame, s.h, r, &s.poly, f.color));
+        }
+        out
+    }
+
+    /// The splat at point i grown along [`LADDER`] while it stays within
+    /// `tol` of the data (the module doc); its fit and disc radius R.
+    fn grown_splat(
+        &self,
+        i: usize,
+        tol: f64,
+        nb: &mut Vec<Neighbor>,
+        buf: &mut Vec<DVec3>,
+        near: &mut Vec<Neighbor>,
+    ) -> Option<(SplatFit, f64)> {
+        let mut at = |step: usize| self.step_error(i, step, nb, buf, near);
+        let (f, r, e) = at(START)?;
+        let mut best = (f, r);
+        if e <= tol {
+            for step in START + 1..LADDER.len() {
+                match at(step) {
+                    Some((f, r, e)) if e <= tol => best = (f, r),
+                    _ => break,
+                }
+            }
+        } else {
+            for step in (0..START).rev() {
+                let Some((f, r, e)) = at(step) else { break };
+                best = (f, r);
+                if e <= tol {
+                    break;
+                }
+            }
+        }
+        Some(best)
+    }
+
+    /// The splat at point i at ladder step `step`: its fit, disc radius R
+    /// and [`Fit::two_sided_error`]; remembered while a budget search runs.
+    fn step_error(
+        &self,
+        i: usize,
+        step: usize,
+        nb: &mut Vec<Neighbor>,
+        buf: &mut Vec<DVec3>,
+        near: &mut Vec<Neighbor>,
+    ) -> Option<(SplatFit, f64, f64)> {
+        let mut run = || {
+            let q = LADDER[step];
+            let f = self.splat_at(i, self.support_at(q), nb, buf)?;
+            let r = q * f.h;
+            Some((f, r, self.two_sided_error(i, &f, r, near)))
+        };
+        let Some(memo) = &self.step_memo else {
+            return run();
+        };
+        if let Some(v) = memo.lock().expect("no panics while held").get(&(i, step)) {
+            return *v;
+        }
+        let v = run();
+        memo.lock()
+            .expect("no panics while held")
+            .insert((i, step), v);
+        v
+    }
+
+    /// The support of a splat grown to quality s: the wide-disc rule
+    /// k·(s/FREE_REACH)² on both sides of FREE_REACH (a small disc gets a
+    /// local fit, so it can follow detail a k-neighbour patch smooths),
+    /// down to [`Fit::min_support`].
+    fn support_at(&self, quality: f64) -> usize {
+        let f = (quality / super::FREE_REACH).powi(2);
+        ((self.k_fit as f64 * f).round() as usize).max(self.min_support())
+    }
+
+    /// The two-sided error of the splat (fit `f`, disc radius `r`) at
+    /// point i (the module doc's two tests): the largest patch distance of
+    /// an input point it represents, and of a patch sample inside its
+    /// stored disc to the nearest input point's tangent plane; infinite
+    /// where a sample lies farther from that point along the plane than
+    /// the overhang bound (the disc stands past the data).
+    fn two_sided_error(&self, i: usize, f: &SplatFit, r: f64, near: &mut Vec<Neighbor>) -> f64 {
+        let pos = &self.cloud.positions;
+        let normals = &self.frames.normals;
+        let rep = Represents::new(f.frame, f.poly, r);
+        self.index.within_into(pos[i], rep.reach as f32, near);
+        let mut err = near
+            .iter()
+            .filter_map(|x| {
+                let j = x.index as usize;
+                rep.test(pos[j], normals[j])
+            })
+            .fold(0.0, f64::max);
+        let rs = r + self.local_spacing(i);
+        let s = make_splat(&f.frame, f.h, rs, &f.poly, [0; 3]);
+        let m = self.cfg.degree;
+        let mult = super::super::OVERHANG_SPACINGS;
+        // the rim first: where a disc fails, it is there
+        for k in (0..=RINGS).rev() {
+            let rr = rs * k as f64 / RINGS as f64;
+            let spokes = if k == 0 { 1 } else { SPOKES };
+            for a in 0..spokes {
+                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / SPOKES as f64;
+                let q = s.surface_point(m, rr * t.cos(), rr * t.sin());
+                self.index.knn_into(q.as_vec3(), 1, near);
+                let Some(x) = near.first() else { continue };
+                let j = x.index as usize;
+                let d = q - pos[j].as_dvec3();
+                let n = normals[j].as_dvec3();
+                let along = if n.length_squared() > 0.0 {
+                    d.dot(n).abs()
+                } else {
+                    d.length()
+                };
+                let lateral = (d.length_squared() - along * along).max(0.0).sqrt();
+                if lateral > mult * self.local_spacing(j) {
+                    return f64::INFINITY;
+                }
+                err = err.max(along);
+            }
+        }
+        err
+    }
+}

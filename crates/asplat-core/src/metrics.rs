@@ -308,9 +308,8 @@ pub fn surface_error(
         let index = NeighborIndex::new(points);
         samples
             .par_iter()
-            .map_init(Vec::<Neighbor>::new, |buf, q| {
-                index.knn_into(q.as_vec3(), 1, buf);
-                buf.first().map_or(0.0, |nb| {
+            .map(|q| {
+                index.nearest(q.as_vec3()).map_or(0.0, |nb| {
                     (points[nb.index as usize].as_dvec3() - *q).length()
                 })
             })

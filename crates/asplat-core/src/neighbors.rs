@@ -68,6 +68,17 @@ impl NeighborIndex {
         }));
     }
 
+    /// The nearest point to `q` (kiddo's `nearest_one`: several times
+    /// faster than a one-point [`NeighborIndex::knn_into`]).
+    pub fn nearest(&self, q: Vec3) -> Option<Neighbor> {
+        let tree = self.tree.as_ref()?;
+        let n = tree.nearest_one::<SquaredEuclidean>(&q.to_array());
+        Some(Neighbor {
+            index: n.item,
+            dist2: n.distance,
+        })
+    }
+
     /// All points within distance `r` of `q`, in no particular order.
     pub fn within_into(&self, q: Vec3, r: f32, out: &mut Vec<Neighbor>) {
         out.clear();

@@ -417,10 +417,10 @@ fn wide_quartic_discs_stay_on_the_surface() {
 
 /// The error-bound selection (`fit --error E`) keeps both sides of the
 /// error under E on a clean surface: every patch sample lies within E of
-/// the true blob (10 % slack: the fit checks its patches at 6 rings of 32
-/// samples against the nearest point's tangent plane, and a wide quartic
-/// can rise a little between those samples; without the check's dense
-/// rim, 12 spokes, a rim stood 1.8 E off), every input point lies within
+/// the true blob (10 % slack: the fit checks its patches at 6 rings of
+/// samples, 32 on the outer two, against the nearest point's tangent
+/// plane, and a wide quartic can rise a little between those samples;
+/// with 12 spokes at the rim, a rim stood 1.8 E off), every input point lies within
 /// E of its patch and is covered, and a looser E needs fewer splats.
 #[test]
 fn error_bound_splats_stay_within_the_tolerance() {

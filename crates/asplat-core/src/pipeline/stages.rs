@@ -670,7 +670,7 @@ impl<'a> Fit<'a> {
         let slack = 3.0 * self.noise;
         splats
             .par_iter_mut()
-            .map_init(Vec::new, |buf, s| {
+            .map(|s| {
                 let r = s.radius as f64;
                 // a quarter of the radius at least: sampling that is sparser
                 // across scan lines than along them (aerial LiDAR) leaves
@@ -683,8 +683,9 @@ impl<'a> Fit<'a> {
                         let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64)
                             / SPOKES as f64;
                         let p = s.surface_point(m, rr * t.cos(), rr * t.sin()).as_vec3();
-                        self.index.knn_into(p, 1, buf);
-                        let Some(nb) = buf.first() else { continue };
+                        let Some(nb) = self.index.nearest(p) else {
+                            continue;
+                        };
                         let tol =
                             (mult * self.local_spacing(nb.index as usize)).max(floor_tol) + slack;
                         if (nb.dist2 as f64).sqrt() > tol {

@@ -33,15 +33,18 @@ pub const LADDER: [f64; 7] = [0.35, 0.5, 0.71, 1.0, 1.41, 2.0, 2.83];
 /// Where on [`LADDER`] the growth starts (s = 1).
 const START: usize = 3;
 
-/// Rings and spokes of the patch samples of the surface-side test.
+/// Rings and spokes of the patch samples of the surface-side test (the
+/// two outer rings; the inner ones take half the spokes). A wide quartic
+/// can rise between spokes at its rim: with 12 spokes on 4 rings a rim on
+/// the blob stood 1.8 E off the surface.
 const RINGS: usize = 6;
 const SPOKES: usize = 32;
 
-/// The grown splats' errors by (point, ladder step), while a budget
-/// search runs several error-bound selections over the same points: the
-/// fit, its disc radius R and its two-sided error (infinite where a disc
-/// stands past the data).
-pub(in crate::pipeline) type StepMemo = HashMap<(usize, usize), Option<(SplatFit, f64, f64)>>;
+/// The grown splats' two-sided errors by (point, ladder step), while a
+/// budget search runs several error-bound selections over the same
+/// points: the error, and whether it is exact (else a lower bound: the
+/// measure stops once it passes the tolerance of its run).
+pub(in crate::pipeline) type StepMemo = HashMap<(usize, usize), (f64, bool)>;
 
 /// What the error-bound selection made.
 pub(in crate::pipeline) struct ErrorBoundRun {
@@ -101,7 +104,7 @@ impl Fit<'_> {
         buf: &mut Vec<DVec3>,
         near: &mut Vec<Neighbor>,
     ) -> Option<(SplatFit, f64)> {
-        let mut at = |step: usize| self.step_error(i, step, nb, buf, near);
+        let mut at = |step: usize| self.step_error(i, step, tol, nb, buf, near);
         let (f, r, e) = at(START)?;
         let mut best = (f, r);
         if e <= tol {
@@ -124,32 +127,38 @@ impl Fit<'_> {
     }
 
     /// The splat at point i at ladder step `step`: its fit, disc radius R
-    /// and [`Fit::two_sided_error`]; remembered while a budget search runs.
+    /// and [`Fit::two_sided_error`], exact up to `tol` (past it, a lower
+    /// bound above `tol`); the fits and errors are remembered while a
+    /// budget search runs.
     fn step_error(
         &self,
         i: usize,
         step: usize,
+        tol: f64,
         nb: &mut Vec<Neighbor>,
         buf: &mut Vec<DVec3>,
         near: &mut Vec<Neighbor>,
     ) -> Option<(SplatFit, f64, f64)> {
-        let mut run = || {
-            let q = LADDER[step];
-            let f = self.splat_at(i, self.support_at(q), nb, buf)?;
-            let r = q * f.h;
-            Some((f, r, self.two_sided_error(i, &f, r, near)))
-        };
+        let q = LADDER[step];
+        let f = self.splat_at_memo(i, self.support_at(q), nb, buf)?;
+        let r = q * f.h;
         let Some(memo) = &self.step_memo else {
-            return run();
+            return Some((f, r, self.two_sided_error(i, &f, r, near, tol).0));
         };
-        if let Some(v) = memo.lock().expect("no panics while held").get(&(i, step)) {
-            return *v;
+        let known = memo
+            .lock()
+            .expect("no panics while held")
+            .get(&(i, step))
+            .copied();
+        // an exact error, or a lower bound that already fails this tol
+        if let Some((e, _)) = known.filter(|&(e, exact)| exact || e > tol) {
+            return Some((f, r, e));
         }
-        let v = run();
+        let (e, exact) = self.two_sided_error(i, &f, r, near, tol);
         memo.lock()
             .expect("no panics while held")
-            .insert((i, step), v);
-        v
+            .insert((i, step), (e, exact));
+        Some((f, r, e))
     }
 
     /// The support of a splat grown to quality s: the wide-disc rule
@@ -166,8 +175,17 @@ impl Fit<'_> {
     /// an input point it represents, and of a patch sample inside its
     /// stored disc to the nearest input point's tangent plane; infinite
     /// where a sample lies farther from that point along the plane than
-    /// the overhang bound (the disc stands past the data).
-    fn two_sided_error(&self, i: usize, f: &SplatFit, r: f64, near: &mut Vec<Neighbor>) -> f64 {
+    /// the overhang bound (the disc stands past the data). The measure
+    /// stops once the error passes `stop`; the flag says whether it ran to
+    /// the end (the error is exact).
+    fn two_sided_error(
+        &self,
+        i: usize,
+        f: &SplatFit,
+        r: f64,
+        near: &mut Vec<Neighbor>,
+        stop: f64,
+    ) -> (f64, bool) {
         let pos = &self.cloud.positions;
         let normals = &self.frames.normals;
         let rep = Represents::new(f.frame, f.poly, r);
@@ -179,19 +197,29 @@ impl Fit<'_> {
                 rep.test(pos[j], normals[j])
             })
             .fold(0.0, f64::max);
+        if err > stop {
+            return (err, false);
+        }
         let rs = r + self.local_spacing(i);
         let s = make_splat(&f.frame, f.h, rs, &f.poly, [0; 3]);
         let m = self.cfg.degree;
         let mult = super::super::OVERHANG_SPACINGS;
-        // the rim first: where a disc fails, it is there
+        // the rim first: where a disc fails, it is there; the inner rings
+        // lie among the points the data side has measured, so they are
+        // sampled more sparsely
         for k in (0..=RINGS).rev() {
             let rr = rs * k as f64 / RINGS as f64;
-            let spokes = if k == 0 { 1 } else { SPOKES };
+            let spokes = match k {
+                0 => 1,
+                k if k + 2 > RINGS => SPOKES,
+                _ => SPOKES / 2,
+            };
             for a in 0..spokes {
-                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / SPOKES as f64;
+                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / spokes as f64;
                 let q = s.surface_point(m, rr * t.cos(), rr * t.sin());
-                self.index.knn_into(q.as_vec3(), 1, near);
-                let Some(x) = near.first() else { continue };
+                let Some(x) = self.index.nearest(q.as_vec3()) else {
+                    continue;
+                };
                 let j = x.index as usize;
                 let d = q - pos[j].as_dvec3();
                 let n = normals[j].as_dvec3();
@@ -202,11 +230,14 @@ impl Fit<'_> {
                 };
                 let lateral = (d.length_squared() - along * along).max(0.0).sqrt();
                 if lateral > mult * self.local_spacing(j) {
-                    return f64::INFINITY;
+                    return (f64::INFINITY, true);
                 }
                 err = err.max(along);
+                if err > stop {
+                    return (err, false);
+                }
             }
         }
-        err
+        (err, true)
     }
 }

@@ -13,7 +13,7 @@ use crate::mls::{self, PolyFit};
 use crate::neighbors::{Neighbor, NeighborIndex};
 use crate::orient::orient_normals_with;
 use crate::poly::MAX_COEFFS;
-use crate::select::{lop_project, select_hole_free_from, HoleFreeConfig, LopConfig};
+use crate::select::{lop_project, select_grown_batched, LopConfig};
 use crate::splat::{Splat, SplatSet};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -728,32 +728,32 @@ impl<'a> Fit<'a> {
         quality: f64,
         covered: Vec<bool>,
     ) -> (Vec<Splat>, usize, usize) {
-        let hf = HoleFreeConfig {
-            quality,
-            seed: self.cfg.seed,
-        };
         let k_wide = self.wide_support(quality);
-        let (mut nb, mut buf) = (Vec::new(), Vec::new());
-        let mut colors = Vec::new();
         let pos = &self.cloud.positions;
-        let mut guarded = 0;
-        let chosen =
-            select_hole_free_from(pos, &self.frames.normals, &self.index, &hf, covered, |i| {
-                let f = self.splat_at_memo(i, k_wide, &mut nb, &mut buf)?;
-                colors.push(f.color);
-                guarded += f.guarded as usize;
-                Some((f.frame, f.h, f.poly))
-            });
+        let batch = BATCH_PER_THREAD * rayon::current_num_threads();
+        type Scratch = (Vec<Neighbor>, Vec<DVec3>);
+        let chosen = select_grown_batched(
+            pos,
+            &self.frames.normals,
+            &self.index,
+            self.cfg.seed,
+            covered,
+            batch,
+            |(nb, buf): &mut Scratch, i| {
+                let f = self.splat_at_memo(i, k_wide, nb, buf)?;
+                Some((f.frame, f.h, f.poly, quality * f.h, (f.color, f.guarded)))
+            },
+        );
         let lowered = chosen
             .iter()
-            .filter(|s| s.poly.degree < self.cfg.degree)
+            .filter(|(s, _)| s.poly.degree < self.cfg.degree)
             .count();
+        let guarded = chosen.iter().filter(|(_, (_, g))| *g).count();
         let splats = chosen
             .iter()
-            .zip(colors)
-            .map(|(s, c)| {
+            .map(|(s, (c, _))| {
                 let r = s.radius + self.local_spacing(s.index);
-                make_splat(&s.frame, s.h, r, &s.poly, c)
+                make_splat(&s.frame, s.h, r, &s.poly, *c)
             })
             .collect();
         (splats, lowered, guarded)
@@ -843,6 +843,11 @@ fn clamp_to_neighbours(splats: &mut [Splat], limit: f64) -> usize {
     }
     n
 }
+
+/// Points fitted ahead per worker thread by the greedy selections
+/// ([`select_grown_batched`]; 2, 4 and 8 measured on the bunny's error
+/// bound: 0.36, 0.30 and 0.31 s of selection on 2 threads).
+const BATCH_PER_THREAD: usize = 4;
 
 /// How far a disc may reach past its weights' scale h before the support
 /// grows ([`Fit::splat_at`]).

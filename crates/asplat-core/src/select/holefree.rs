@@ -153,6 +153,76 @@ pub fn select_grown_from(
     out
 }
 
+/// [`select_grown_from`] with the splats fitted `batch` at a time in
+/// parallel: the next `batch` points of the visiting order not yet
+/// covered are fitted at once (`splat_of` may not depend on what is
+/// covered, so a splat fitted ahead is the one the sequential loop would
+/// fit), then taken in order, skipping those an earlier one of the batch
+/// covered. The result is that of the sequential loop; the fits of the
+/// skipped points are the price. `W` is each worker's scratch, `T` what
+/// `splat_of` returns beside the splat.
+pub fn select_grown_batched<W: Default + Send, T: Send>(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    index: &NeighborIndex,
+    seed: u64,
+    mut covered: Vec<bool>,
+    batch: usize,
+    splat_of: impl Fn(&mut W, usize) -> Option<(Frame, f64, PolyFit, f64, T)> + Sync,
+) -> Vec<(Selected, T)> {
+    use rayon::prelude::*;
+    let n = positions.len();
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    for run in order.chunks_mut(4096) {
+        run.shuffle(&mut rng);
+    }
+    let mut out = Vec::new();
+    let mut cand: Vec<Neighbor> = Vec::new();
+    let mut at = 0;
+    let mut next: Vec<usize> = Vec::with_capacity(batch);
+    while at < n {
+        next.clear();
+        while at < n && next.len() < batch.max(1) {
+            let i = order[at] as usize;
+            at += 1;
+            if !covered[i] {
+                next.push(i);
+            }
+        }
+        let fits: Vec<_> = next
+            .par_iter()
+            .map_init(W::default, |w, &i| splat_of(w, i))
+            .collect();
+        for (&i, fit) in next.iter().zip(fits) {
+            if covered[i] {
+                continue;
+            }
+            let Some((frame, h, fit, r, extra)) = fit else {
+                continue;
+            };
+            let rep = Represents::new(frame, fit, r);
+            covered[i] = true;
+            index.within_into(positions[i], rep.reach as f32, &mut cand);
+            for nb in &cand {
+                let j = nb.index as usize;
+                if !covered[j] && rep.test(positions[j], normals[j]).is_some() {
+                    covered[j] = true;
+                }
+            }
+            let sel = Selected {
+                index: i,
+                frame,
+                h,
+                poly: fit,
+                radius: r,
+            };
+            out.push((sel, extra));
+        }
+    }
+    out
+}
+
 /// The discard test of one splat (the module doc's three conditions).
 #[derive(Debug, Clone, Copy)]
 pub struct Represents {
@@ -200,5 +270,62 @@ impl Represents {
             return None;
         }
         Some(d)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::poly::MAX_COEFFS;
+
+    /// Fitting ahead in batches picks exactly the splats of the sequential
+    /// loop, whatever the batch size.
+    #[test]
+    fn batched_selection_is_the_sequential_one() {
+        let pts: Vec<Vec3> = crate::synth::fibonacci_sphere(3000, 0.3, 4)
+            .iter()
+            .map(|p| p.as_vec3())
+            .collect();
+        let normals: Vec<Vec3> = pts.iter().map(|p| p.normalize()).collect();
+        let index = NeighborIndex::new(&pts);
+        // a flat splat tangent to the unit sphere, its radius varying by
+        // point so that the result depends on the visiting order
+        let splat = |i: usize| {
+            let n = normals[i].as_dvec3();
+            let frame = Frame::from_normal(pts[i].as_dvec3(), n);
+            let fit = PolyFit {
+                degree: 1,
+                coeffs: [0.0; MAX_COEFFS],
+                rms: 0.0,
+            };
+            let r = 0.05 + 0.05 * ((i * 7919) % 13) as f64 / 13.0;
+            (frame, r, fit, r)
+        };
+        let seq: Vec<usize> =
+            select_grown_from(&pts, &normals, &index, 3, vec![false; 3000], |i| {
+                Some(splat(i))
+            })
+            .iter()
+            .map(|s| s.index)
+            .collect();
+        assert!(seq.len() > 50);
+        for batch in [1, 7, 64] {
+            let got: Vec<usize> = select_grown_batched(
+                &pts,
+                &normals,
+                &index,
+                3,
+                vec![false; 3000],
+                batch,
+                |_: &mut (), i| {
+                    let (f, h, p, r) = splat(i);
+                    Some((f, h, p, r, ()))
+                },
+            )
+            .iter()
+            .map(|(s, _)| s.index)
+            .collect();
+            assert_eq!(got, seq, "batch {batch}");
+        }
     }
 }

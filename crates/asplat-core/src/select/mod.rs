@@ -9,8 +9,8 @@ pub mod lop;
 pub mod redundant;
 
 pub use holefree::{
-    select_grown_from, select_hole_free, select_hole_free_from, HoleFreeConfig, Represents,
-    Selected,
+    select_grown_batched, select_grown_from, select_hole_free, select_hole_free_from,
+    HoleFreeConfig, Represents, Selected,
 };
 pub use lop::{lop_project, LopConfig, LopResult, Repulsion};
 pub use redundant::prune_redundant;

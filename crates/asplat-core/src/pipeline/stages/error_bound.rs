@@ -21,7 +21,7 @@
 //! the set stays hole free with respect to the points.
 use super::{make_splat, Fit, SplatFit};
 use crate::neighbors::Neighbor;
-use crate::select::{prune_redundant, select_grown_from, Represents};
+use crate::select::{prune_redundant, select_grown_batched, Represents};
 use crate::splat::Splat;
 use glam::DVec3;
 use std::collections::HashMap;
@@ -66,17 +66,25 @@ impl Fit<'_> {
         tol: f64,
         covered: Vec<bool>,
     ) -> ErrorBoundRun {
-        let (mut nb, mut buf, mut near) = (Vec::new(), Vec::new(), Vec::new());
         let pos = &self.cloud.positions;
         let normals = &self.frames.normals;
-        let mut fits: Vec<(usize, SplatFit)> = Vec::new();
-        let chosen = select_grown_from(pos, normals, &self.index, self.cfg.seed, covered, |i| {
-            let (f, r) = self.grown_splat(i, tol, &mut nb, &mut buf, &mut near)?;
-            fits.push((i, f));
-            Some((f.frame, f.h, f.poly, r))
-        });
+        let batch = super::BATCH_PER_THREAD * rayon::current_num_threads();
+        type Scratch = (Vec<Neighbor>, Vec<DVec3>, Vec<Neighbor>);
+        let chosen = select_grown_batched(
+            pos,
+            normals,
+            &self.index,
+            self.cfg.seed,
+            covered,
+            batch,
+            |(nb, buf, near): &mut Scratch, i| {
+                let (f, r) = self.grown_splat(i, tol, nb, buf, near)?;
+                Some((f.frame, f.h, f.poly, r, f))
+            },
+        );
+        let (chosen, fits): (Vec<_>, Vec<_>) = chosen.into_iter().unzip();
+        let fit_of: HashMap<usize, SplatFit> = chosen.iter().map(|s| s.index).zip(fits).collect();
         let (chosen, pruned) = prune_redundant(pos, normals, &self.index, chosen);
-        let fit_of: std::collections::HashMap<usize, SplatFit> = fits.into_iter().collect();
         let mut out = ErrorBoundRun {
             splats: Vec::with_capacity(chosen.len()),
             lowered: 0,

@@ -806,3 +806,31 @@ fn fit_to_an_error_tolerance() {
         &["--error"],
     );
 }
+
+/// `--bytes --search error` below what any tolerance reaches (the angel's
+/// thin folds keep its discs small, and the ladder's top bounds them)
+/// falls back to the quality factor's search: a hole-free set within the
+/// budget, every point covered, its s in `quality`.
+#[test]
+fn an_error_budget_no_tolerance_meets_falls_back_to_the_quality_search() {
+    let Some(angel) = asplat_core::testing::shared_file("angel.ifs") else {
+        return;
+    };
+    let out = tmp("angel-error-budget.asz");
+    let v = json_of(&asplat(&[
+        "fit",
+        s(&angel),
+        "-o",
+        s(&out),
+        "--bytes",
+        "18828",
+        "--search",
+        "error",
+        "--json",
+    ]));
+    assert!(std::fs::metadata(&out).unwrap().len() <= 18_828);
+    assert_eq!(v["selection"], "hole-free");
+    assert!(v["quality"].as_f64().unwrap() > 0.0);
+    assert!(v["error_tolerance"].is_null());
+    assert_eq!(v["uncovered_points"].as_u64(), Some(0));
+}

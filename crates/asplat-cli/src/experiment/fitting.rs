@@ -86,6 +86,7 @@ pub fn summary_json(
         Selection::Count(c) => (Value::Null, json!(c)),
         Selection::All | Selection::ErrorBound { .. } => (Value::Null, Value::Null),
         Selection::ErrorBoundAtMost(c) => match s.out.chosen_quality {
+            Some(q) if s.out.budget_by_quality => (json!(q), Value::Null),
             Some(_) => (Value::Null, Value::Null),
             None => (Value::Null, json!(c)),
         },
@@ -107,8 +108,8 @@ pub fn summary_json(
         "percent": 100.0 * m as f64 / n as f64,
         "degree": cfg.degree,
         "k": cfg.k,
-        "selection": match cfg.selection { _ if lop => "lop", Selection::HoleFree{..} | Selection::HoleFreeAtMost(_) => "hole-free", Selection::Count(_) => "lop", Selection::All => "all", Selection::ErrorBound{..} | Selection::ErrorBoundAtMost(_) => "error-bound" },
-        "error_tolerance": match cfg.selection { Selection::ErrorBound { tolerance } => json!(tolerance), Selection::ErrorBoundAtMost(_) => json!(s.out.chosen_quality), _ => Value::Null },
+        "selection": match cfg.selection { _ if lop => "lop", Selection::HoleFree{..} | Selection::HoleFreeAtMost(_) => "hole-free", Selection::Count(_) => "lop", Selection::All => "all", Selection::ErrorBoundAtMost(_) if s.out.budget_by_quality => "hole-free", Selection::ErrorBound{..} | Selection::ErrorBoundAtMost(_) => "error-bound" },
+        "error_tolerance": match cfg.selection { Selection::ErrorBound { tolerance } => json!(tolerance), Selection::ErrorBoundAtMost(_) if !s.out.budget_by_quality => json!(s.out.chosen_quality), _ => Value::Null },
         "redundant_splats": s.out.pruned,
         "quality": quality,
         "count": count,

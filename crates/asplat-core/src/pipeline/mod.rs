@@ -56,7 +56,8 @@ pub enum Selection {
     },
     /// The error-bound selection with the smallest tolerance found whose
     /// splats number at most M (`fit --bytes B --search error`): E searched
-    /// as s is for [`Selection::HoleFreeAtMost`].
+    /// as s is for [`Selection::HoleFreeAtMost`]; where no tolerance gives
+    /// that few, that search, then LOP.
     ErrorBoundAtMost(usize),
 }
 
@@ -279,6 +280,10 @@ pub struct FitOutput {
     pub chosen_quality: Option<f64>,
     /// Splats the error-bound selection's global pass removed as redundant.
     pub pruned: usize,
+    /// A [`Selection::ErrorBoundAtMost`] budget that no tolerance met was
+    /// met by the quality factor's search ([`Selection::HoleFreeAtMost`]);
+    /// `chosen_quality` is then its s.
+    pub budget_by_quality: bool,
 }
 
 /// Per-point plane fits, compact: normal, offset of o along n, h.

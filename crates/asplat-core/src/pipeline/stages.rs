@@ -470,6 +470,7 @@ impl<'a> Fit<'a> {
         let t2 = Instant::now();
         let mut chosen_quality = None;
         let mut pruned = 0;
+        let mut fell_back = false;
         let (splats, lowered, guarded, lop, (clamped, trimmed)) = match self.cfg.selection {
             Selection::HoleFree { quality } => {
                 let (mut s, l, g) = self.select_hole_free(quality, progress);
@@ -481,16 +482,26 @@ impl<'a> Fit<'a> {
                 progress.start("select", 0);
                 self.memo = Some(Mutex::new(HashMap::new()));
                 self.step_memo = Some(Mutex::new(HashMap::new()));
+                // no tolerance reaches that few splats (the ladder's top
+                // bounds the discs): the quality factor's search, which
+                // grows them further, then LOP
                 match self.select_error_bound_at_most(m) {
                     Some((e, run, ct)) => {
                         chosen_quality = Some(e);
                         pruned = run.pruned;
                         (run.splats, run.lowered, run.guarded, None, ct)
                     }
-                    None => {
-                        let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-                        (s, l, 0, Some(lop), ct)
-                    }
+                    None => match self.select_hole_free_at_most(m) {
+                        Some((q, s, l, g, ct)) => {
+                            chosen_quality = Some(q);
+                            fell_back = true;
+                            (s, l, g, None, ct)
+                        }
+                        None => {
+                            let (s, l, lop, ct) = self.select_count_clamped(m, progress);
+                            (s, l, 0, Some(lop), ct)
+                        }
+                    },
                 }
             }
             Selection::ErrorBound { tolerance } => {
@@ -562,6 +573,7 @@ impl<'a> Fit<'a> {
             trimmed,
             chosen_quality,
             pruned,
+            budget_by_quality: fell_back,
         })
     }
 

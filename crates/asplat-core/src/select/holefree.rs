@@ -114,15 +114,7 @@ pub fn select_grown_from(
     mut covered: Vec<bool>,
     mut splat_of: impl FnMut(usize) -> Option<(Frame, f64, PolyFit, f64)>,
 ) -> Vec<Selected> {
-    let n = positions.len();
-    // random order within runs of 4096 consecutive points, runs in order:
-    // the pipeline's points are in spatial (Morton) order, so this is
-    // random locally while the sweep stays cache-friendly on big clouds
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-    for run in order.chunks_mut(4096) {
-        run.shuffle(&mut rng);
-    }
+    let order = visiting_order(positions.len(), seed);
     let mut out = Vec::new();
     let mut cand: Vec<Neighbor> = Vec::new();
     for &i in &order {
@@ -133,24 +125,51 @@ pub fn select_grown_from(
         let Some((frame, h, fit, r)) = splat_of(i) else {
             continue;
         };
-        let rep = Represents::new(frame, fit, r);
-        covered[i] = true;
-        index.within_into(positions[i], rep.reach as f32, &mut cand);
-        for nb in &cand {
-            let j = nb.index as usize;
-            if !covered[j] && rep.test(positions[j], normals[j]).is_some() {
-                covered[j] = true;
-            }
-        }
-        out.push(Selected {
+        let sel = Selected {
             index: i,
             frame,
             h,
             poly: fit,
             radius: r,
-        });
+        };
+        discard(positions, normals, index, &sel, &mut covered, &mut cand);
+        out.push(sel);
     }
     out
+}
+
+/// The greedy loops' visiting order: random within runs of 4096
+/// consecutive points, runs in order. The pipeline's points are in spatial
+/// (Morton) order, so this is random locally while the sweep stays
+/// cache-friendly on big clouds.
+fn visiting_order(n: usize, seed: u64) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    for run in order.chunks_mut(4096) {
+        run.shuffle(&mut rng);
+    }
+    order
+}
+
+/// Marks the selected splat's point, and every point it [`Represents`],
+/// covered.
+fn discard(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    index: &NeighborIndex,
+    sel: &Selected,
+    covered: &mut [bool],
+    cand: &mut Vec<Neighbor>,
+) {
+    let rep = Represents::new(sel.frame, sel.poly, sel.radius);
+    covered[sel.index] = true;
+    index.within_into(positions[sel.index], rep.reach as f32, cand);
+    for nb in cand.iter() {
+        let j = nb.index as usize;
+        if !covered[j] && rep.test(positions[j], normals[j]).is_some() {
+            covered[j] = true;
+        }
+    }
 }
 
 /// [`select_grown_from`] with the splats fitted `batch` at a time in
@@ -172,11 +191,7 @@ pub fn select_grown_batched<W: Default + Send, T: Send>(
 ) -> Vec<(Selected, T)> {
     use rayon::prelude::*;
     let n = positions.len();
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-    for run in order.chunks_mut(4096) {
-        run.shuffle(&mut rng);
-    }
+    let order = visiting_order(n, seed);
     let mut out = Vec::new();
     let mut cand: Vec<Neighbor> = Vec::new();
     let mut at = 0;
@@ -201,15 +216,6 @@ pub fn select_grown_batched<W: Default + Send, T: Send>(
             let Some((frame, h, fit, r, extra)) = fit else {
                 continue;
             };
-            let rep = Represents::new(frame, fit, r);
-            covered[i] = true;
-            index.within_into(positions[i], rep.reach as f32, &mut cand);
-            for nb in &cand {
-                let j = nb.index as usize;
-                if !covered[j] && rep.test(positions[j], normals[j]).is_some() {
-                    covered[j] = true;
-                }
-            }
             let sel = Selected {
                 index: i,
                 frame,
@@ -217,6 +223,7 @@ pub fn select_grown_batched<W: Default + Send, T: Send>(
                 poly: fit,
                 radius: r,
             };
+            discard(positions, normals, index, &sel, &mut covered, &mut cand);
             out.push((sel, extra));
         }
     }

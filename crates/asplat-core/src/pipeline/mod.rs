@@ -160,7 +160,7 @@ pub const NOISE_RESIDUAL: f64 = 2.0;
 /// tolerance there falls back to the smallest one anyway. `--error 0.001`
 /// with the floor at k_normal alone: bunny 4,510 splats at 34.43 dB
 /// (worst of three views, compact file), horse 2,323 at 33.83; with this
-/// floor 2,679 at 35.53 and 1,753 at 34.28. The other selections keep
+/// floor 3,104 at 35.22 and 2,022 at 34.38. The other selections keep
 /// k_normal: there the floor cost every shared model 0.2–3.4 dB at s = 1.
 pub const SUPPORT_PER_COEFF: usize = 3;
 

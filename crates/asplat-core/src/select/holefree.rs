@@ -111,31 +111,17 @@ pub fn select_grown_from(
     normals: &[Vec3],
     index: &NeighborIndex,
     seed: u64,
-    mut covered: Vec<bool>,
+    covered: Vec<bool>,
     mut splat_of: impl FnMut(usize) -> Option<(Frame, f64, PolyFit, f64)>,
 ) -> Vec<Selected> {
-    let order = visiting_order(positions.len(), seed);
-    let mut out = Vec::new();
-    let mut cand: Vec<Neighbor> = Vec::new();
-    for &i in &order {
-        let i = i as usize;
-        if covered[i] {
-            continue;
-        }
-        let Some((frame, h, fit, r)) = splat_of(i) else {
-            continue;
-        };
-        let sel = Selected {
-            index: i,
-            frame,
-            h,
-            poly: fit,
-            radius: r,
-        };
-        discard(positions, normals, index, &sel, &mut covered, &mut cand);
-        out.push(sel);
-    }
-    out
+    greedy(positions, normals, index, seed, covered, 1, |next| {
+        next.iter()
+            .map(|&i| splat_of(i).map(|(f, h, p, r)| (f, h, p, r, ())))
+            .collect()
+    })
+    .into_iter()
+    .map(|(s, ())| s)
+    .collect()
 }
 
 /// The greedy loops' visiting order: random within runs of 4096
@@ -185,17 +171,40 @@ pub fn select_grown_batched<W: Default + Send, T: Send>(
     normals: &[Vec3],
     index: &NeighborIndex,
     seed: u64,
-    mut covered: Vec<bool>,
+    covered: Vec<bool>,
     batch: usize,
     splat_of: impl Fn(&mut W, usize) -> Option<(Frame, f64, PolyFit, f64, T)> + Sync,
 ) -> Vec<(Selected, T)> {
     use rayon::prelude::*;
+    greedy(positions, normals, index, seed, covered, batch, |next| {
+        next.par_iter()
+            .map_init(W::default, |w, &i| splat_of(w, i))
+            .collect()
+    })
+}
+
+/// One point's splat (frame, h, polynomial, R) and what comes with it.
+type Fitted<T> = Option<(Frame, f64, PolyFit, f64, T)>;
+
+/// The greedy loop itself: `fit` fits the next `batch` points of the
+/// visiting order not yet covered (any way it likes, but each point on
+/// its own), and they are taken in order, skipping those an earlier one
+/// covered.
+fn greedy<T>(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    index: &NeighborIndex,
+    seed: u64,
+    mut covered: Vec<bool>,
+    batch: usize,
+    mut fit: impl FnMut(&[usize]) -> Vec<Fitted<T>>,
+) -> Vec<(Selected, T)> {
     let n = positions.len();
     let order = visiting_order(n, seed);
     let mut out = Vec::new();
     let mut cand: Vec<Neighbor> = Vec::new();
     let mut at = 0;
-    let mut next: Vec<usize> = Vec::with_capacity(batch);
+    let mut next: Vec<usize> = Vec::with_capacity(batch.max(1));
     while at < n {
         next.clear();
         while at < n && next.len() < batch.max(1) {
@@ -205,23 +214,19 @@ pub fn select_grown_batched<W: Default + Send, T: Send>(
                 next.push(i);
             }
         }
-        let fits: Vec<_> = next
-            .par_iter()
-            .map_init(W::default, |w, &i| splat_of(w, i))
-            .collect();
-        for (&i, fit) in next.iter().zip(fits) {
+        for (&i, fitted) in next.iter().zip(fit(&next)) {
             if covered[i] {
                 continue;
             }
-            let Some((frame, h, fit, r, extra)) = fit else {
+            let Some((frame, h, poly, radius, extra)) = fitted else {
                 continue;
             };
             let sel = Selected {
                 index: i,
                 frame,
                 h,
-                poly: fit,
-                radius: r,
+                poly,
+                radius,
             };
             discard(positions, normals, index, &sel, &mut covered, &mut cand);
             out.push((sel, extra));

@@ -13,19 +13,20 @@ use crate::neighbors::{Neighbor, NeighborIndex};
 use glam::Vec3;
 use rayon::prelude::*;
 
-/// Removes the redundant splats of `chosen`, the ones representing the
-/// fewest points first (they are the likeliest to lie inside the others);
-/// returns the splats kept, in their order, and how many were removed.
-pub fn prune_redundant(
+/// Removes the redundant splats of `chosen` (each with what the caller
+/// keeps beside it), the ones representing the fewest points first (they
+/// are the likeliest to lie inside the others); returns the splats kept,
+/// in their order, and how many were removed.
+pub fn prune_redundant<T: Sync>(
     positions: &[Vec3],
     normals: &[Vec3],
     index: &NeighborIndex,
-    chosen: Vec<Selected>,
-) -> (Vec<Selected>, usize) {
+    chosen: Vec<(Selected, T)>,
+) -> (Vec<(Selected, T)>, usize) {
     // every point each splat represents (its own point always)
     let lists: Vec<Vec<u32>> = chosen
         .par_iter()
-        .map_init(Vec::<Neighbor>::new, |buf, s| {
+        .map_init(Vec::<Neighbor>::new, |buf, (s, _)| {
             let rep = Represents::new(s.frame, s.poly, s.radius);
             index.within_into(positions[s.index], rep.reach as f32, buf);
             let mut l: Vec<u32> = buf
@@ -106,9 +107,10 @@ mod tests {
         let big = flat(220, at(220), 6.0);
         let inner = flat(222, at(222), 2.0);
         let corner = flat(0, at(0), 2.0);
-        let (kept, removed) = prune_redundant(&pts, &normals, &index, vec![big, inner, corner]);
+        let chosen = vec![(big, ()), (inner, ()), (corner, ())];
+        let (kept, removed) = prune_redundant(&pts, &normals, &index, chosen);
         assert_eq!(removed, 1);
-        let ids: Vec<usize> = kept.iter().map(|s| s.index).collect();
+        let ids: Vec<usize> = kept.iter().map(|(s, _)| s.index).collect();
         assert_eq!(ids, vec![220, 0]);
     }
 }

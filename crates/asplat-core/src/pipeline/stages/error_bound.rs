@@ -82,8 +82,6 @@ impl Fit<'_> {
                 Some((f.frame, f.h, f.poly, r, f))
             },
         );
-        let (chosen, fits): (Vec<_>, Vec<_>) = chosen.into_iter().unzip();
-        let fit_of: HashMap<usize, SplatFit> = chosen.iter().map(|s| s.index).zip(fits).collect();
         let (chosen, pruned) = prune_redundant(pos, normals, &self.index, chosen);
         let mut out = ErrorBoundRun {
             splats: Vec::with_capacity(chosen.len()),
@@ -91,8 +89,7 @@ impl Fit<'_> {
             guarded: 0,
             pruned,
         };
-        for s in &chosen {
-            let f = &fit_of[&s.index];
+        for (s, f) in &chosen {
             out.lowered += (s.poly.degree < self.cfg.degree) as usize;
             out.guarded += f.guarded as usize;
             let r = s.radius + self.local_spacing(s.index);

@@ -182,17 +182,31 @@ impl Star {
         }
     }
 
-    /// Distance of p from the surface, to first order: |f(p)| / |∇f(p)|
-    /// with f(p) = |p| − ρ(p/|p|) (exact for the sphere).
-    pub fn distance(self, p: DVec3) -> f64 {
-        let f = |q: DVec3| q.length() - self.radius(q.normalize_or_zero());
+    /// f(p) = |p| − ρ(p/|p|): zero on the surface, positive outside.
+    fn implicit(self, q: DVec3) -> f64 {
+        q.length() - self.radius(q.normalize_or_zero())
+    }
+
+    /// ∇f(p), by central differences.
+    fn gradient(self, p: DVec3) -> DVec3 {
         let e = 1e-6;
-        let g = DVec3::new(
+        let f = |q: DVec3| self.implicit(q);
+        DVec3::new(
             f(p + DVec3::X * e) - f(p - DVec3::X * e),
             f(p + DVec3::Y * e) - f(p - DVec3::Y * e),
             f(p + DVec3::Z * e) - f(p - DVec3::Z * e),
-        ) / (2.0 * e);
-        f(p).abs() / g.length().max(1e-9)
+        ) / (2.0 * e)
+    }
+
+    /// Distance of p from the surface, to first order: |f(p)| / |∇f(p)|
+    /// (exact for the sphere).
+    pub fn distance(self, p: DVec3) -> f64 {
+        self.implicit(p).abs() / self.gradient(p).length().max(1e-9)
+    }
+
+    /// The outward unit normal at (or near) p.
+    pub fn normal(self, p: DVec3) -> DVec3 {
+        self.gradient(p).normalize_or(p.normalize_or(DVec3::Z))
     }
 
     /// The surface as a triangle mesh of a `2m × m` longitude–latitude grid.
@@ -252,6 +266,10 @@ impl Default for ScanSim {
     }
 }
 
+/// A simulated scan sees the surface where its normal is at least this
+/// cosine toward the sensor (81°: range scanners drop grazing returns).
+pub const SEEN_COS: f64 = 0.15;
+
 /// Simulated overlapping range scans of `star`, about `n` points in all:
 /// scan k samples the part of the surface its sensor (3 units out, in its
 /// own direction) sees, with noise, strays and its own small rigid
@@ -286,8 +304,10 @@ pub fn scanned(star: Star, n: usize, sim: &ScanSim, seed: u64) -> (PointCloud, f
         let place = |p: DVec3| rot * p + shift;
         for d in fibonacci_sphere(per, 0.3, seed.wrapping_add(k as u64 * 7919)) {
             let p = d * star.radius(d);
-            // seen from the sensor: facing it, not too grazing
-            if (sensor - p).normalize().dot(d) < 0.15 {
+            // seen from the sensor: the surface faces it, not too grazing
+            // (a scanner sees no back face; occlusion by the rest of the
+            // shape is not simulated)
+            if (sensor - p).normalize().dot(star.normal(p)) < SEEN_COS {
                 continue;
             }
             let noisy = p + g3(&mut rng) * (sim.noise * spacing);

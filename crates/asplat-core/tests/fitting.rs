@@ -480,3 +480,44 @@ fn error_bound_needs_fewer_splats_than_hole_free_at_its_own_error() {
         hf.splats.len()
     );
 }
+
+/// Simulated overlapping range scans (noise σ = 0.5 spacing, 1 % strays, 3
+/// scans misregistered by 0.3 spacing), the default fit: the splats face
+/// out (the sensor hints are trusted only away from grazing), the noise is
+/// not fitted (the quartic's higher terms are dropped where a quadric
+/// explains the neighbourhood to the noise), so the patches lie within σ/2
+/// RMS of the true surface.
+#[test]
+fn simulated_scans_fit_outward_and_within_half_the_noise() {
+    use synth::{scanned, ScanSim, Star};
+    let sim = ScanSim::default();
+    for star in [Star::Sphere, Star::Blob] {
+        let (cloud, spacing) = scanned(star, 60_000, &sim, 4);
+        let sigma = sim.noise * spacing;
+        let out = fit_cloud(&cloud, &FitConfig::default(), &NoProgress).unwrap();
+        let set = &out.splats;
+        // a star-shaped surface's outward normal has a positive radial part
+        let inward = set
+            .splats
+            .iter()
+            .filter(|s| s.normal.dot(s.origin.normalize()) < 0.0)
+            .count();
+        assert!(
+            inward * 200 <= set.len(),
+            "{star:?}: {inward} of {} splats face in",
+            set.len()
+        );
+        let lowered = out.lowered_degree;
+        assert!(
+            lowered * 2 >= set.len(),
+            "{star:?}: only {lowered} of {} splats lowered",
+            set.len()
+        );
+        let d: Vec<f64> = asplat_core::metrics::surface_samples(set, 3, 12)
+            .iter()
+            .map(|p| star.distance(*p))
+            .collect();
+        let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+        assert!(rms <= 0.5 * sigma, "{star:?}: RMS {:.3}σ", rms / sigma);
+    }
+}

@@ -455,10 +455,11 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
                 .map(|&i| mesh.positions[i as usize])
                 .sum::<glam::Vec3>()
                 / 3.0;
-            cloud
-                .sensors
-                .iter()
-                .any(|s| (*s - c).normalize_or_zero().dot(c.normalize_or_zero()) >= 0.15)
+            let n = star.normal(c.as_dvec3());
+            cloud.sensors.iter().any(|s| {
+                (s.as_dvec3() - c.as_dvec3()).normalize_or_zero().dot(n)
+                    >= asplat_core::synth::SEEN_COS
+            })
         };
         let faces: Vec<[u32; 3]> = mesh.faces.iter().copied().filter(|f| seen(f)).collect();
         mesh.faces = faces;
@@ -467,8 +468,15 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
         let mut r = SplatRenderer::new(&out.splats);
         let mut img = Image::default();
         let mut psnr = Vec::new();
+        // the true mesh is open where no scan looked, and the mesh renderer
+        // draws its back faces through that hole; the splats are drawn the
+        // same way (no culling), so the hole is compared like for like
+        let two_sided = RenderConfig {
+            cull_back: false,
+            ..RenderConfig::default()
+        };
         for (k, &v) in VIEWS.iter().enumerate() {
-            r.render(&camera(bb, v, 512, 512), &RenderConfig::default(), &mut img);
+            r.render(&camera(bb, v, 512, 512), &two_sided, &mut img);
             psnr.push(compare(&refs[k].rgb, &img.rgb, 512, 512)?.psnr);
         }
         let pct = 100.0 * out.splats.len() as f64 / cloud.len() as f64;

@@ -21,9 +21,15 @@ pub enum Orientation {
 }
 
 /// A hint is trusted where the estimated normal is at least this far
-/// (cosine) from perpendicular to it; nearer grazing, the spanning tree
-/// decides (a wall seen from above, a surface seen edge-on).
-const MIN_COS: f32 = 0.2;
+/// (cosine) from perpendicular to it, 60°; nearer grazing, the spanning
+/// tree decides (a wall seen from above, a surface seen edge-on, a scan's
+/// grazing rim). A noisy per-point normal (16 neighbours) can be tilted
+/// 20° or more, so a hint at a grazing angle may point to the wrong side:
+/// on the simulated scans (noise 0.5 spacing) a cosine of 0.2 left 68 of
+/// 31,190 normals inward, all at scan rims, and the hole-free set 34
+/// inward splats of 1,421 (culled, they showed as holes); 0.5 leaves 5,
+/// as the spanning tree alone does.
+const MIN_COS: f32 = 0.5;
 
 /// The reference normals for `orient_normals` (zero where a point has no
 /// hint), and whether they are the file's own (then the inside-out check

@@ -340,7 +340,7 @@ impl<'a> Fit<'a> {
             // its splat size is what s is for
             let detail = fit.rms > ADAPT_RESIDUAL * h && fit.rms > NOISE_RESIDUAL * self.noise;
             if cfg.degree < 2 || !detail || smaller >= k_try {
-                break (frame, h, fit);
+                break (frame, h, self.noise_degree(&frame, h, p, buf, fit));
             }
             k_try = smaller;
         };
@@ -353,6 +353,32 @@ impl<'a> Fit<'a> {
             color,
             guarded: guard < 1.0,
         })
+    }
+
+    /// The degree the noise allows (above 2): where a quadric over the same
+    /// neighbours leaves no more than [`NOISE_RESIDUAL`] times the cloud's
+    /// noise, the higher terms would only follow the noise (a scan's
+    /// grain, as bumps between splats), so the quadric is kept, zero-padded
+    /// to the file's degree. On clean data the noise estimate is the
+    /// residual of 16-neighbour quadrics, far under what a quadric leaves
+    /// over a splat's support, and the asked degree stays.
+    fn noise_degree(
+        &self,
+        frame: &Frame,
+        h: f64,
+        p: DVec3,
+        buf: &[DVec3],
+        fit: PolyFit,
+    ) -> PolyFit {
+        if fit.degree <= 2 || self.noise <= 0.0 || !fit.rms.is_finite() {
+            return fit;
+        }
+        let quadric = mls::fit_poly_with(frame, h, p, buf, 2, true);
+        if quadric.degree == 2 && quadric.rms <= NOISE_RESIDUAL * self.noise {
+            quadric
+        } else {
+            fit
+        }
     }
 
     /// The smallest support the adaptive halving goes down to: k_normal,

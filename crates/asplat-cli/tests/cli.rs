@@ -833,4 +833,19 @@ fn an_error_budget_no_tolerance_meets_falls_back_to_the_quality_search() {
     assert!(v["quality"].as_f64().unwrap() > 0.0);
     assert!(v["error_tolerance"].is_null());
     assert_eq!(v["uncovered_points"].as_u64(), Some(0));
+    // the fallback is the quality search itself (its support floor too):
+    // the same s and the same splats as `--search quality`
+    let q = json_of(&asplat(&[
+        "fit",
+        s(&angel),
+        "-o",
+        s(&out),
+        "--bytes",
+        "18828",
+        "--search",
+        "quality",
+        "--json",
+    ]));
+    assert_eq!(v["quality"], q["quality"]);
+    assert_eq!(v["splats"], q["splats"]);
 }

@@ -53,6 +53,9 @@ pub struct Fit<'a> {
     memo: Option<Mutex<Memo>>,
     /// the same for the error-bound selection's ladder steps
     step_memo: Option<Mutex<error_bound::StepMemo>>,
+    /// whether the error-bound selection's support floor applies (not in
+    /// the search over s it falls back to)
+    error_floor: bool,
 }
 
 /// The splats fitted at (point, support) during a budget search.
@@ -127,6 +130,10 @@ impl<'a> Fit<'a> {
             cloud,
             memo: None,
             step_memo: None,
+            error_floor: matches!(
+                cfg.selection,
+                Selection::ErrorBound { .. } | Selection::ErrorBoundAtMost(_)
+            ),
         }
     }
 
@@ -385,12 +392,11 @@ impl<'a> Fit<'a> {
     /// and for the error-bound selection at least
     /// [`super::SUPPORT_PER_COEFF`] neighbours per coefficient.
     fn min_support(&self) -> usize {
-        match self.cfg.selection {
-            Selection::ErrorBound { .. } | Selection::ErrorBoundAtMost(_) => {
-                let c = crate::poly::num_coeffs(self.cfg.degree);
-                self.cfg.k_normal.max(super::SUPPORT_PER_COEFF * c)
-            }
-            _ => self.cfg.k_normal,
+        if self.error_floor {
+            let c = crate::poly::num_coeffs(self.cfg.degree);
+            self.cfg.k_normal.max(super::SUPPORT_PER_COEFF * c)
+        } else {
+            self.cfg.k_normal
         }
     }
 
@@ -517,17 +523,24 @@ impl<'a> Fit<'a> {
                         pruned = run.pruned;
                         (run.splats, run.lowered, run.guarded, None, ct)
                     }
-                    None => match self.select_hole_free_at_most(m) {
-                        Some((q, s, l, g, ct)) => {
-                            chosen_quality = Some(q);
-                            fell_back = true;
-                            (s, l, g, None, ct)
+                    None => {
+                        // the search over s fits as `--bytes --search
+                        // quality` does: the plain support floor, and so
+                        // none of the error search's fits
+                        self.error_floor = false;
+                        self.memo = Some(Mutex::new(HashMap::new()));
+                        match self.select_hole_free_at_most(m) {
+                            Some((q, s, l, g, ct)) => {
+                                chosen_quality = Some(q);
+                                fell_back = true;
+                                (s, l, g, None, ct)
+                            }
+                            None => {
+                                let (s, l, lop, ct) = self.select_count_clamped(m, progress);
+                                (s, l, 0, Some(lop), ct)
+                            }
                         }
-                        None => {
-                            let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-                            (s, l, 0, Some(lop), ct)
-                        }
-                    },
+                    }
                 }
             }
             Selection::ErrorBound { tolerance } => {

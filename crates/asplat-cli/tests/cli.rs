@@ -817,17 +817,20 @@ fn an_error_budget_no_tolerance_meets_falls_back_to_the_quality_search() {
         return;
     };
     let out = tmp("angel-error-budget.asz");
-    let v = json_of(&asplat(&[
-        "fit",
-        s(&angel),
-        "-o",
-        s(&out),
-        "--bytes",
-        "18828",
-        "--search",
-        "error",
-        "--json",
-    ]));
+    let fit = |search: &str| {
+        json_of(&asplat(&[
+            "fit",
+            s(&angel),
+            "-o",
+            s(&out),
+            "--bytes",
+            "18828",
+            "--search",
+            search,
+            "--json",
+        ]))
+    };
+    let v = fit("error");
     assert!(std::fs::metadata(&out).unwrap().len() <= 18_828);
     assert_eq!(v["selection"], "hole-free");
     assert!(v["quality"].as_f64().unwrap() > 0.0);
@@ -835,17 +838,7 @@ fn an_error_budget_no_tolerance_meets_falls_back_to_the_quality_search() {
     assert_eq!(v["uncovered_points"].as_u64(), Some(0));
     // the fallback is the quality search itself (its support floor too):
     // the same s and the same splats as `--search quality`
-    let q = json_of(&asplat(&[
-        "fit",
-        s(&angel),
-        "-o",
-        s(&out),
-        "--bytes",
-        "18828",
-        "--search",
-        "quality",
-        "--json",
-    ]));
+    let q = fit("quality");
     assert_eq!(v["quality"], q["quality"]);
     assert_eq!(v["splats"], q["splats"]);
 }

@@ -71,31 +71,42 @@ pub fn statistical_outliers(positions: &[Vec3], f: &OutlierFilter) -> Vec<bool> 
 pub fn strays_in(positions: &[Vec3], knn: &[u32], k: usize, f: &OutlierFilter) -> Vec<bool> {
     let n = positions.len();
     let none = vec![false; n];
-    let first = strays_round(positions, knn, k, f, &none);
-    let second = strays_round(positions, knn, k, f, &first);
+    let (first, stats) = strays_round(positions, knn, k, f, &none, None);
+    let (second, _) = strays_round(positions, knn, k, f, &first, Some(&stats));
     first.iter().zip(&second).map(|(a, b)| *a || *b).collect()
 }
 
+/// Per point: mean neighbour distance, nearest distance, distance from the
+/// neighbours' plane and their RMS from it (NaN distances: no figure).
+type Stats = Vec<(f64, f64, f64, f64)>;
+
 /// One round of the two tests, with the points `gone` marks left out of
 /// every neighbourhood (a first round's strays no longer shield a second
-/// stray beside them, nor widen the statistics).
+/// stray beside them, nor widen the statistics). `before`: the last
+/// round's figures, kept where no neighbour went.
 fn strays_round(
     positions: &[Vec3],
     knn: &[u32],
     k: usize,
     f: &OutlierFilter,
     gone: &[bool],
-) -> Vec<bool> {
+    before: Option<&Stats>,
+) -> (Vec<bool>, Stats) {
     let n = positions.len();
     let k = k.min(f.k + 1);
     let stride = knn.len() / n.max(1);
-    let stats: Vec<(f64, f64, f64, f64)> = (0..n)
+    let stats: Stats = (0..n)
         .into_par_iter()
         .map(|i| {
             if gone[i] {
                 return (f64::NAN, f64::NAN, 0.0, 0.0);
             }
             let row = &knn[i * stride..i * stride + k];
+            if let Some(b) = before {
+                if !row.iter().any(|&j| j != u32::MAX && gone[j as usize]) {
+                    return b[i];
+                }
+            }
             let mut nb = [glam::DVec3::ZERO; 64];
             let mut len = 0;
             for &j in row {
@@ -131,17 +142,18 @@ fn strays_round(
         .collect();
     let m = mean.len();
     if m == 0 {
-        return vec![false; n];
+        return (vec![false; n], stats);
     }
     let spacing = *near.select_nth_unstable_by(m / 2, f64::total_cmp).1;
     let mu = mean.iter().sum::<f64>() / m as f64;
     let var = mean.iter().map(|d| (d - mu) * (d - mu)).sum::<f64>() / m as f64;
     let med = *mean.select_nth_unstable_by(m / 2, f64::total_cmp).1;
     let limit = (mu + f.alpha * var.sqrt()).max(f.beta * med);
-    stats
+    let drop = stats
         .iter()
         .map(|&(d, _, off, rms)| d > limit || (off > 3.0 * rms && off > spacing))
-        .collect()
+        .collect();
+    (drop, stats)
 }
 
 /// The distance of `p` from the least-squares plane of `nb`, and `nb`'s RMS

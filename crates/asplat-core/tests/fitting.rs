@@ -521,3 +521,53 @@ fn simulated_scans_fit_outward_and_within_half_the_noise() {
         assert!(rms <= 0.5 * sigma, "{star:?}: RMS {:.3}σ", rms / sigma);
     }
 }
+
+/// Noise is not detail (issue 10): on a plane of which one quadrant is
+/// scattered (a scan's grain there, σ ≈ 0.35 spacings) and one carries
+/// bumps 1.5 spacings high, 10 spacings apart, the scattered quadrant
+/// keeps splats about as large as the clean flat one's, while the bumps,
+/// which halving resolves, still get smaller ones.
+#[test]
+fn scatter_keeps_its_support_and_detail_still_halves_it() {
+    let side = 100;
+    let step = 2.0 / (side - 1) as f64;
+    let mut rng = synth::SplitMix::new(11);
+    let mut pos = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            let x = -1.0 + step * (i as f64 + 0.3 * rng.sym());
+            let y = -1.0 + step * (j as f64 + 0.3 * rng.sym());
+            let z = match (x < 0.0, y < 0.0) {
+                (true, true) => 0.6 * step * rng.sym(),
+                (false, true) => {
+                    let w = std::f64::consts::TAU / (10.0 * step);
+                    1.5 * step * (w * x).sin() * (w * y).sin()
+                }
+                _ => 0.0,
+            };
+            pos.push(Vec3::new(x as f32, y as f32, z as f32));
+        }
+    }
+    let cloud = PointCloud::from_positions(pos);
+    let out = fit(&cloud, 2, Selection::HoleFree { quality: 1.0 });
+    // splats whose centre lies well inside each quadrant
+    let count = |qx: bool, qy: bool| {
+        out.splats
+            .splats
+            .iter()
+            .filter(|s| {
+                let (x, y) = (s.origin.x as f64, s.origin.y as f64);
+                (x < -0.1) == qx && (y < -0.1) == qy && (x > 0.1) != qx && (y > 0.1) != qy
+            })
+            .count()
+    };
+    let (scatter, bumps, flat) = (count(true, true), count(false, true), count(false, false));
+    assert!(
+        (scatter as f64) < 1.6 * flat as f64,
+        "scatter keeps the flat support: {scatter} splats against {flat}"
+    );
+    assert!(
+        bumps as f64 > 2.0 * flat as f64,
+        "detail halves the support: {bumps} splats against {flat}"
+    );
+}

@@ -153,6 +153,21 @@ pub const ADAPT_RESIDUAL: f64 = 0.05;
 /// noise.
 pub const NOISE_RESIDUAL: f64 = 2.0;
 
+/// Adaptive support: a halving that takes less than this fraction off the
+/// residual, from a residual within [`NOISE_RESIDUAL`] times the local
+/// noise, met noise, not detail, and the support above is kept (see
+/// `stages::Fit::noise_like`). Detail the support resolves leaves a
+/// residual falling as h² or faster, half or less per halving; scatter
+/// leaves about the same. Measured on the real scans: splats 12.8 → 11.0 %
+/// (autzen_trim.las) and 9.9 → 5.5 % (the PCD mug scene), the six clean
+/// models within 0.3 dB (README).
+pub const HALVING_GAIN: f64 = 0.8;
+
+/// A neighbourhood is interior when its tangential centroid lies within
+/// this fraction of its radius of the point (an open edge's half disc:
+/// 0.42); only interior splats keep the support above for noise.
+pub const INTERIOR_CENTROID: f64 = 0.15;
+
 /// In the error-bound selection the adaptive support never halves below
 /// this many neighbours per coefficient of the polynomial (nor below
 /// k_normal): a quartic's 15 coefficients over 16 neighbours nearly

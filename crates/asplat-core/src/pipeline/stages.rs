@@ -4,7 +4,7 @@
 use super::order::spatial_sort;
 use super::{
     FitConfig, FitOutput, PointFrames, Progress, Selection, StageTimes, ADAPT_RESIDUAL,
-    NOISE_RESIDUAL,
+    HALVING_GAIN, INTERIOR_CENTROID, NOISE_RESIDUAL,
 };
 use crate::cloud::PointCloud;
 use crate::error::CoreError;
@@ -46,6 +46,10 @@ pub struct Fit<'a> {
     /// fitted to each point's k_normal neighbours (curvature is fitted
     /// away; what is left is noise, and detail finer than the spacing)
     noise: f64,
+    /// the same residual about each point: the median over its neighbour
+    /// row (a scan's noise varies over it: foliage, water, a sensor's far
+    /// range)
+    local_noise: Vec<f32>,
     degenerate: usize,
     times: StageTimes,
     /// the splats fitted so far, by point, while a budget search runs
@@ -125,6 +129,7 @@ impl<'a> Fit<'a> {
             nn_dist: Vec::new(),
             spacing: 0.0,
             noise: 0.0,
+            local_noise: Vec::new(),
             degenerate: 0,
             times,
             cloud,
@@ -184,6 +189,18 @@ impl<'a> Fit<'a> {
                     }
                     None => (DVec3::ZERO, 0.0, 0.0, f32::NAN),
                 }
+            })
+            .collect();
+        self.local_noise = (0..n)
+            .into_par_iter()
+            .map_init(Vec::new, |row: &mut Vec<f32>, i| {
+                row.clear();
+                row.extend(self.row(i).map(|j| planes[j].3).filter(|r| r.is_finite()));
+                if row.is_empty() {
+                    return 0.0;
+                }
+                let mid = row.len() / 2;
+                *row.select_nth_unstable_by(mid, f32::total_cmp).1
             })
             .collect();
         let mut rms: Vec<f32> = planes
@@ -329,6 +346,9 @@ impl<'a> Fit<'a> {
         let k_wide = k_wide.clamp(self.min_support().min(self.k_fit), self.cloud.len() - 1);
         let wide = (k_wide as f64 / self.k_fit as f64).sqrt();
         let mut k_try = k_wide;
+        // the level above, while halving: its support, frame, h and fit,
+        // and whether its neighbourhood is interior
+        let mut above: Option<(usize, Frame, f64, PolyFit, bool)> = None;
         let (frame, h, poly) = loop {
             self.splat_neighbors(i, k_try, nb, buf);
             let (frame, h) = self.splat_plane(i, k_try, buf)?;
@@ -342,6 +362,12 @@ impl<'a> Fit<'a> {
             } else {
                 mls::fit_poly_with(&frame, h, p, buf, cfg.degree, need_rms)
             };
+            if let Some((ka, fa, ha, pa, interior)) = above {
+                if interior && self.noise_like(i, pa.rms, fit.rms) {
+                    self.splat_neighbors(i, ka, nb, buf);
+                    break (fa, ha, self.noise_degree(&fa, ha, p, buf, pa));
+                }
+            }
             // planes (degree 1) keep the paper's fixed support: a plane's
             // residual over a curved neighbourhood is large by nature, and
             // its splat size is what s is for
@@ -349,6 +375,7 @@ impl<'a> Fit<'a> {
             if cfg.degree < 2 || !detail || smaller >= k_try {
                 break (frame, h, self.noise_degree(&frame, h, p, buf, fit));
             }
+            above = Some((k_try, frame, h, fit, interior(&frame, p, buf)));
             k_try = smaller;
         };
         let color = self.color_at(p, h, nb, buf);
@@ -360,6 +387,20 @@ impl<'a> Fit<'a> {
             color,
             guarded: guard < 1.0,
         })
+    }
+
+    /// Whether halving the support at point i took the residual from
+    /// `above` only to `halved` the way noise does, not the way detail
+    /// does: by less than [`HALVING_GAIN`] of it, from a residual within
+    /// [`NOISE_RESIDUAL`] times the noise about the point. A surface's
+    /// detail, once the support resolves it, leaves a residual that falls
+    /// with h as h² or faster (a halved k takes h down by √2, the residual
+    /// by half or more); a scan's scatter (foliage, a stereo camera's
+    /// grain) leaves about σ at every support. The spread of that noise
+    /// varies over a scan, so it is the local estimate that counts here.
+    fn noise_like(&self, i: usize, above: f64, halved: f64) -> bool {
+        let sigma = self.noise.max(self.local_noise[i] as f64);
+        halved > HALVING_GAIN * above && above <= NOISE_RESIDUAL * sigma
     }
 
     /// The degree the noise allows (above 2): where a quadric over the same
@@ -964,4 +1005,23 @@ fn search_budget<T>(
         }
     }
     best.map(|(q, _, t)| (q, t))
+}
+
+/// Whether point p's neighbourhood `buf` surrounds it: the mean of the
+/// neighbours' offsets in the tangent plane of `frame` lies within
+/// [`INTERIOR_CENTROID`] of the neighbourhood's tangential radius (at an
+/// open edge, half a disc of neighbours puts it at 4/(3π) ≈ 0.42). At
+/// edges and thin tips a smaller support keeps the disc from standing
+/// past the data whatever the residual says, so halving is kept there.
+fn interior(frame: &Frame, p: DVec3, buf: &[DVec3]) -> bool {
+    let mut c = DVec3::ZERO;
+    let mut rho2: f64 = 0.0;
+    for q in buf {
+        let d = *q - p;
+        let t = d - frame.n * d.dot(frame.n);
+        c += t;
+        rho2 = rho2.max(t.length_squared());
+    }
+    let c = c / buf.len().max(1) as f64;
+    c.length() <= INTERIOR_CENTROID * rho2.sqrt()
 }

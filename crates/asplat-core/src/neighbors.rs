@@ -129,6 +129,10 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
         for &cell_id in cells {
             let c = cell_id as usize;
             grid.gather(c, &mut block);
+            // a block far denser than the cell size assumed (a depth
+            // camera's near range beside its sparse far range): the tree
+            // is faster than a scan of it per query
+            let dense = block.ci.len() > DENSE_BLOCK * k;
             let (wall_lo, wall_hi) = grid.walls(c);
             for s in grid.start[c] as usize..grid.start[c + 1] as usize {
                 let qi = grid.order[s] as usize;
@@ -136,7 +140,7 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
                 // SAFETY: see `Rows`.
                 let row = unsafe { std::slice::from_raw_parts_mut(rows.0.add(qi * k), k) };
                 let margin = (q - wall_lo).min(wall_hi - q).min_element();
-                if !block.knn(q, k, margin, row) {
+                if dense || !block.knn(q, k, margin, row) {
                     // the k-th neighbour may lie beyond the block: ask the tree
                     index.knn_into(q, k, &mut fallback);
                     for (slot, e) in row.iter_mut().zip(&fallback) {
@@ -148,6 +152,11 @@ pub fn all_knn(points: &[Vec3], index: &NeighborIndex, k: usize) -> Vec<u32> {
     });
     out
 }
+
+/// A block of more than this many candidates per neighbour asked is
+/// queried through the kd-tree instead (about 5 times what a block of an
+/// evenly sampled surface holds at the grid's cell size).
+const DENSE_BLOCK: usize = 24;
 
 /// The points bucketed into a uniform grid (compressed rows: the points of
 /// cell c are `sorted[start[c]..start[c + 1]]`, input indices in `order`).
@@ -381,13 +390,19 @@ mod tests {
     fn all_knn_matches_kd_tree() {
         let mut rng = crate::testing::Rng::new(99);
         let mut rnd = || rng.next_f64() as f32;
-        // a surface-like cloud (a wavy sheet), a few far outliers, duplicates
+        // a surface-like cloud (a wavy sheet), a few far outliers, duplicates;
         let mut pts: Vec<Vec3> = (0..5000)
             .map(|_| {
                 let (x, y) = (rnd(), rnd());
                 Vec3::new(x, y, 0.1 * (6.0 * x).sin())
             })
             .collect();
+        // a spot 100 times denser (a depth camera's near range): its
+        // blocks go to the tree
+        for _ in 0..3000 {
+            let (x, y) = (0.5 + 0.01 * rnd(), 0.5 + 0.01 * rnd());
+            pts.push(Vec3::new(x, y, 0.1 * (6.0 * x).sin()));
+        }
         pts.push(Vec3::new(50.0, 0.0, 0.0));
         pts.push(Vec3::new(-20.0, 9.0, 3.0));
         for i in 0..30 {

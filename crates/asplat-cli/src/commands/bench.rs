@@ -39,10 +39,15 @@ pub struct BenchArgs {
     /// Runs per measurement (the median is reported).
     #[arg(long, default_value_t = 9)]
     pub reps: usize,
-    /// Only these benchmarks (mls-all, fit-process, lop, scaling, models, export,
-    /// render-scaling, gpu).
+    /// Only these benchmarks (mls-all, fit-process, scan-fit, lop, scaling,
+    /// models, export, render-scaling, synth-truth, gpu).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
+    /// Points asked of the simulated scans of the scan-fit benchmark (the
+    /// scans keep what a sensor sees: about 362,000 points, the size of the
+    /// overlapping range scans of issue 10).
+    #[arg(long, default_value_t = 664_000)]
+    pub scan_points: usize,
     /// Points of the synthetic cloud of the scaling benchmark.
     #[arg(long, default_value_t = 2_000_000)]
     pub scale_points: usize,
@@ -128,9 +133,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
     };
     let mut report = serde_json::Map::new();
     type Run = fn(&Bench) -> Result<Value>;
-    let benches: [(&str, &str, Run); 5] = [
+    let benches: [(&str, &str, Run); 6] = [
         ("mls-all", "mls_all", bench_mls_all),
         ("fit-process", "fit_process", bench_fit_process),
+        ("scan-fit", "scan_fit", bench_scan_fit),
         ("lop", "lop", bench_lop),
         ("scaling", "scaling", bench_scaling),
         ("render-scaling", "render_scaling", bench_render_scaling),
@@ -218,6 +224,58 @@ fn bench_fit_process(b: &Bench) -> Result<Value> {
             last["percent"].as_f64().unwrap_or(0.0)
         ));
     Ok(json!({"median_s": med, "runs_s": walls, "splats": last["splats"]}))
+}
+
+/// `scan-fit`: the whole `asplat fit` process, error check included, on
+/// simulated overlapping range scans of the blob (noise σ = 0.5 spacing,
+/// 1 % strays, 3 misregistered scans; `--scan-points`), and its peak RSS
+/// per input point, beside the bunny's whole process in the same run.
+fn bench_scan_fit(b: &Bench) -> Result<Value> {
+    let out = b.tmp.join("scan.asp");
+    let spec = format!("synth:scan-blob:{}", b.a.scan_points);
+    let bunny: [&OsStr; 5] = [
+        "fit".as_ref(),
+        b.bunny_path.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--json".as_ref(),
+    ];
+    let scan: [&OsStr; 5] = [
+        "fit".as_ref(),
+        spec.as_ref(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--json".as_ref(),
+    ];
+    let (mut walls, mut bunny_walls, mut last) = (Vec::new(), Vec::new(), Value::Null);
+    for _ in 0..b.a.reps.clamp(1, 5) {
+        bunny_walls.push(run_child(&bunny)?.0);
+        let (w, v) = run_child(&scan)?;
+        walls.push(w);
+        last = v;
+    }
+    let (med, bunny_med) = (median(walls.clone()), median(bunny_walls));
+    let points = last["input_points"].as_f64().unwrap_or(f64::NAN);
+    let rss = last["peak_rss_bytes"].as_f64().unwrap_or(f64::NAN);
+    let s = &last["seconds"];
+    (b.say)(format!(
+        "scan-fit  asplat fit {spec} ({points} points, whole process incl. error check): median {med:.2} s \
+         (neighbors {:.2}, fit {:.2}, select {:.2}, error {:.2} s in the last run); {} splats ({:.2} %); \
+         peak RSS {:.0} bytes/point; bunny whole process {:.2} s",
+        s["neighbors"].as_f64().unwrap_or(f64::NAN),
+        s["fit"].as_f64().unwrap_or(f64::NAN),
+        s["select"].as_f64().unwrap_or(f64::NAN),
+        s["error"].as_f64().unwrap_or(f64::NAN),
+        last["splats"],
+        last["percent"].as_f64().unwrap_or(f64::NAN),
+        rss / points,
+        bunny_med
+    ));
+    Ok(
+        json!({"points": points, "median_s": med, "runs_s": walls, "bunny_median_s": bunny_med,
+              "peak_rss_bytes": rss, "bytes_per_point": rss / points, "splats": last["splats"],
+              "seconds": last["seconds"]}),
+    )
 }
 
 /// `export`: 3DGS and mesh exports of the bunny quadrics, 3DGS of a

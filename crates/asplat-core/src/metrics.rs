@@ -262,14 +262,16 @@ pub fn surface_error(
     if set.is_empty() || points.is_empty() || !(diag > 0.0) {
         return SurfaceError::default();
     }
-    let samples = surface_samples(set, 4, 16);
+    // distances per sample, as f32, without holding the samples (a sample
+    // is 24 bytes, and 65 of them a splat were the fit's peak memory)
+    let (rings, spokes) = (4, 16);
     let faces: Vec<[u32; 3]> = faces
         .iter()
         .copied()
         .filter(|f| f.iter().all(|&i| (i as usize) < points.len()))
         .collect();
     let to_mesh = !faces.is_empty();
-    let mut dist: Vec<f64> = if to_mesh {
+    let mut dist: Vec<f32> = if to_mesh {
         let tri = |f: &[u32; 3]| f.map(|i| points[i as usize].as_dvec3());
         let centroids: Vec<Vec3> = faces
             .iter()
@@ -289,38 +291,45 @@ pub fn surface_error(
             })
             .fold(0.0, f64::max);
         let index = NeighborIndex::new(&centroids);
-        samples
+        set.splats
             .par_iter()
-            .map_init(Vec::<Neighbor>::new, |buf, q| {
-                let best_of = |buf: &Vec<Neighbor>, best: f64| {
-                    buf.iter().fold(best, |b, nb| {
-                        let [a, bb, c] = tri(&faces[nb.index as usize]);
-                        b.min(point_triangle_dist2(*q, a, bb, c))
+            .map_init(Vec::<Neighbor>::new, |buf, s| {
+                splat_samples(s, set.degree, rings, spokes)
+                    .map(|q| {
+                        let best_of = |buf: &Vec<Neighbor>, best: f64| {
+                            buf.iter().fold(best, |b, nb| {
+                                let [a, bb, c] = tri(&faces[nb.index as usize]);
+                                b.min(point_triangle_dist2(q, a, bb, c))
+                            })
+                        };
+                        index.knn_into(q.as_vec3(), 8, buf);
+                        let d = best_of(buf, f64::INFINITY).sqrt();
+                        index.within_into(q.as_vec3(), (d + reach) as f32 * 1.0001, buf);
+                        best_of(buf, d * d).sqrt() as f32
                     })
-                };
-                index.knn_into(q.as_vec3(), 8, buf);
-                let d = best_of(buf, f64::INFINITY).sqrt();
-                index.within_into(q.as_vec3(), (d + reach) as f32 * 1.0001, buf);
-                best_of(buf, d * d).sqrt()
+                    .collect::<Vec<f32>>()
             })
+            .flatten_iter()
             .collect()
     } else {
         let index = NeighborIndex::new(points);
-        samples
+        set.splats
             .par_iter()
-            .map(|q| {
-                index.nearest(q.as_vec3()).map_or(0.0, |nb| {
-                    (points[nb.index as usize].as_dvec3() - *q).length()
+            .flat_map_iter(|s| {
+                splat_samples(s, set.degree, rings, spokes).map(|q| {
+                    index.nearest(q.as_vec3()).map_or(0.0, |nb| {
+                        (points[nb.index as usize].as_dvec3() - q).length() as f32
+                    })
                 })
             })
             .collect()
     };
     let n = dist.len();
-    let mean = dist.iter().sum::<f64>() / n as f64;
-    let rms = (dist.iter().map(|d| d * d).sum::<f64>() / n as f64).sqrt();
-    let max = dist.iter().cloned().fold(0.0, f64::max);
+    let mean = dist.iter().map(|d| *d as f64).sum::<f64>() / n as f64;
+    let rms = (dist.iter().map(|d| (*d as f64).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let max = dist.iter().cloned().fold(0.0, f32::max) as f64;
     let p99_at = ((n as f64 * 0.99).ceil() as usize).clamp(1, n) - 1;
-    let p99 = *dist.select_nth_unstable_by(p99_at, f64::total_cmp).1;
+    let p99 = *dist.select_nth_unstable_by(p99_at, f32::total_cmp).1 as f64;
     SurfaceError {
         samples: n,
         to_mesh,
@@ -339,17 +348,27 @@ pub fn surface_error(
 pub fn surface_samples(set: &SplatSet, rings: usize, spokes: usize) -> Vec<glam::DVec3> {
     let mut out = Vec::with_capacity(set.len() * (1 + rings * spokes));
     for s in &set.splats {
-        let r = s.radius as f64;
-        out.push(s.surface_point(set.degree, 0.0, 0.0));
-        for k in 1..=rings {
-            let rr = r * k as f64 / rings as f64;
-            for a in 0..spokes {
-                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / spokes as f64;
-                out.push(s.surface_point(set.degree, rr * t.cos(), rr * t.sin()));
-            }
-        }
+        out.extend(splat_samples(s, set.degree, rings, spokes));
     }
     out
+}
+
+/// [`surface_samples`] of one splat.
+fn splat_samples(
+    s: &crate::splat::Splat,
+    degree: usize,
+    rings: usize,
+    spokes: usize,
+) -> impl Iterator<Item = glam::DVec3> + '_ {
+    let r = s.radius as f64;
+    let ring = (1..=rings).flat_map(move |k| {
+        let rr = r * k as f64 / rings as f64;
+        (0..spokes).map(move |a| {
+            let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / spokes as f64;
+            s.surface_point(degree, rr * t.cos(), rr * t.sin())
+        })
+    });
+    std::iter::once(s.surface_point(degree, 0.0, 0.0)).chain(ring)
 }
 
 /// Per splat, the median radius of its 8 nearest splats (by origin); the

@@ -409,6 +409,9 @@ pub fn fit_cloud(
         outliers = drop.iter().filter(|d| **d).count();
         if outliers > 0 {
             let (c, input) = fit.without(&drop);
+            // the first neighbour table goes before the second is made
+            // (two at once were the peak memory of a filtered scan)
+            std::mem::drop(fit);
             validate_cloud(&c.positions, cfg.k.min(cfg.k_normal).max(3))?;
             filtered = c;
             kept = Some(input);

@@ -62,7 +62,25 @@ fn quiet_headless_wayland() -> Option<std::path::PathBuf> {
     Some(dir)
 }
 
+/// glibc's malloc raises its mmap threshold to the size of each large
+/// buffer freed, after which buffers of that size come from the heap and
+/// stay resident when freed: a fit's neighbour tables, made and dropped
+/// stage by stage, then add up in the peak RSS. A fixed threshold (glibc's
+/// initial 128 KiB) maps every large buffer and unmaps it when freed.
+/// Measured peak RSS per input point: 302 → 245 B on 362 k points of
+/// simulated scans, 377 → 318 B on autzen_trim.las, same speed.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn return_freed_memory() {
+    // SAFETY: mallopt only sets an allocator parameter; it is called first
+    // thing in main, before any other thread exists.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 128 * 1024);
+    }
+}
+
 fn main() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    return_freed_memory();
     #[cfg(unix)]
     let runtime_dir = quiet_headless_wayland();
     let cli = Cli::parse();

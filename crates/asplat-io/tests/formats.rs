@@ -382,6 +382,28 @@ fn scanner_formats_read_with_their_attributes() {
     assert_eq!(p.sensors, vec![glam::Vec3::ZERO], "VIEWPOINT 0 0 0 1 0 0 0");
 }
 
+/// A LAZ whose compressed points turn to 0xFF bytes asks the GPS time
+/// decoder to switch sequences at every symbol; laz 0.13 recursed on each
+/// switch and overflowed the stack, aborting the process (the vendored
+/// laz bounds it). Now a clean error naming the file.
+#[test]
+fn a_laz_with_a_corrupt_gps_time_stream_is_an_error_not_a_crash() {
+    let Some(laz) = asplat_core::testing::shared_file("autzen_trim.laz") else {
+        return;
+    };
+    let mut bytes = std::fs::read(laz).unwrap();
+    let offset = u32::from_le_bytes(bytes[96..100].try_into().unwrap()) as usize;
+    let record = u16::from_le_bytes(bytes[105..107].try_into().unwrap()) as usize;
+    // past the chunk table's offset and the first, raw point
+    let start = offset + 8 + record + 200;
+    let end = (start + 65_536).min(bytes.len() - 1_000);
+    bytes[start..end].fill(0xFF);
+    let p = write("corrupt_gps.laz", &bytes);
+    let e = err_of(&p);
+    assert!(e.contains("corrupt_gps.laz"), "{e}");
+    assert!(e.contains("GPS time"), "{e}");
+}
+
 #[test]
 fn e57_scans_read_and_a_bad_checksum_is_refused() {
     use asplat_core::testing::shared_file;

@@ -271,8 +271,10 @@ pub fn surface_error(
         .filter(|f| f.iter().all(|&i| (i as usize) < points.len()))
         .collect();
     let to_mesh = !faces.is_empty();
-    let mut dist: Vec<f32> = if to_mesh {
-        let tri = |f: &[u32; 3]| f.map(|i| points[i as usize].as_dvec3());
+    let tri = |f: &[u32; 3]| f.map(|i| points[i as usize].as_dvec3());
+    // the index the distance to the data asks: triangle centroids (with
+    // the largest centroid-to-vertex reach) or the points themselves
+    let (index, reach) = if to_mesh {
         let centroids: Vec<Vec3> = faces
             .iter()
             .map(|f| {
@@ -290,40 +292,44 @@ pub fn surface_error(
                     .fold(0.0, f64::max)
             })
             .fold(0.0, f64::max);
-        let index = NeighborIndex::new(&centroids);
-        set.splats
-            .par_iter()
-            .map_init(Vec::<Neighbor>::new, |buf, s| {
-                splat_samples(s, set.degree, rings, spokes)
-                    .map(|q| {
-                        let best_of = |buf: &Vec<Neighbor>, best: f64| {
-                            buf.iter().fold(best, |b, nb| {
-                                let [a, bb, c] = tri(&faces[nb.index as usize]);
-                                b.min(point_triangle_dist2(q, a, bb, c))
-                            })
-                        };
-                        index.knn_into(q.as_vec3(), 8, buf);
-                        let d = best_of(buf, f64::INFINITY).sqrt();
-                        index.within_into(q.as_vec3(), (d + reach) as f32 * 1.0001, buf);
-                        best_of(buf, d * d).sqrt() as f32
-                    })
-                    .collect::<Vec<f32>>()
-            })
-            .flatten_iter()
-            .collect()
+        (NeighborIndex::new(&centroids), reach)
     } else {
-        let index = NeighborIndex::new(points);
-        set.splats
-            .par_iter()
-            .flat_map_iter(|s| {
-                splat_samples(s, set.degree, rings, spokes).map(|q| {
-                    index.nearest(q.as_vec3()).map_or(0.0, |nb| {
-                        (points[nb.index as usize].as_dvec3() - q).length() as f32
-                    })
-                })
-            })
-            .collect()
+        (NeighborIndex::new(points), 0.0)
     };
+    let to_data = |buf: &mut Vec<Neighbor>, q: glam::DVec3| -> f32 {
+        if !to_mesh {
+            return index.nearest(q.as_vec3()).map_or(0.0, |nb| {
+                (points[nb.index as usize].as_dvec3() - q).length() as f32
+            });
+        }
+        let best_of = |buf: &Vec<Neighbor>, best: f64| {
+            buf.iter().fold(best, |b, nb| {
+                let [a, bb, c] = tri(&faces[nb.index as usize]);
+                b.min(point_triangle_dist2(q, a, bb, c))
+            })
+        };
+        index.knn_into(q.as_vec3(), 8, buf);
+        let d = best_of(buf, f64::INFINITY).sqrt();
+        index.within_into(q.as_vec3(), (d + reach) as f32 * 1.0001, buf);
+        best_of(buf, d * d).sqrt() as f32
+    };
+    // each thread's distances in one vector (the figures below do not
+    // depend on the order)
+    let mut dist: Vec<f32> = set
+        .splats
+        .par_iter()
+        .fold(
+            || (Vec::<Neighbor>::new(), Vec::<f32>::new()),
+            |(mut buf, mut out), s| {
+                out.extend(
+                    splat_samples(s, set.degree, rings, spokes).map(|q| to_data(&mut buf, q)),
+                );
+                (buf, out)
+            },
+        )
+        .map(|(_, out)| out)
+        .flatten_iter()
+        .collect();
     let n = dist.len();
     let mean = dist.iter().map(|d| *d as f64).sum::<f64>() / n as f64;
     let rms = (dist.iter().map(|d| (*d as f64).powi(2)).sum::<f64>() / n as f64).sqrt();

@@ -94,6 +94,15 @@ fn run_child<S: AsRef<OsStr>>(args: &[S]) -> Result<(f64, Value)> {
     Ok((wall, v))
 }
 
+/// `asplat fit INPUT -o OUT --json` and `extra`: the child command line of
+/// the fit benchmarks.
+fn fit_args<'a>(input: &'a OsStr, out: &'a Path, extra: &[&'a str]) -> Vec<&'a OsStr> {
+    let mut args: Vec<&OsStr> = vec!["fit".as_ref(), input, "-o".as_ref(), out.as_os_str()];
+    args.push("--json".as_ref());
+    args.extend(extra.iter().map(|e| OsStr::new(*e)));
+    args
+}
+
 /// What every benchmark reads: the bunny, a scratch folder, the options.
 struct Bench<'a> {
     a: &'a BenchArgs,
@@ -199,15 +208,7 @@ fn bench_mls_all(b: &Bench) -> Result<Value> {
 /// `fit-process`: `asplat fit bunny.ply --quality 1` as a whole process.
 fn bench_fit_process(b: &Bench) -> Result<Value> {
     let out = b.tmp.join("bunny_q1.ply");
-    let args: [&OsStr; 7] = [
-        "fit".as_ref(),
-        b.bunny_path.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--quality".as_ref(),
-        "1".as_ref(),
-        "--json".as_ref(),
-    ];
+    let args = fit_args(b.bunny_path.as_os_str(), &out, &["--quality", "1"]);
     let mut walls = Vec::new();
     let mut last = Value::Null;
     run_child(&args)?;
@@ -233,20 +234,8 @@ fn bench_fit_process(b: &Bench) -> Result<Value> {
 fn bench_scan_fit(b: &Bench) -> Result<Value> {
     let out = b.tmp.join("scan.asp");
     let spec = format!("synth:scan-blob:{}", b.a.scan_points);
-    let bunny: [&OsStr; 5] = [
-        "fit".as_ref(),
-        b.bunny_path.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--json".as_ref(),
-    ];
-    let scan: [&OsStr; 5] = [
-        "fit".as_ref(),
-        spec.as_ref(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--json".as_ref(),
-    ];
+    let bunny = fit_args(b.bunny_path.as_os_str(), &out, &[]);
+    let scan = fit_args(spec.as_ref(), &out, &[]);
     let (mut walls, mut bunny_walls, mut last) = (Vec::new(), Vec::new(), Value::Null);
     for _ in 0..b.a.reps.clamp(1, 5) {
         bunny_walls.push(run_child(&bunny)?.0);
@@ -421,25 +410,11 @@ fn bench_scaling(b: &Bench) -> Result<Value> {
     let spec = format!("synth:blob-bare:{}", b.a.scale_points);
     let mut small = Vec::new();
     for _ in 0..3 {
-        let args: [&OsStr; 6] = [
-            "fit".as_ref(),
-            b.bunny_path.as_os_str(),
-            "-o".as_ref(),
-            out.as_os_str(),
-            "--json".as_ref(),
-            "--no-error".as_ref(),
-        ];
+        let args = fit_args(b.bunny_path.as_os_str(), &out, &["--no-error"]);
         let (_, v) = run_child(&args)?;
         small.push(fit_seconds(&v) / b.bunny.len() as f64);
     }
-    let args: [&OsStr; 6] = [
-        "fit".as_ref(),
-        spec.as_ref(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--json".as_ref(),
-        "--no-error".as_ref(),
-    ];
+    let args = fit_args(spec.as_ref(), &out, &["--no-error"]);
     let (wall, v) = run_child(&args)?;
     let big = fit_seconds(&v) / b.a.scale_points as f64;
     let rss = v["peak_rss_bytes"].as_f64().unwrap_or(f64::NAN);

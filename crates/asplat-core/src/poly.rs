@@ -126,6 +126,26 @@ pub fn abs_bound(m: usize, c: &[f64], r: f64) -> f64 {
         .sum()
 }
 
+/// The coefficients of q(u, v) = g(u + du, v + dv): the same patch over
+/// its frame moved by (du, dv) in the tangent plane, each monomial
+/// expanded binomially.
+pub fn translate(m: usize, c: &[f64], du: f64, dv: f64, out: &mut [f64]) {
+    // C(n, k) for n ≤ MAX_DEGREE, by rows of Pascal's triangle
+    let binom = |n: usize, k: usize| -> f64 {
+        (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+    };
+    out[..num_coeffs(m)].fill(0.0);
+    for (k, &ck) in c.iter().enumerate().take(num_coeffs(m)) {
+        let (a, b) = exponents(k);
+        for i in 0..=a {
+            let fu = ck * binom(a, i) * du.powi((a - i) as i32);
+            for j in 0..=b {
+                out[index(i, j)] += fu * binom(b, j) * dv.powi((b - j) as i32);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,6 +176,23 @@ mod tests {
         assert_eq!([1, 2, 3, 4].map(num_coeffs), [3, 6, 10, 15]);
         assert_eq!(degree_of_count(10), Some(3));
         assert_eq!(degree_of_count(7), None);
+    }
+
+    #[test]
+    fn translated_patch_is_the_same_surface() {
+        let c: Vec<f64> = (0..15).map(|i| (i as f64 * 1.3).cos() * 0.4).collect();
+        let (du, dv) = (0.31, -0.77);
+        for m in 1..=MAX_DEGREE {
+            let mut q = [0.0; MAX_COEFFS];
+            translate(m, &c, du, dv, &mut q);
+            for (u, v) in [(0.0, 0.0), (0.5, -0.2), (-1.1, 0.9), (2.0, 1.5)] {
+                let want = eval(m, &c, u + du, v + dv);
+                assert!(
+                    (eval(m, &q, u, v) - want).abs() < 1e-12,
+                    "m {m} at ({u}, {v})"
+                );
+            }
+        }
     }
 
     #[test]

@@ -323,14 +323,51 @@ fn overhang_trim_keeps_discs_on_an_open_patch() {
     assert!(trimmed.trimmed > 0, "border discs are trimmed");
     assert_eq!(plain.trimmed, 0);
     assert_eq!(data.uncovered, 0, "the repair covers every point");
-    // the repair's discs are not trimmed (they fill holes), so the reach
-    // left is theirs (measured: 0.214 against 0.252 untrimmed, the corners)
+    // measured: 0.024 against 0.088 untrimmed (the corners)
     assert!(
         surf.max_rel < plain_surf.max_rel,
         "the trim lowers the farthest reach: {} vs {}",
         surf.max_rel,
         plain_surf.max_rel
     );
+}
+
+/// Open boundaries: on a square patch the discs along its edges are moved
+/// inward (the inset), so the patches end near the last sample row, and
+/// every point stays covered. Measured in sample steps past the square:
+/// the farthest reach 1.87 (a corner) and the mean reach of the discs that
+/// pass it 0.84; without the inset (the ring trim about each disc's own
+/// point, and untrimmed repair discs) 6.68 and 2.47.
+#[test]
+fn border_discs_end_near_the_last_sample_row() {
+    use asplat_core::metrics::surface_samples;
+    let side = 60;
+    let step = 2.0 / (side - 1) as f64;
+    let cloud = synth::height_field(side, |x, y| 0.1 * (x * x - y * y), 5);
+    let out = fit_cloud(&cloud, &FitConfig::default(), &NoProgress).unwrap();
+    assert_eq!(evaluate(&cloud.positions, &out.splats).uncovered, 0);
+    // how far past the square a disc's patch reaches, in steps
+    let reach = |s: &asplat_core::Splat| {
+        let one = asplat_core::SplatSet {
+            splats: vec![*s],
+            ..out.splats.clone()
+        };
+        surface_samples(&one, 6, 32)
+            .iter()
+            .map(|p| (p.x.abs() - 1.0).max(p.y.abs() - 1.0).max(0.0) / step)
+            .fold(0.0, f64::max)
+    };
+    let past: Vec<f64> = out
+        .splats
+        .splats
+        .iter()
+        .map(reach)
+        .filter(|r| *r > 0.0)
+        .collect();
+    let max = past.iter().cloned().fold(0.0, f64::max);
+    let mean = past.iter().sum::<f64>() / past.len().max(1) as f64;
+    assert!(max < 2.5, "farthest reach past the square {max} steps");
+    assert!(mean < 1.2, "mean reach past the square {mean} steps");
 }
 
 /// The surface resampled (export --format points): on the sphere of radius

@@ -111,6 +111,20 @@ pub struct FitConfig {
 /// samples and still catches a disc reaching past the last sample row.
 pub const OVERHANG_SPACINGS: f64 = 1.5;
 
+/// At an open boundary (the disc's data off centre by more than
+/// [`INTERIOR_CENTROID`] of its radius) a disc's edge stands at most this
+/// many local spacings past the farthest of its data in that direction
+/// (about half the gap to the next sample row, which no sample of the
+/// data would have there). The disc is moved inward and narrowed to reach
+/// it, its inner edge kept (see `Fit::inset`).
+pub const INSET_MARGIN: f64 = 0.5;
+
+/// Rounds of the hole repair after the trim and the clamp: every round but
+/// the last insets its discs at open boundaries; the last fills what is
+/// left, clamped only. On the simulated scans and the shared models the
+/// uncovered points fall about threefold a round.
+const REPAIR_ROUNDS: usize = 5;
+
 /// Rings (at R·k/6) and spokes of the samples that look for overhang.
 const OVERHANG_RINGS: usize = 6;
 const OVERHANG_SPOKES: usize = 16;

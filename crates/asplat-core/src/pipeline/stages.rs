@@ -12,7 +12,7 @@ use crate::frame::Frame;
 use crate::mls::{self, PolyFit};
 use crate::neighbors::{Neighbor, NeighborIndex};
 use crate::orient::orient_normals_with;
-use crate::poly::MAX_COEFFS;
+use crate::poly::{self, MAX_COEFFS};
 use crate::select::{lop_project, select_grown_batched, LopConfig};
 use crate::splat::{Splat, SplatSet};
 use glam::DVec3;
@@ -702,25 +702,28 @@ impl<'a> Fit<'a> {
         Some((e, run, ct))
     }
 
-    /// The radius clamp ([`super::RADIUS_CLAMP`]), then, for the hole-free
-    /// and error-bound selections, a repair: the points the shrunk discs no
-    /// longer cover are selected again (`repair` runs the selection over
-    /// the points not yet covered) and the new splats clamped, up to three
-    /// rounds. The coverage is checked only after a clamp that shrank
-    /// something (the selection is hole free by construction otherwise);
-    /// LOP has no repair. `--all` (R = h at every point) has no selection
-    /// to guard. Returns the discs clamped and trimmed.
+    /// The overhang trim and the inset at open boundaries, the radius clamp
+    /// ([`super::RADIUS_CLAMP`]), then, for the hole-free and error-bound
+    /// selections, a repair: the points the shrunk discs no longer cover
+    /// are selected again (`repair` runs the selection over the points not
+    /// yet covered), up to [`super::REPAIR_ROUNDS`] rounds. The repair's
+    /// discs are inset at open boundaries but not trimmed (but in the last
+    /// round), then clamped with the rest. The coverage is checked only
+    /// after a step that shrank something (the selection is hole free by
+    /// construction otherwise); LOP has no repair. `--all` (R = h at every
+    /// point) has no selection to guard. Returns the discs clamped and
+    /// trimmed (inset included).
     fn clamp_and_repair(
         &self,
         splats: &mut Vec<Splat>,
         repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
     ) -> (usize, usize) {
-        let trimmed = self.trim_overhang(splats);
+        let mut trimmed = self.trim_overhang(splats);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
             return (clamped, trimmed);
         };
-        for _round in 0..3 {
+        for round in 0..super::REPAIR_ROUNDS {
             if last == 0 {
                 break;
             }
@@ -736,14 +739,21 @@ impl<'a> Fit<'a> {
             if cov.iter().all(|c| *c) {
                 break;
             }
-            let more = repair(cov);
-            // the repair's discs are sized to fill the holes: clamped, not
-            // trimmed again (a trimmed repair could reopen its own hole;
-            // trimming them or halving their s was measured and gained
-            // nothing over the six shared models)
+            let mut more = repair(cov);
+            // the repair's discs are sized to fill the holes: inset at open
+            // boundaries (that keeps the data side covered), not trimmed
+            // (trimmed, a noisy point whose patch passes beside it is never
+            // covered and the rounds do not converge: autzen kept 134
+            // points uncovered and the angel lost 3 dB)
+            last = 0;
+            if round + 1 < super::REPAIR_ROUNDS {
+                last = self.inset_all(&mut more);
+                trimmed += last;
+            }
             splats.extend(more);
-            last = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
-            clamped += last;
+            let c = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
+            clamped += c;
+            last += c;
         }
         (clamped, trimmed)
     }
@@ -752,7 +762,8 @@ impl<'a> Fit<'a> {
     /// [`super::OVERHANG_SPACINGS`] local spacings, or a quarter of their
     /// radius if more (plus 3σ), from every input point are shrunk to the last ring of
     /// samples (R·k/6, 16 spokes) that stays within it, but never below one
-    /// spacing. Returns how many were shrunk.
+    /// spacing; then every disc is inset at an open boundary
+    /// ([`Fit::inset`]). Returns how many were shrunk or inset.
     fn trim_overhang(&self, splats: &mut [Splat]) -> usize {
         use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
         let Some(mult) = self.cfg.overhang else {
@@ -762,7 +773,7 @@ impl<'a> Fit<'a> {
         let slack = 3.0 * self.noise;
         splats
             .par_iter_mut()
-            .map(|s| {
+            .map_init(Vec::new, |nb, s| {
                 let r = s.radius as f64;
                 // a quarter of the radius at least: sampling that is sparser
                 // across scan lines than along them (aerial LiDAR) leaves
@@ -787,14 +798,83 @@ impl<'a> Fit<'a> {
                     }
                 }
                 let new_r = (r * keep as f64 / RINGS as f64).max(self.spacing);
-                if new_r < r {
+                let shrunk = new_r < r;
+                if shrunk {
                     s.radius = new_r as f32;
-                    1
-                } else {
-                    0
                 }
+                (self.inset(s, nb) || shrunk) as usize
             })
             .sum()
+    }
+
+    /// [`Fit::inset`] on every disc; returns how many moved.
+    fn inset_all(&self, splats: &mut [Splat]) -> usize {
+        if self.cfg.overhang.is_none() {
+            return 0;
+        }
+        splats
+            .par_iter_mut()
+            .map_init(Vec::new, |nb, s| self.inset(s, nb) as usize)
+            .sum()
+    }
+
+    /// Open boundaries (issue 10's scan rims, issue 11's "no overhang"):
+    /// the input points on a disc's patch (within its radius, and a quarter
+    /// of it plus 3σ of the patch) whose tangential centroid lies off
+    /// centre by more than [`super::INTERIOR_CENTROID`] of the radius have
+    /// an edge in the opposite direction w. When the disc reaches farther
+    /// along w than the farthest of them plus [`super::INSET_MARGIN`]
+    /// spacings, it is moved inward along −w and narrowed so that it ends
+    /// there, its inner edge where it was: R' = (R + b + margin)/2, the
+    /// origin moved by R − R' in the tangent plane and the patch re-expressed
+    /// about it ([`poly::translate`]; the same surface). A ring trim can
+    /// only shrink a disc about its own point, which stays at the rim; the
+    /// inset keeps the disc's reach over its data. Returns whether it moved.
+    fn inset(&self, s: &mut Splat, nb: &mut Vec<Neighbor>) -> bool {
+        let m = self.cfg.degree;
+        let r = s.radius as f64;
+        let frame = s.frame();
+        let c = s.coeffs_f64();
+        let tol = 0.25 * r + 3.0 * self.noise;
+        self.index.within_into(s.origin, r as f32, nb);
+        // the disc's data in its frame: (u, v) of each point on the patch
+        let on_patch = |q: &Neighbor| {
+            let l = frame.to_local(self.cloud.positions[q.index as usize].as_dvec3());
+            let on =
+                l.x * l.x + l.y * l.y <= r * r && (l.z - poly::eval(m, &c, l.x, l.y)).abs() <= tol;
+            on.then_some((l.x, l.y, q.index as usize))
+        };
+        let (mut n, mut cu, mut cv) = (0usize, 0.0, 0.0);
+        for (u, v, _) in nb.iter().filter_map(on_patch) {
+            n += 1;
+            cu += u;
+            cv += v;
+        }
+        let off = cu.hypot(cv) / n.max(1) as f64;
+        if n < 4 || off <= super::INTERIOR_CENTROID * r {
+            return false;
+        }
+        let (wu, wv) = (-cu / (off * n as f64), -cv / (off * n as f64));
+        // the farthest point along w, and the spacing about it
+        let (b, at) = nb
+            .iter()
+            .filter_map(on_patch)
+            .map(|(u, v, i)| (u * wu + v * wv, i))
+            .fold((f64::MIN, 0), |a, x| if x.0 > a.0 { x } else { a });
+        let reach = b + super::INSET_MARGIN * self.local_spacing(at);
+        if reach >= r {
+            return false;
+        }
+        let r_new = 0.5 * (r + reach);
+        let (du, dv) = (-(r - r_new) * wu, -(r - r_new) * wv);
+        let mut q = [0.0; MAX_COEFFS];
+        poly::translate(m, &c, du, dv, &mut q);
+        s.origin = frame.to_world(DVec3::new(du, dv, 0.0)).as_vec3();
+        for (t, o) in s.coeffs.iter_mut().zip(q) {
+            *t = o as f32;
+        }
+        s.radius = r_new as f32;
+        true
     }
 
     /// Hole-free selection with quality s (paper §2.3.2).

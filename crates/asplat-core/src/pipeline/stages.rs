@@ -548,7 +548,7 @@ impl<'a> Fit<'a> {
             Selection::HoleFree { quality } => {
                 let (mut s, l, g) = self.select_hole_free(quality, progress);
                 let repair = |cov| self.select_hole_free_over(quality, cov).0;
-                let ct = self.clamp_and_repair(&mut s, Some(&repair));
+                let ct = self.clamp_and_repair(&mut s, Some(&repair), true);
                 (s, l, g, None, ct)
             }
             Selection::ErrorBoundAtMost(m) => {
@@ -593,7 +593,7 @@ impl<'a> Fit<'a> {
                 pruned = run.pruned;
                 let mut s = run.splats;
                 let repair = |cov| self.select_error_bound(tol, cov).splats;
-                let ct = self.clamp_and_repair(&mut s, Some(&repair));
+                let ct = self.clamp_and_repair(&mut s, Some(&repair), false);
                 (s, run.lowered, run.guarded, None, ct)
             }
             Selection::HoleFreeAtMost(m) => {
@@ -674,7 +674,7 @@ impl<'a> Fit<'a> {
         let (q, (s, l, g, ct)) = search_budget(m, first, 2.0, |q| {
             let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
             let repair = |cov| self.select_hole_free_over(q, cov).0;
-            let ct = self.clamp_and_repair(&mut s, Some(&repair));
+            let ct = self.clamp_and_repair(&mut s, Some(&repair), true);
             (s.len(), (s, l, g, ct))
         })?;
         Some((q, s, l, g, ct))
@@ -696,7 +696,7 @@ impl<'a> Fit<'a> {
             let tol = e * diag;
             let mut run = self.select_error_bound(tol, vec![false; self.cloud.len()]);
             let repair = |cov| self.select_error_bound(tol, cov).splats;
-            let ct = self.clamp_and_repair(&mut run.splats, Some(&repair));
+            let ct = self.clamp_and_repair(&mut run.splats, Some(&repair), false);
             (run.splats.len(), (run, ct))
         })?;
         Some((e, run, ct))
@@ -707,18 +707,23 @@ impl<'a> Fit<'a> {
     /// selections, a repair: the points the shrunk discs no longer cover
     /// are selected again (`repair` runs the selection over the points not
     /// yet covered), up to [`super::REPAIR_ROUNDS`] rounds. The repair's
-    /// discs are inset at open boundaries but not trimmed (but in the last
-    /// round), then clamped with the rest. The coverage is checked only
+    /// discs are not trimmed; they are inset at open boundaries (in every
+    /// round but the last) and clamped with the rest. The coverage is checked only
     /// after a step that shrank something (the selection is hole free by
     /// construction otherwise); LOP has no repair. `--all` (R = h at every
-    /// point) has no selection to guard. Returns the discs clamped and
-    /// trimmed (inset included).
+    /// point) has no selection to guard. `inset` only for the hole-free
+    /// selection: the error-bound discs already end where their patch
+    /// leaves the data (inset, `fit --bytes B --search error` lost 5.9 dB
+    /// summed over the six models' three budgets), and LOP has no repair
+    /// for what an inset uncovers. Returns the discs clamped and trimmed
+    /// (inset included).
     fn clamp_and_repair(
         &self,
         splats: &mut Vec<Splat>,
         repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
+        inset: bool,
     ) -> (usize, usize) {
-        let mut trimmed = self.trim_overhang(splats);
+        let mut trimmed = self.trim_overhang(splats, inset);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
             return (clamped, trimmed);
@@ -746,7 +751,7 @@ impl<'a> Fit<'a> {
             // covered and the rounds do not converge: autzen kept 134
             // points uncovered and the angel lost 3 dB)
             last = 0;
-            if round + 1 < super::REPAIR_ROUNDS {
+            if inset && round + 1 < super::REPAIR_ROUNDS {
                 last = self.inset_all(&mut more);
                 trimmed += last;
             }
@@ -762,9 +767,9 @@ impl<'a> Fit<'a> {
     /// [`super::OVERHANG_SPACINGS`] local spacings, or a quarter of their
     /// radius if more (plus 3σ), from every input point are shrunk to the last ring of
     /// samples (R·k/6, 16 spokes) that stays within it, but never below one
-    /// spacing; then every disc is inset at an open boundary
-    /// ([`Fit::inset`]). Returns how many were shrunk or inset.
-    fn trim_overhang(&self, splats: &mut [Splat]) -> usize {
+    /// spacing; then, with `inset`, every disc is inset at an open
+    /// boundary ([`Fit::inset`]). Returns how many were shrunk or inset.
+    fn trim_overhang(&self, splats: &mut [Splat], inset: bool) -> usize {
         use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
         let Some(mult) = self.cfg.overhang else {
             return 0;
@@ -802,7 +807,7 @@ impl<'a> Fit<'a> {
                 if shrunk {
                     s.radius = new_r as f32;
                 }
-                (self.inset(s, nb) || shrunk) as usize
+                (inset && self.inset(s, nb) || shrunk) as usize
             })
             .sum()
     }
@@ -968,7 +973,7 @@ impl<'a> Fit<'a> {
         progress: &dyn Progress,
     ) -> (Vec<Splat>, usize, LopRun, (usize, usize)) {
         let (mut s, l, lop) = self.select_count(m, progress);
-        let ct = self.clamp_and_repair(&mut s, None);
+        let ct = self.clamp_and_repair(&mut s, None, false);
         (s, l, lop, ct)
     }
 

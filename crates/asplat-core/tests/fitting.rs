@@ -334,7 +334,7 @@ fn overhang_trim_keeps_discs_on_an_open_patch() {
 
 /// Open boundaries: on a square patch the discs along its edges are moved
 /// inward (the inset), so the patches end near the last sample row, and
-/// every point stays covered. Measured in sample steps past the square:
+/// every point stays covered after the global pass. Measured in sample steps past the square:
 /// the farthest reach 1.87 (a corner) and the mean reach of the discs that
 /// pass it 0.84; without the inset (the ring trim about each disc's own
 /// point, and untrimmed repair discs) 6.68 and 2.47.
@@ -345,6 +345,9 @@ fn border_discs_end_near_the_last_sample_row() {
     let step = 2.0 / (side - 1) as f64;
     let cloud = synth::height_field(side, |x, y| 0.1 * (x * x - y * y), 5);
     let out = fit_cloud(&cloud, &FitConfig::default(), &NoProgress).unwrap();
+    // the trim, the inset and the repair leave a few discs redundant
+    // (measured: 4 of 197); the global pass removes them, still hole free
+    assert!(out.pruned > 0);
     assert_eq!(evaluate(&cloud.positions, &out.splats).uncovered, 0);
     // how far past the square a disc's patch reaches, in steps
     let reach = |s: &asplat_core::Splat| {
@@ -523,7 +526,7 @@ fn error_bound_needs_fewer_splats_than_hole_free_at_its_own_error() {
 /// out (the sensor hints are trusted only away from grazing), the noise is
 /// not fitted (the quartic's higher terms are dropped where a quadric
 /// explains the neighbourhood to the noise), so the patches lie within σ/2
-/// RMS of the true surface.
+/// RMS of the true surface, and within 4σ everywhere.
 #[test]
 fn simulated_scans_fit_outward_and_within_half_the_noise() {
     use synth::{scanned, ScanSim, Star};
@@ -556,6 +559,11 @@ fn simulated_scans_fit_outward_and_within_half_the_noise() {
             .collect();
         let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
         assert!(rms <= 0.5 * sigma, "{star:?}: RMS {:.3}σ", rms / sigma);
+        // no disc stands far past the scans' rims (the inset there, the
+        // global pass over the redundant discs): measured 1.95σ (sphere)
+        // and 3.58σ (blob), where untrimmed repair discs gave 6.15σ, 9.30σ
+        let max = d.iter().cloned().fold(0.0, f64::max);
+        assert!(max <= 4.0 * sigma, "{star:?}: max {:.2}σ", max / sigma);
     }
 }
 

@@ -119,6 +119,15 @@ pub const OVERHANG_SPACINGS: f64 = 1.5;
 /// it, its inner edge kept (see `Fit::inset`).
 pub const INSET_MARGIN: f64 = 0.5;
 
+/// The hole-free selection's global pass removes a disc when every point
+/// on its patch stays on the patches of this many other discs (and every
+/// point it covers stays covered). One other disc is the set-cover bound
+/// (Wu & Kobbelt 2004) and leaves gaps between the points that blending
+/// cannot close: it took the igea's worst view from 41.65 to 37.27 dB.
+/// With two, the shared models' worst views moved by −0.04 to +0.19 dB
+/// with 2–14 % fewer splats, autzen's 17 % fewer (`scripts/psnr-vs-mesh.sh`).
+pub const PRUNE_OTHERS: u32 = 2;
+
 /// Rounds of the hole repair after the trim and the clamp: every round but
 /// the last insets its discs at open boundaries; the last fills what is
 /// left, clamped only. On the simulated scans and the shared models the
@@ -307,7 +316,9 @@ pub struct FitOutput {
     /// The quality factor s a [`Selection::HoleFreeAtMost`] search chose
     /// (the tolerance E, relative, for [`Selection::ErrorBoundAtMost`]).
     pub chosen_quality: Option<f64>,
-    /// Splats the error-bound selection's global pass removed as redundant.
+    /// Splats the global pass removed as redundant (the error-bound
+    /// selection's over the points each represents; the hole-free
+    /// selection's over its final discs, `Fit::prune_covered`).
     pub pruned: usize,
     /// A [`Selection::ErrorBoundAtMost`] budget that no tolerance met was
     /// met by the quality factor's search ([`Selection::HoleFreeAtMost`]);

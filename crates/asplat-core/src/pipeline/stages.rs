@@ -65,6 +65,10 @@ pub struct Fit<'a> {
 /// The splats fitted at (point, support) during a budget search.
 type Memo = HashMap<(usize, usize), Option<SplatFit>>;
 
+/// What [`Fit::clamp_and_repair`] did: discs clamped, trimmed (or inset)
+/// and removed as redundant.
+type Cleanup = (usize, usize, usize);
+
 /// What the splat at one point is made of before it is stored.
 #[derive(Clone, Copy)]
 struct SplatFit {
@@ -544,85 +548,87 @@ impl<'a> Fit<'a> {
         let mut chosen_quality = None;
         let mut pruned = 0;
         let mut fell_back = false;
-        let (splats, lowered, guarded, lop, (clamped, trimmed)) = match self.cfg.selection {
-            Selection::HoleFree { quality } => {
-                let (mut s, l, g) = self.select_hole_free(quality, progress);
-                let repair = |cov| self.select_hole_free_over(quality, cov).0;
-                let ct = self.clamp_and_repair(&mut s, Some(&repair), true);
-                (s, l, g, None, ct)
-            }
-            Selection::ErrorBoundAtMost(m) => {
-                progress.start("select", 0);
-                self.memo = Some(Mutex::new(HashMap::new()));
-                self.step_memo = Some(Mutex::new(HashMap::new()));
-                // no tolerance reaches that few splats (the ladder's top
-                // bounds the discs): the quality factor's search, which
-                // grows them further, then LOP
-                match self.select_error_bound_at_most(m) {
-                    Some((e, run, ct)) => {
-                        chosen_quality = Some(e);
-                        pruned = run.pruned;
-                        (run.splats, run.lowered, run.guarded, None, ct)
-                    }
-                    None => {
-                        // the search over s fits as `--bytes --search
-                        // quality` does: the plain support floor, and so
-                        // none of the error search's fits
-                        self.error_floor = false;
-                        self.memo = Some(Mutex::new(HashMap::new()));
-                        match self.select_hole_free_at_most(m) {
-                            Some((q, s, l, g, ct)) => {
-                                chosen_quality = Some(q);
-                                fell_back = true;
-                                (s, l, g, None, ct)
-                            }
-                            None => {
-                                let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-                                (s, l, 0, Some(lop), ct)
+        let (splats, lowered, guarded, lop, (clamped, trimmed, cover_pruned)) =
+            match self.cfg.selection {
+                Selection::HoleFree { quality } => {
+                    let (mut s, l, g) = self.select_hole_free(quality, progress);
+                    let repair = |cov| self.select_hole_free_over(quality, cov).0;
+                    let ct = self.clamp_and_repair(&mut s, Some(&repair), true);
+                    (s, l, g, None, ct)
+                }
+                Selection::ErrorBoundAtMost(m) => {
+                    progress.start("select", 0);
+                    self.memo = Some(Mutex::new(HashMap::new()));
+                    self.step_memo = Some(Mutex::new(HashMap::new()));
+                    // no tolerance reaches that few splats (the ladder's top
+                    // bounds the discs): the quality factor's search, which
+                    // grows them further, then LOP
+                    match self.select_error_bound_at_most(m) {
+                        Some((e, run, ct)) => {
+                            chosen_quality = Some(e);
+                            pruned = run.pruned;
+                            (run.splats, run.lowered, run.guarded, None, ct)
+                        }
+                        None => {
+                            // the search over s fits as `--bytes --search
+                            // quality` does: the plain support floor, and so
+                            // none of the error search's fits
+                            self.error_floor = false;
+                            self.memo = Some(Mutex::new(HashMap::new()));
+                            match self.select_hole_free_at_most(m) {
+                                Some((q, s, l, g, ct)) => {
+                                    chosen_quality = Some(q);
+                                    fell_back = true;
+                                    (s, l, g, None, ct)
+                                }
+                                None => {
+                                    let (s, l, lop, ct) = self.select_count_clamped(m, progress);
+                                    (s, l, 0, Some(lop), ct)
+                                }
                             }
                         }
                     }
                 }
-            }
-            Selection::ErrorBound { tolerance } => {
-                progress.start("select", 0);
-                let (lo, hi) = self.cloud.bbox();
-                let tol = tolerance * (hi - lo).length() as f64;
-                let n = self.cloud.len();
-                let run = self.select_error_bound(tol, vec![false; n]);
-                pruned = run.pruned;
-                let mut s = run.splats;
-                let repair = |cov| self.select_error_bound(tol, cov).splats;
-                let ct = self.clamp_and_repair(&mut s, Some(&repair), false);
-                (s, run.lowered, run.guarded, None, ct)
-            }
-            Selection::HoleFreeAtMost(m) => {
-                progress.start("select", 0);
-                self.memo = Some(Mutex::new(HashMap::new()));
-                match self.select_hole_free_at_most(m) {
-                    Some((q, s, l, g, ct)) => {
-                        chosen_quality = Some(q);
-                        (s, l, g, None, ct)
-                    }
-                    // no hole-free set is that small (detail keeps the
-                    // supports, and so the discs, from growing): exactly m
-                    // splats by LOP, the paper's fixed-count mode
-                    None => {
-                        let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-                        (s, l, 0, Some(lop), ct)
+                Selection::ErrorBound { tolerance } => {
+                    progress.start("select", 0);
+                    let (lo, hi) = self.cloud.bbox();
+                    let tol = tolerance * (hi - lo).length() as f64;
+                    let n = self.cloud.len();
+                    let run = self.select_error_bound(tol, vec![false; n]);
+                    pruned = run.pruned;
+                    let mut s = run.splats;
+                    let repair = |cov| self.select_error_bound(tol, cov).splats;
+                    let ct = self.clamp_and_repair(&mut s, Some(&repair), false);
+                    (s, run.lowered, run.guarded, None, ct)
+                }
+                Selection::HoleFreeAtMost(m) => {
+                    progress.start("select", 0);
+                    self.memo = Some(Mutex::new(HashMap::new()));
+                    match self.select_hole_free_at_most(m) {
+                        Some((q, s, l, g, ct)) => {
+                            chosen_quality = Some(q);
+                            (s, l, g, None, ct)
+                        }
+                        // no hole-free set is that small (detail keeps the
+                        // supports, and so the discs, from growing): exactly m
+                        // splats by LOP, the paper's fixed-count mode
+                        None => {
+                            let (s, l, lop, ct) = self.select_count_clamped(m, progress);
+                            (s, l, 0, Some(lop), ct)
+                        }
                     }
                 }
-            }
-            Selection::All => {
-                let (s, l, g) = self.select_all(progress);
-                (s, l, g, None, (0, 0))
-            }
-            Selection::Count(m) => {
-                let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-                (s, l, 0, Some(lop), ct)
-            }
-        };
+                Selection::All => {
+                    let (s, l, g) = self.select_all(progress);
+                    (s, l, g, None, (0, 0, 0))
+                }
+                Selection::Count(m) => {
+                    let (s, l, lop, ct) = self.select_count_clamped(m, progress);
+                    (s, l, 0, Some(lop), ct)
+                }
+            };
         let guarded = guarded + clamped;
+        let pruned = pruned + cover_pruned;
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
         if splats.is_empty() {
@@ -667,7 +673,7 @@ impl<'a> Fit<'a> {
     fn select_hole_free_at_most(
         &self,
         m: usize,
-    ) -> Option<(f64, Vec<Splat>, usize, usize, (usize, usize))> {
+    ) -> Option<(f64, Vec<Splat>, usize, usize, Cleanup)> {
         let first = (0.05 * self.cloud.len() as f64 / m as f64)
             .sqrt()
             .clamp(0.05, 20.0);
@@ -689,7 +695,7 @@ impl<'a> Fit<'a> {
     fn select_error_bound_at_most(
         &self,
         m: usize,
-    ) -> Option<(f64, error_bound::ErrorBoundRun, (usize, usize))> {
+    ) -> Option<(f64, error_bound::ErrorBoundRun, Cleanup)> {
         let (lo, hi) = self.cloud.bbox();
         let diag = (hi - lo).length() as f64;
         let (e, (run, ct)) = search_budget(m, 1e-3, 0.8, |e| {
@@ -722,11 +728,11 @@ impl<'a> Fit<'a> {
         splats: &mut Vec<Splat>,
         repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
         inset: bool,
-    ) -> (usize, usize) {
+    ) -> Cleanup {
         let mut trimmed = self.trim_overhang(splats, inset);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
-            return (clamped, trimmed);
+            return (clamped, trimmed, 0);
         };
         for round in 0..super::REPAIR_ROUNDS {
             if last == 0 {
@@ -760,7 +766,81 @@ impl<'a> Fit<'a> {
             clamped += c;
             last += c;
         }
-        (clamped, trimmed)
+        let pruned = if inset { self.prune_covered(splats) } else { 0 };
+        (clamped, trimmed, pruned)
+    }
+
+    /// The global pass over the final hole-free discs (Wu & Kobbelt 2004,
+    /// §4, as [`crate::select::prune_redundant`] is for the error-bound
+    /// selection's): a disc goes when every point on its patch (inside the
+    /// disc, within [`super::OVERHANG_SPACINGS`] local spacings plus 3σ of
+    /// the patch: a point a giant disc passes far from is not on it; its
+    /// normal on the patch normal's side: nor is a thin part's far side) lies on
+    /// the patches of [`super::PRUNE_OTHERS`] other discs kept, and every
+    /// point in its bounding cylinder in another's, so the set stays hole
+    /// free; the discs with the fewest points go first. The trim, the inset
+    /// and the repair leave such discs behind (a repair disc over a trimmed
+    /// one). Returns how many were removed.
+    fn prune_covered(&self, splats: &mut Vec<Splat>) -> usize {
+        let m = self.cfg.degree;
+        let pos = &self.cloud.positions;
+        // per disc: the points on its patch, and those in its bounding
+        // cylinder (u² + v² ≤ R², |w| ≤ R: what `uncovered_points` counts)
+        let lists: Vec<(Vec<u32>, Vec<u32>)> = splats
+            .par_iter()
+            .map_init(Vec::new, |nb: &mut Vec<Neighbor>, s| {
+                let r = s.radius as f64;
+                let frame = s.frame();
+                let c = s.coeffs_f64();
+                let slack = 3.0 * self.noise;
+                self.index.within_into(s.origin, (r * 1.5) as f32, nb);
+                let (mut on, mut cyl) = (Vec::new(), Vec::new());
+                for q in nb.iter() {
+                    let l = frame.to_local(pos[q.index as usize].as_dvec3());
+                    if l.x * l.x + l.y * l.y > r * r {
+                        continue;
+                    }
+                    if l.z.abs() <= r {
+                        cyl.push(q.index);
+                    }
+                    let j = q.index as usize;
+                    let tol = super::OVERHANG_SPACINGS * self.local_spacing(j) + slack;
+                    let (g, gu, gv) = poly::eval_grad(m, &c, l.x, l.y);
+                    // facing the same way: a thin part's other side is not on it
+                    let np = frame.n - frame.u * gu - frame.v * gv;
+                    let nj = self.frames.normals[j].as_dvec3();
+                    if (l.z - g).abs() <= tol && np.dot(nj) > 0.0 {
+                        on.push(q.index);
+                    }
+                }
+                (on, cyl)
+            })
+            .collect();
+        let mut count_on = vec![0u32; pos.len()];
+        let mut count_cyl = vec![0u32; pos.len()];
+        for (on, cyl) in &lists {
+            on.iter().for_each(|&j| count_on[j as usize] += 1);
+            cyl.iter().for_each(|&j| count_cyl[j as usize] += 1);
+        }
+        let mut order: Vec<usize> = (0..splats.len()).collect();
+        order.sort_by_key(|&a| (lists[a].0.len(), a));
+        let mut keep = vec![true; splats.len()];
+        let mut removed = 0;
+        let need = 1 + super::PRUNE_OTHERS;
+        for a in order {
+            let (on, cyl) = &lists[a];
+            if on.iter().all(|&j| count_on[j as usize] >= need)
+                && cyl.iter().all(|&j| count_cyl[j as usize] >= 2)
+            {
+                keep[a] = false;
+                removed += 1;
+                on.iter().for_each(|&j| count_on[j as usize] -= 1);
+                cyl.iter().for_each(|&j| count_cyl[j as usize] -= 1);
+            }
+        }
+        let mut k = keep.iter();
+        splats.retain(|_| *k.next().unwrap_or(&true));
+        removed
     }
 
     /// No overhang (issue 11): the discs whose patch reaches farther than
@@ -971,7 +1051,7 @@ impl<'a> Fit<'a> {
         &self,
         m: usize,
         progress: &dyn Progress,
-    ) -> (Vec<Splat>, usize, LopRun, (usize, usize)) {
+    ) -> (Vec<Splat>, usize, LopRun, Cleanup) {
         let (mut s, l, lop) = self.select_count(m, progress);
         let ct = self.clamp_and_repair(&mut s, None, false);
         (s, l, lop, ct)

@@ -729,6 +729,9 @@ impl<'a> Fit<'a> {
         repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
         inset: bool,
     ) -> Cleanup {
+        // the discs as selected: the global pass considers only those the
+        // steps below changed or added
+        let selected = if inset { splats.clone() } else { Vec::new() };
         let mut trimmed = self.trim_overhang(splats, inset);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
@@ -766,7 +769,14 @@ impl<'a> Fit<'a> {
             clamped += c;
             last += c;
         }
-        let pruned = if inset { self.prune_covered(splats) } else { 0 };
+        let pruned = if inset {
+            let touched: Vec<bool> = (0..splats.len())
+                .map(|i| selected.get(i) != Some(&splats[i]))
+                .collect();
+            self.prune_covered(splats, &touched)
+        } else {
+            0
+        };
         (clamped, trimmed, pruned)
     }
 
@@ -778,10 +788,14 @@ impl<'a> Fit<'a> {
     /// normal on the patch normal's side: nor is a thin part's far side) lies on
     /// the patches of [`super::PRUNE_OTHERS`] other discs kept, and every
     /// point in its bounding cylinder in another's, so the set stays hole
-    /// free; the discs with the fewest points go first. The trim, the inset
-    /// and the repair leave such discs behind (a repair disc over a trimmed
-    /// one). Returns how many were removed.
-    fn prune_covered(&self, splats: &mut Vec<Splat>) -> usize {
+    /// free; the discs with the fewest points go first. Only the discs
+    /// `touched` (trimmed, inset, clamped or added by the repair) may go:
+    /// those steps leave such discs behind (a repair disc over a trimmed
+    /// one), while the selection's own overlap is its design (at s < 1 the
+    /// radius adds a spacing to the discard radius for the blending; pruned
+    /// too, `fit --bytes` at the angel's full-file size fell from 36.2 to
+    /// 31.6 dB). Returns how many were removed.
+    fn prune_covered(&self, splats: &mut Vec<Splat>, touched: &[bool]) -> usize {
         let m = self.cfg.degree;
         let pos = &self.cloud.positions;
         // per disc: the points on its patch, and those in its bounding
@@ -829,7 +843,8 @@ impl<'a> Fit<'a> {
         let need = 1 + super::PRUNE_OTHERS;
         for a in order {
             let (on, cyl) = &lists[a];
-            if on.iter().all(|&j| count_on[j as usize] >= need)
+            if touched[a]
+                && on.iter().all(|&j| count_on[j as usize] >= need)
                 && cyl.iter().all(|&j| count_cyl[j as usize] >= 2)
             {
                 keep[a] = false;

@@ -125,7 +125,7 @@ pub const INSET_MARGIN: f64 = 0.5;
 /// (Wu & Kobbelt 2004) and leaves gaps between the points that blending
 /// cannot close: it took the igea's worst view from 41.65 to 37.27 dB.
 /// With two (over the discs the trim, inset and repair touched), the
-/// shared models' worst views moved by −0.04 to +0.03 dB with 0.3–5 %
+/// shared models' worst views moved by −0.02 to +0.03 dB with 0.3–8 %
 /// fewer splats, autzen's 16 % fewer (`scripts/psnr-vs-mesh.sh`).
 pub const PRUNE_OTHERS: u32 = 2;
 

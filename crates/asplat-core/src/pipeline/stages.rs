@@ -773,7 +773,12 @@ impl<'a> Fit<'a> {
             let touched: Vec<bool> = (0..splats.len())
                 .map(|i| selected.get(i) != Some(&splats[i]))
                 .collect();
-            self.prune_covered(splats, &touched)
+            let pruned = self.prune_covered(splats, &touched);
+            if pruned > 0 {
+                // a disc's neighbours gone, its clamp is taken again
+                clamped += clamp_to_neighbours(splats, super::RADIUS_CLAMP);
+            }
+            pruned
         } else {
             0
         };

@@ -38,9 +38,8 @@ pub struct Fit<'a> {
     /// neighbourhood size of a splat's fit, at most n − 1
     k_fit: usize,
     frames: PointFrames,
-    /// each point's distance to its nearest other point (0 where all its
-    /// neighbours coincide with it)
-    nn_dist: Vec<f32>,
+    /// each point's local spacing ([`Fit::local_spacing`]), computed once
+    spacing_at: Vec<f64>,
     spacing: f64,
     /// the noise level σ: the median weighted RMS residual of a quadric
     /// fitted to each point's k_normal neighbours (curvature is fitted
@@ -64,6 +63,10 @@ pub struct Fit<'a> {
 
 /// The splats fitted at (point, support) during a budget search.
 type Memo = HashMap<(usize, usize), Option<SplatFit>>;
+
+/// [`Fit::inset`]'s buffers: the neighbours of a disc, and the (u, v) and
+/// index of those on its patch.
+type InsetScratch = (Vec<Neighbor>, Vec<(f64, f64, usize)>);
 
 /// What [`Fit::clamp_and_repair`] did: discs clamped, trimmed (or inset)
 /// and removed as redundant.
@@ -130,7 +133,7 @@ impl<'a> Fit<'a> {
                 offsets: Vec::new(),
                 h: Vec::new(),
             },
-            nn_dist: Vec::new(),
+            spacing_at: Vec::new(),
             spacing: 0.0,
             noise: 0.0,
             local_noise: Vec::new(),
@@ -248,7 +251,8 @@ impl<'a> Fit<'a> {
         Ok(())
     }
 
-    /// Each point's nearest-neighbour distance and their mean d_P.
+    /// Each point's nearest-neighbour distance (0 where all its neighbours
+    /// coincide with it), their mean d_P, and each point's local spacing.
     fn measure_spacing(&mut self) {
         let pos = &self.cloud.positions;
         let nn_dist: Vec<f32> = (0..pos.len())
@@ -265,7 +269,19 @@ impl<'a> Fit<'a> {
             .filter(|d| **d > 0.0)
             .fold((0.0f64, 0usize), |(s, c), d| (s + *d as f64, c + 1));
         self.spacing = if c > 0 { s / c as f64 } else { 0.0 };
-        self.nn_dist = nn_dist;
+        self.spacing_at = (0..pos.len())
+            .into_par_iter()
+            .map(|i| {
+                let (sum, cnt) = self
+                    .row(i)
+                    .fold((0.0f64, 0usize), |(s, c), j| (s + nn_dist[j] as f64, c + 1));
+                if cnt > 0 {
+                    sum / cnt as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect();
     }
 
     /// The local sample spacing at point i: the mean nearest-neighbour
@@ -275,14 +291,7 @@ impl<'a> Fit<'a> {
     /// one spacing of an input point, so the discs then cover the surface
     /// between the samples too (no pinholes in the rendering).
     fn local_spacing(&self, i: usize) -> f64 {
-        let (sum, cnt) = self.row(i).fold((0.0f64, 0usize), |(s, c), j| {
-            (s + self.nn_dist[j] as f64, c + 1)
-        });
-        if cnt > 0 {
-            sum / cnt as f64
-        } else {
-            0.0
-        }
+        self.spacing_at[i]
     }
 
     /// The neighbours of the splat at i with support `k_fit`, into `nb`
@@ -803,64 +812,57 @@ impl<'a> Fit<'a> {
     fn prune_covered(&self, splats: &mut Vec<Splat>, touched: &[bool]) -> usize {
         let m = self.cfg.degree;
         let pos = &self.cloud.positions;
-        // per disc: the points on its patch, and those in its bounding
-        // cylinder (u² + v² ≤ R², |w| ≤ R: what `uncovered_points` counts)
-        let lists: Vec<(Vec<u32>, Vec<u32>)> = splats
+        let n = pos.len() as u32;
+        let slack = 3.0 * self.noise;
+        // per disc, one set over 2n elements: the points on its patch (j),
+        // then those in its bounding cylinder (u² + v² ≤ R², |w| ≤ R: what
+        // `uncovered_points` counts; n + j), and how many are on it
+        let sets: Vec<(Vec<u32>, usize)> = splats
             .par_iter()
             .map_init(Vec::new, |nb: &mut Vec<Neighbor>, s| {
                 let r = s.radius as f64;
                 let frame = s.frame();
                 let c = s.coeffs_f64();
-                let slack = 3.0 * self.noise;
                 self.index.within_into(s.origin, (r * 1.5) as f32, nb);
-                let (mut on, mut cyl) = (Vec::new(), Vec::new());
+                let mut cyl = Vec::new();
+                let mut set: Vec<u32> = Vec::new();
                 for q in nb.iter() {
-                    let l = frame.to_local(pos[q.index as usize].as_dvec3());
+                    let j = q.index as usize;
+                    let l = frame.to_local(pos[j].as_dvec3());
                     if l.x * l.x + l.y * l.y > r * r {
                         continue;
                     }
                     if l.z.abs() <= r {
-                        cyl.push(q.index);
+                        cyl.push(n + q.index);
                     }
-                    let j = q.index as usize;
                     let tol = super::OVERHANG_SPACINGS * self.local_spacing(j) + slack;
                     let (g, gu, gv) = poly::eval_grad(m, &c, l.x, l.y);
                     // facing the same way: a thin part's other side is not on it
                     let np = frame.n - frame.u * gu - frame.v * gv;
                     let nj = self.frames.normals[j].as_dvec3();
                     if (l.z - g).abs() <= tol && np.dot(nj) > 0.0 {
-                        on.push(q.index);
+                        set.push(q.index);
                     }
                 }
-                (on, cyl)
+                let on = set.len();
+                set.extend(cyl);
+                (set, on)
             })
             .collect();
-        let mut count_on = vec![0u32; pos.len()];
-        let mut count_cyl = vec![0u32; pos.len()];
-        for (on, cyl) in &lists {
-            on.iter().for_each(|&j| count_on[j as usize] += 1);
-            cyl.iter().for_each(|&j| count_cyl[j as usize] += 1);
-        }
-        let mut order: Vec<usize> = (0..splats.len()).collect();
-        order.sort_by_key(|&a| (lists[a].0.len(), a));
-        let mut keep = vec![true; splats.len()];
-        let mut removed = 0;
-        let need = 1 + super::PRUNE_OTHERS;
-        for a in order {
-            let (on, cyl) = &lists[a];
-            if touched[a]
-                && on.iter().all(|&j| count_on[j as usize] >= need)
-                && cyl.iter().all(|&j| count_cyl[j as usize] >= 2)
-            {
-                keep[a] = false;
-                removed += 1;
-                on.iter().for_each(|&j| count_on[j as usize] -= 1);
-                cyl.iter().for_each(|&j| count_cyl[j as usize] -= 1);
+        let mut order: Vec<usize> = (0..splats.len()).filter(|&a| touched[a]).collect();
+        order.sort_by_key(|&a| (sets[a].1, a));
+        let sets: Vec<Vec<u32>> = sets.into_iter().map(|(s, _)| s).collect();
+        let on_need = 1 + super::PRUNE_OTHERS;
+        let keep = crate::select::drop_redundant(2 * pos.len(), &sets, order, |e| {
+            if e < n {
+                on_need
+            } else {
+                2
             }
-        }
+        });
         let mut k = keep.iter();
         splats.retain(|_| *k.next().unwrap_or(&true));
-        removed
+        keep.iter().filter(|k| !**k).count()
     }
 
     /// No overhang (issue 11): the discs whose patch reaches farther than
@@ -878,7 +880,7 @@ impl<'a> Fit<'a> {
         let slack = 3.0 * self.noise;
         splats
             .par_iter_mut()
-            .map_init(Vec::new, |nb, s| {
+            .map_init(InsetScratch::default, |scratch, s| {
                 let r = s.radius as f64;
                 // a quarter of the radius at least: sampling that is sparser
                 // across scan lines than along them (aerial LiDAR) leaves
@@ -907,7 +909,7 @@ impl<'a> Fit<'a> {
                 if shrunk {
                     s.radius = new_r as f32;
                 }
-                (inset && self.inset(s, nb) || shrunk) as usize
+                (inset && self.inset(s, scratch) || shrunk) as usize
             })
             .sum()
     }
@@ -919,7 +921,9 @@ impl<'a> Fit<'a> {
         }
         splats
             .par_iter_mut()
-            .map_init(Vec::new, |nb, s| self.inset(s, nb) as usize)
+            .map_init(InsetScratch::default, |scratch, s| {
+                self.inset(s, scratch) as usize
+            })
             .sum()
     }
 
@@ -935,7 +939,7 @@ impl<'a> Fit<'a> {
     /// about it ([`poly::translate`]; the same surface). A ring trim can
     /// only shrink a disc about its own point, which stays at the rim; the
     /// inset keeps the disc's reach over its data. Returns whether it moved.
-    fn inset(&self, s: &mut Splat, nb: &mut Vec<Neighbor>) -> bool {
+    fn inset(&self, s: &mut Splat, (nb, data): &mut InsetScratch) -> bool {
         let m = self.cfg.degree;
         let r = s.radius as f64;
         let frame = s.frame();
@@ -943,28 +947,26 @@ impl<'a> Fit<'a> {
         let tol = 0.25 * r + 3.0 * self.noise;
         self.index.within_into(s.origin, r as f32, nb);
         // the disc's data in its frame: (u, v) of each point on the patch
-        let on_patch = |q: &Neighbor| {
+        data.clear();
+        data.extend(nb.iter().filter_map(|q| {
             let l = frame.to_local(self.cloud.positions[q.index as usize].as_dvec3());
             let on =
                 l.x * l.x + l.y * l.y <= r * r && (l.z - poly::eval(m, &c, l.x, l.y)).abs() <= tol;
             on.then_some((l.x, l.y, q.index as usize))
-        };
-        let (mut n, mut cu, mut cv) = (0usize, 0.0, 0.0);
-        for (u, v, _) in nb.iter().filter_map(on_patch) {
-            n += 1;
-            cu += u;
-            cv += v;
-        }
+        }));
+        let n = data.len();
+        let (cu, cv) = data
+            .iter()
+            .fold((0.0, 0.0), |(a, b), (u, v, _)| (a + u, b + v));
         let off = cu.hypot(cv) / n.max(1) as f64;
         if n < 4 || off <= super::INTERIOR_CENTROID * r {
             return false;
         }
         let (wu, wv) = (-cu / (off * n as f64), -cv / (off * n as f64));
         // the farthest point along w, and the spacing about it
-        let (b, at) = nb
+        let (b, at) = data
             .iter()
-            .filter_map(on_patch)
-            .map(|(u, v, i)| (u * wu + v * wv, i))
+            .map(|&(u, v, i)| (u * wu + v * wv, i))
             .fold((f64::MIN, 0), |a, x| if x.0 > a.0 { x } else { a });
         let reach = b + super::INSET_MARGIN * self.local_spacing(at);
         if reach >= r {

@@ -13,4 +13,4 @@ pub use holefree::{
     HoleFreeConfig, Represents, Selected,
 };
 pub use lop::{lop_project, LopConfig, LopResult, Repulsion};
-pub use redundant::prune_redundant;
+pub use redundant::{drop_redundant, prune_redundant};

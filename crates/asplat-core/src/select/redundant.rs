@@ -43,31 +43,44 @@ pub fn prune_redundant<T: Sync>(
             l
         })
         .collect();
-    let mut count = vec![0u32; positions.len()];
-    for l in &lists {
-        for &j in l {
-            count[j as usize] += 1;
-        }
-    }
     let mut order: Vec<usize> = (0..chosen.len()).collect();
     order.sort_by_key(|&a| (lists[a].len(), a));
-    let mut keep = vec![true; chosen.len()];
-    let mut removed = 0;
-    for a in order {
-        if lists[a].iter().all(|&j| count[j as usize] >= 2) {
-            keep[a] = false;
-            removed += 1;
-            for &j in &lists[a] {
-                count[j as usize] -= 1;
-            }
-        }
-    }
+    let keep = drop_redundant(positions.len(), &lists, order, |_| 2);
+    let removed = keep.iter().filter(|k| !**k).count();
     let kept = chosen
         .into_iter()
         .zip(keep)
         .filter_map(|(s, k)| k.then_some(s))
         .collect();
     (kept, removed)
+}
+
+/// The greedy pass of a set cover over `sets` of elements `0..elements`:
+/// in `order`, a set goes when every element it holds is held by at least
+/// `need(element)` sets still kept, itself included (2: another set keeps
+/// it). Sets not in `order` always stay. Returns which sets stay.
+pub fn drop_redundant(
+    elements: usize,
+    sets: &[Vec<u32>],
+    order: impl IntoIterator<Item = usize>,
+    need: impl Fn(u32) -> u32,
+) -> Vec<bool> {
+    let mut count = vec![0u32; elements];
+    for l in sets {
+        for &j in l {
+            count[j as usize] += 1;
+        }
+    }
+    let mut keep = vec![true; sets.len()];
+    for a in order {
+        if sets[a].iter().all(|&j| count[j as usize] >= need(j)) {
+            keep[a] = false;
+            for &j in &sets[a] {
+                count[j as usize] -= 1;
+            }
+        }
+    }
+    keep
 }
 
 #[cfg(test)]

@@ -75,6 +75,44 @@ impl RadiusClasses {
     }
 }
 
+/// A mesh's triangles grouped by reach (the largest centroid-to-vertex
+/// distance, within a factor of two), one index over the centroids each,
+/// as [`RadiusClasses`] groups discs: a triangle within distance d of a
+/// point has its centroid within d plus its reach, so a few large
+/// triangles (a scan's hole filled) widen only their own class's queries.
+struct TriangleClasses {
+    /// (largest reach, triangle ids, index over their centroids), the
+    /// class with the most triangles first
+    classes: Vec<(f64, Vec<u32>, NeighborIndex)>,
+}
+
+impl TriangleClasses {
+    fn new(points: &[Vec3], faces: &[[u32; 3]]) -> Self {
+        let mut by: std::collections::BTreeMap<i32, (f64, Vec<u32>, Vec<Vec3>)> =
+            Default::default();
+        for (t, f) in faces.iter().enumerate() {
+            let [a, b, c] = f.map(|i| points[i as usize].as_dvec3());
+            let centroid = (a + b + c) / 3.0;
+            let reach = [a, b, c]
+                .iter()
+                .map(|v| (*v - centroid).length())
+                .fold(0.0, f64::max);
+            let class = by
+                .entry(reach.max(f64::MIN_POSITIVE).log2().floor() as i32)
+                .or_default();
+            class.0 = class.0.max(reach);
+            class.1.push(t as u32);
+            class.2.push(centroid.as_vec3());
+        }
+        let mut classes: Vec<_> = by
+            .into_values()
+            .map(|(reach, ids, centroids)| (reach, ids, NeighborIndex::new(&centroids)))
+            .collect();
+        classes.sort_by_key(|c| std::cmp::Reverse(c.1.len()));
+        Self { classes }
+    }
+}
+
 /// Which of `points` lie in some splat's bounding cylinder (u² + v² ≤ R²,
 /// |w| ≤ R: the coverage [`evaluate`] counts).
 pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
@@ -91,9 +129,7 @@ pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
                 index.within_into(*p, *rq, buf);
                 buf.iter().any(|nb| {
                     let j = ids[nb.index as usize] as usize;
-                    let r = set.splats[j].radius as f64;
-                    let l = frames[j].to_local(pd);
-                    l.x * l.x + l.y * l.y <= r * r && l.z.abs() <= r
+                    set.splats[j].cylinder_holds(&frames[j], pd)
                 })
             })
         })
@@ -251,7 +287,9 @@ fn point_triangle_dist2(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
 /// same set, for the symmetric figures (its mean comes from its RMS's
 /// companion, `mean`). Exact for meshes: a triangle within the best
 /// distance found so far has its centroid within that distance plus its
-/// largest centroid-to-vertex distance.
+/// centroid-to-vertex reach, which [`TriangleClasses`] bounds per class
+/// (one bound for all triangles made every query as wide as the largest
+/// triangle: the error check took 1.21 s on the horse, now 0.35 s).
 pub fn surface_error(
     points: &[Vec3],
     faces: &[[u32; 3]],
@@ -272,46 +310,39 @@ pub fn surface_error(
         .collect();
     let to_mesh = !faces.is_empty();
     let tri = |f: &[u32; 3]| f.map(|i| points[i as usize].as_dvec3());
-    // the index the distance to the data asks: triangle centroids (with
-    // the largest centroid-to-vertex reach) or the points themselves
-    let (index, reach) = if to_mesh {
-        let centroids: Vec<Vec3> = faces
-            .iter()
-            .map(|f| {
-                let [a, b, c] = tri(f);
-                ((a + b + c) / 3.0).as_vec3()
-            })
-            .collect();
-        let reach = faces
-            .iter()
-            .zip(&centroids)
-            .map(|(f, c)| {
-                tri(f)
-                    .iter()
-                    .map(|v| (*v - c.as_dvec3()).length())
-                    .fold(0.0, f64::max)
-            })
-            .fold(0.0, f64::max);
-        (NeighborIndex::new(&centroids), reach)
+    let meshes = if to_mesh {
+        TriangleClasses::new(points, &faces)
     } else {
-        (NeighborIndex::new(points), 0.0)
+        TriangleClasses {
+            classes: Vec::new(),
+        }
     };
+    let index = (!to_mesh).then(|| NeighborIndex::new(points));
     let to_data = |buf: &mut Vec<Neighbor>, q: glam::DVec3| -> f32 {
-        if !to_mesh {
+        if let Some(index) = &index {
             return index.nearest(q.as_vec3()).map_or(0.0, |nb| {
                 (points[nb.index as usize].as_dvec3() - q).length() as f32
             });
         }
-        let best_of = |buf: &Vec<Neighbor>, best: f64| {
-            buf.iter().fold(best, |b, nb| {
-                let [a, bb, c] = tri(&faces[nb.index as usize]);
-                b.min(point_triangle_dist2(q, a, bb, c))
-            })
-        };
-        index.knn_into(q.as_vec3(), 8, buf);
-        let d = best_of(buf, f64::INFINITY).sqrt();
-        index.within_into(q.as_vec3(), (d + reach) as f32 * 1.0001, buf);
-        best_of(buf, d * d).sqrt() as f32
+        // a first bound from the nearest centroid of the largest class
+        // (the first), then every triangle that can lie closer: its
+        // centroid within the bound plus its class's reach
+        let qf = q.as_vec3();
+        let mut best = f64::INFINITY;
+        if let Some((_, ids, index)) = meshes.classes.first() {
+            if let Some(nb) = index.nearest(qf) {
+                let [a, b, c] = tri(&faces[ids[nb.index as usize] as usize]);
+                best = point_triangle_dist2(q, a, b, c);
+            }
+        }
+        for (reach, ids, index) in &meshes.classes {
+            index.within_into(qf, (best.sqrt() + reach) as f32 * 1.0001, buf);
+            for nb in buf.iter() {
+                let [a, b, c] = tri(&faces[ids[nb.index as usize] as usize]);
+                best = best.min(point_triangle_dist2(q, a, b, c));
+            }
+        }
+        best.sqrt() as f32
     };
     // each thread's distances in one vector (the figures below do not
     // depend on the order)

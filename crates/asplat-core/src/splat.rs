@@ -49,6 +49,15 @@ impl Splat {
         self.coeffs.map(f64::from)
     }
 
+    /// Whether p lies in the disc's bounding cylinder, u² + v² ≤ R² and
+    /// |w| ≤ R in its frame `frame` ([`Splat::frame`]): the coverage the
+    /// error figures count ([`crate::metrics::covered_points`]).
+    pub fn cylinder_holds(&self, frame: &Frame, p: DVec3) -> bool {
+        let r = self.radius as f64;
+        let l = frame.to_local(p);
+        l.x * l.x + l.y * l.y <= r * r && l.z.abs() <= r
+    }
+
     /// World position of the patch point above (u, v).
     pub fn surface_point(&self, degree: usize, u: f64, v: f64) -> DVec3 {
         let c = self.coeffs_f64();

@@ -301,6 +301,57 @@ fn surface_error_measures_a_disc_past_a_mesh_edge() {
     assert!(e.mean_rel < 0.5 * want && e.mean_rel > 0.0);
 }
 
+/// The two-sided error's distance to a mesh is exact however unequal its
+/// triangles: a flat disc at height 0.05 over the coarse half of a strip
+/// (two triangles there, a fine grid of 800 beside them) has every sample
+/// exactly 0.05 from the mesh, though the nearest triangle centroids are
+/// the fine grid's, 0.4 or more away.
+#[test]
+fn surface_error_is_exact_over_unequal_triangles() {
+    use asplat_core::metrics::{surface_error, ErrorReport};
+    use asplat_core::{Splat, SplatSet};
+    let n = 20;
+    let mut points = Vec::new();
+    let mut faces = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            points.push(Vec3::new(i as f32 / n as f32, j as f32 / n as f32, 0.0));
+        }
+    }
+    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    for j in 0..n {
+        for i in 0..n {
+            faces.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            faces.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    let base = points.len() as u32;
+    points.extend([Vec3::new(2.0, 0.0, 0.0), Vec3::new(2.0, 1.0, 0.0)]);
+    faces.push([at(n, 0), base, base + 1]);
+    faces.push([at(n, 0), base + 1, at(n, n)]);
+    let set = SplatSet {
+        degree: 1,
+        splats: vec![Splat {
+            origin: Vec3::new(1.6, 0.5, 0.05),
+            normal: Vec3::Z,
+            u: Vec3::X,
+            radius: 0.3,
+            h: 0.3,
+            coeffs: [0.0; 15],
+            color: [0; 3],
+        }],
+        ..Default::default()
+    };
+    let data = ErrorReport {
+        diagonal: 1.0,
+        ..Default::default()
+    };
+    let e = surface_error(&points, &faces, &set, &data);
+    assert!(e.to_mesh);
+    assert!((e.max_rel - 0.05).abs() < 1e-6, "max {}", e.max_rel);
+    assert!((e.mean_rel - 0.05).abs() < 1e-6, "mean {}", e.mean_rel);
+}
+
 /// No overhang: on an open square patch the trim shrinks the border discs,
 /// the farthest reach of any patch from the data drops, and the repair
 /// leaves no point uncovered.

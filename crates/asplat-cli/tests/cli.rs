@@ -775,6 +775,8 @@ fn fit_to_an_error_tolerance() {
         let max = v["max_error_rel"].as_f64().unwrap();
         assert!(max <= tol, "E = {e}: a point {max} from its patch");
         assert!(v["redundant_splats"].as_u64().is_some());
+        let over = v["over_tolerance_splats"].as_u64().unwrap();
+        assert!(over < v["splats"].as_u64().unwrap());
         counts.push(v["splats"].as_u64().unwrap());
     }
     assert!(

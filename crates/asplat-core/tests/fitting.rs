@@ -512,7 +512,8 @@ fn wide_quartic_discs_stay_on_the_surface() {
 /// samples, 32 on the outer two, against the nearest point's tangent
 /// plane, and a wide quartic can rise a little between those samples;
 /// with 12 spokes at the rim, a rim stood 1.8 E off), every input point lies within
-/// E of its patch and is covered, and a looser E needs fewer splats.
+/// E of its patch and is covered, no splat is left over E, and a looser E
+/// needs fewer splats.
 #[test]
 fn error_bound_splats_stay_within_the_tolerance() {
     use asplat_core::synth::Star;
@@ -522,6 +523,8 @@ fn error_bound_splats_stay_within_the_tolerance() {
     let mut counts = Vec::new();
     for e in [0.004, 0.001] {
         let out = fit(&cloud, 4, Selection::ErrorBound { tolerance: e });
+        // on a clean closed surface every splat meets E
+        assert_eq!(out.over_tolerance, Some(0), "E = {e}");
         let samples = asplat_core::metrics::surface_samples(&out.splats, 4, 16);
         let worst = samples
             .iter()

@@ -111,6 +111,7 @@ pub fn summary_json(
         "selection": match cfg.selection { _ if lop => "lop", Selection::HoleFree{..} | Selection::HoleFreeAtMost(_) => "hole-free", Selection::Count(_) => "lop", Selection::All => "all", Selection::ErrorBoundAtMost(_) if s.out.budget_by_quality => "hole-free", Selection::ErrorBound{..} | Selection::ErrorBoundAtMost(_) => "error-bound" },
         "error_tolerance": match cfg.selection { Selection::ErrorBound { tolerance } => json!(tolerance), Selection::ErrorBoundAtMost(_) if !s.out.budget_by_quality => json!(s.out.chosen_quality), _ => Value::Null },
         "redundant_splats": s.out.pruned,
+        "over_tolerance_splats": s.out.over_tolerance,
         "quality": quality,
         "count": count,
         "seed": cfg.seed,
@@ -187,6 +188,10 @@ pub fn print_text(v: &Value) {
             Some("lop") => format!(
                 "LOP M = {} ({} iterations)",
                 v["count"], v["lop_iterations"]
+            ),
+            Some("error-bound") => format!(
+                "error-bound E = {} ({} splats over it at their smallest disc)",
+                v["error_tolerance"], v["over_tolerance_splats"]
             ),
             _ => "all points".into(),
         }

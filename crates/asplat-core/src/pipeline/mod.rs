@@ -321,6 +321,10 @@ pub struct FitOutput {
     /// selection's over the points each represents; the hole-free
     /// selection's over its final discs, `Fit::prune_covered`).
     pub pruned: usize,
+    /// The error-bound selection's splats whose two-sided error stayed
+    /// above the tolerance even at the smallest disc (kept, so that their
+    /// points stay covered); None for the other selections.
+    pub over_tolerance: Option<usize>,
     /// A [`Selection::ErrorBoundAtMost`] budget that no tolerance met was
     /// met by the quality factor's search ([`Selection::HoleFreeAtMost`]);
     /// `chosen_quality` is then its s.

@@ -557,6 +557,7 @@ impl<'a> Fit<'a> {
         let mut chosen_quality = None;
         let mut pruned = 0;
         let mut fell_back = false;
+        let mut over = None;
         let (splats, lowered, guarded, lop, (clamped, trimmed, cover_pruned)) =
             match self.cfg.selection {
                 Selection::HoleFree { quality } => {
@@ -576,6 +577,7 @@ impl<'a> Fit<'a> {
                         Some((e, run, ct)) => {
                             chosen_quality = Some(e);
                             pruned = run.pruned;
+                            over = Some(run.over);
                             (run.splats, run.lowered, run.guarded, None, ct)
                         }
                         None => {
@@ -602,13 +604,10 @@ impl<'a> Fit<'a> {
                     progress.start("select", 0);
                     let (lo, hi) = self.cloud.bbox();
                     let tol = tolerance * (hi - lo).length() as f64;
-                    let n = self.cloud.len();
-                    let run = self.select_error_bound(tol, vec![false; n]);
+                    let (run, ct) = self.error_bound_repaired(tol);
                     pruned = run.pruned;
-                    let mut s = run.splats;
-                    let repair = |cov| self.select_error_bound(tol, cov).splats;
-                    let ct = self.clamp_and_repair(&mut s, Some(&repair), false);
-                    (s, run.lowered, run.guarded, None, ct)
+                    over = Some(run.over);
+                    (run.splats, run.lowered, run.guarded, None, ct)
                 }
                 Selection::HoleFreeAtMost(m) => {
                     progress.start("select", 0);
@@ -668,6 +667,7 @@ impl<'a> Fit<'a> {
             trimmed,
             chosen_quality,
             pruned,
+            over_tolerance: over,
             budget_by_quality: fell_back,
         })
     }
@@ -708,13 +708,26 @@ impl<'a> Fit<'a> {
         let (lo, hi) = self.cloud.bbox();
         let diag = (hi - lo).length() as f64;
         let (e, (run, ct)) = search_budget(m, 1e-3, 0.8, |e| {
-            let tol = e * diag;
-            let mut run = self.select_error_bound(tol, vec![false; self.cloud.len()]);
-            let repair = |cov| self.select_error_bound(tol, cov).splats;
-            let ct = self.clamp_and_repair(&mut run.splats, Some(&repair), false);
+            let (run, ct) = self.error_bound_repaired(e * diag);
             (run.splats.len(), (run, ct))
         })?;
         Some((e, run, ct))
+    }
+
+    /// The error-bound selection with tolerance `tol` (model units), its
+    /// trim, clamp and repair (the repair's splats grown the same way,
+    /// their count over the tolerance added to the run's).
+    fn error_bound_repaired(&self, tol: f64) -> (error_bound::ErrorBoundRun, Cleanup) {
+        let mut run = self.select_error_bound(tol, vec![false; self.cloud.len()]);
+        let over = std::cell::Cell::new(0);
+        let repair = |cov| {
+            let more = self.select_error_bound(tol, cov);
+            over.set(over.get() + more.over);
+            more.splats
+        };
+        let ct = self.clamp_and_repair(&mut run.splats, Some(&repair), false);
+        run.over += over.get();
+        (run, ct)
     }
 
     /// The overhang trim and the inset at open boundaries, the radius clamp

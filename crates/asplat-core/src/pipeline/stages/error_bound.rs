@@ -15,7 +15,9 @@
 //!    local spacings: nothing stands past the data.
 //!
 //! Where s = 1 already fails, the splat steps down the ladder until it
-//! passes (or takes the smallest s). Then the global pass
+//! passes (or takes the smallest s, so that its point stays covered; such
+//! splats are counted, `fit --json`'s `over_tolerance_splats`: a tolerance
+//! under the data's noise, or a point at an open rim). Then the global pass
 //! ([`prune_redundant`], Wu & Kobbelt 2004) removes every splat whose
 //! points others represent too. The discard test is the hole-free one, so
 //! the set stays hole free with respect to the points.
@@ -56,6 +58,9 @@ pub(in crate::pipeline) struct ErrorBoundRun {
     pub guarded: usize,
     /// Splats the global pass removed.
     pub pruned: usize,
+    /// Splats kept whose two-sided error stayed above the tolerance at the
+    /// smallest disc.
+    pub over: usize,
 }
 
 impl Fit<'_> {
@@ -78,8 +83,8 @@ impl Fit<'_> {
             covered,
             batch,
             |(nb, buf, near): &mut Scratch, i| {
-                let (f, r) = self.grown_splat(i, tol, nb, buf, near)?;
-                Some((f.frame, f.h, f.poly, r, f))
+                let (f, r, met) = self.grown_splat(i, tol, nb, buf, near)?;
+                Some((f.frame, f.h, f.poly, r, (f, met)))
             },
         );
         let (chosen, pruned) = prune_redundant(pos, normals, &self.index, chosen);
@@ -88,8 +93,10 @@ impl Fit<'_> {
             lowered: 0,
             guarded: 0,
             pruned,
+            over: 0,
         };
-        for (s, f) in &chosen {
+        for (s, (f, met)) in &chosen {
+            out.over += !met as usize;
             out.lowered += (s.poly.degree < self.cfg.degree) as usize;
             out.guarded += f.guarded as usize;
             let r = s.radius + self.local_spacing(s.index);
@@ -100,7 +107,8 @@ impl Fit<'_> {
     }
 
     /// The splat at point i grown along [`LADDER`] while it stays within
-    /// `tol` of the data (the module doc); its fit and disc radius R.
+    /// `tol` of the data (the module doc); its fit, disc radius R and
+    /// whether it met `tol`.
     fn grown_splat(
         &self,
         i: usize,
@@ -108,21 +116,21 @@ impl Fit<'_> {
         nb: &mut Vec<Neighbor>,
         buf: &mut Vec<DVec3>,
         near: &mut Vec<Neighbor>,
-    ) -> Option<(SplatFit, f64)> {
+    ) -> Option<(SplatFit, f64, bool)> {
         let mut at = |step: usize| self.step_error(i, step, tol, nb, buf, near);
         let (f, r, e) = at(START)?;
-        let mut best = (f, r);
+        let mut best = (f, r, e <= tol);
         if e <= tol {
             for step in START + 1..LADDER.len() {
                 match at(step) {
-                    Some((f, r, e)) if e <= tol => best = (f, r),
+                    Some((f, r, e)) if e <= tol => best = (f, r, true),
                     _ => break,
                 }
             }
         } else {
             for step in (0..START).rev() {
                 let Some((f, r, e)) = at(step) else { break };
-                best = (f, r);
+                best = (f, r, e <= tol);
                 if e <= tol {
                     break;
                 }

@@ -119,6 +119,12 @@ pub const OVERHANG_SPACINGS: f64 = 1.5;
 /// it, its inner edge kept (see `Fit::inset`).
 pub const INSET_MARGIN: f64 = 0.5;
 
+/// Discs narrower than this many local spacings are not inset: a few
+/// samples cannot tell an open boundary from the irregular sampling of an
+/// interior (their centroid strays off centre either way), and such a
+/// disc stands at most its radius past its data.
+pub const INSET_MIN_SPACINGS: f64 = 2.0;
+
 /// The hole-free selection's global pass removes a disc when every point
 /// on its patch stays on the patches of this many other discs (and every
 /// point it covers stays covered). One other disc is the set-cover bound

@@ -951,10 +951,18 @@ impl<'a> Fit<'a> {
     /// origin moved by R − R' in the tangent plane and the patch re-expressed
     /// about it ([`poly::translate`]; the same surface). A ring trim can
     /// only shrink a disc about its own point, which stays at the rim; the
-    /// inset keeps the disc's reach over its data. Returns whether it moved.
+    /// inset keeps the disc's reach over its data. Discs narrower than
+    /// [`super::INSET_MIN_SPACINGS`] local spacings stay (inset, the small
+    /// discs of s = 0.25 took pinholes into the interiors: the armadillo's
+    /// quadrics fell from 35.4 to 31.3 dB, now 34.2; at 3 spacings the
+    /// simulated scans' rims stood 6.1σ off). Returns whether it moved.
     fn inset(&self, s: &mut Splat, (nb, data): &mut InsetScratch) -> bool {
         let m = self.cfg.degree;
         let r = s.radius as f64;
+        match self.index.nearest(s.origin) {
+            Some(q) if r >= super::INSET_MIN_SPACINGS * self.local_spacing(q.index as usize) => {}
+            _ => return false,
+        }
         let frame = s.frame();
         let c = s.coeffs_f64();
         let tol = 0.25 * r + 3.0 * self.noise;

@@ -80,18 +80,31 @@ impl RadiusClasses {
 /// as [`RadiusClasses`] groups discs: a triangle within distance d of a
 /// point has its centroid within d plus its reach, so a few large
 /// triangles (a scan's hole filled) widen only their own class's queries.
-struct TriangleClasses {
+struct TriangleClasses<'a> {
+    points: &'a [Vec3],
+    /// the faces whose indices are in range
+    faces: Vec<[u32; 3]>,
     /// (largest reach, triangle ids, index over their centroids), the
     /// class with the most triangles first
     classes: Vec<(f64, Vec<u32>, NeighborIndex)>,
 }
 
-impl TriangleClasses {
-    fn new(points: &[Vec3], faces: &[[u32; 3]]) -> Self {
+impl<'a> TriangleClasses<'a> {
+    fn new(points: &'a [Vec3], faces: &[[u32; 3]]) -> Self {
+        let faces: Vec<[u32; 3]> = faces
+            .iter()
+            .copied()
+            .filter(|f| f.iter().all(|&i| (i as usize) < points.len()))
+            .collect();
         let mut by: std::collections::BTreeMap<i32, (f64, Vec<u32>, Vec<Vec3>)> =
             Default::default();
-        for (t, f) in faces.iter().enumerate() {
-            let [a, b, c] = f.map(|i| points[i as usize].as_dvec3());
+        let mut me = Self {
+            points,
+            faces,
+            classes: Vec::new(),
+        };
+        for (t, f) in me.faces.iter().enumerate() {
+            let [a, b, c] = me.triangle(f);
             let centroid = (a + b + c) / 3.0;
             let reach = [a, b, c]
                 .iter()
@@ -104,12 +117,40 @@ impl TriangleClasses {
             class.1.push(t as u32);
             class.2.push(centroid.as_vec3());
         }
-        let mut classes: Vec<_> = by
+        me.classes = by
             .into_values()
             .map(|(reach, ids, centroids)| (reach, ids, NeighborIndex::new(&centroids)))
             .collect();
-        classes.sort_by_key(|c| std::cmp::Reverse(c.1.len()));
-        Self { classes }
+        me.classes.sort_by_key(|c| std::cmp::Reverse(c.1.len()));
+        me
+    }
+
+    fn triangle(&self, f: &[u32; 3]) -> [DVec3; 3] {
+        f.map(|i| self.points[i as usize].as_dvec3())
+    }
+
+    /// The distance from `q` to the mesh: a first bound from the nearest
+    /// centroid of the largest class, then every triangle that can lie
+    /// closer (its centroid within the bound plus its class's reach).
+    fn distance(&self, q: DVec3, buf: &mut Vec<Neighbor>) -> f64 {
+        let qf = q.as_vec3();
+        let dist2 = |ids: &[u32], at: u32| {
+            let [a, b, c] = self.triangle(&self.faces[ids[at as usize] as usize]);
+            point_triangle_dist2(q, a, b, c)
+        };
+        let mut best = f64::INFINITY;
+        if let Some((_, ids, index)) = self.classes.first() {
+            if let Some(nb) = index.nearest(qf) {
+                best = dist2(ids, nb.index);
+            }
+        }
+        for (reach, ids, index) in &self.classes {
+            index.within_into(qf, (best.sqrt() + reach) as f32 * 1.0001, buf);
+            for nb in buf.iter() {
+                best = best.min(dist2(ids, nb.index));
+            }
+        }
+        best.sqrt()
     }
 }
 
@@ -303,46 +344,16 @@ pub fn surface_error(
     // distances per sample, as f32, without holding the samples (a sample
     // is 24 bytes, and 65 of them a splat were the fit's peak memory)
     let (rings, spokes) = (4, 16);
-    let faces: Vec<[u32; 3]> = faces
-        .iter()
-        .copied()
-        .filter(|f| f.iter().all(|&i| (i as usize) < points.len()))
-        .collect();
-    let to_mesh = !faces.is_empty();
-    let tri = |f: &[u32; 3]| f.map(|i| points[i as usize].as_dvec3());
-    let meshes = if to_mesh {
-        TriangleClasses::new(points, &faces)
-    } else {
-        TriangleClasses {
-            classes: Vec::new(),
-        }
-    };
+    let mesh = TriangleClasses::new(points, faces);
+    let to_mesh = !mesh.faces.is_empty();
     let index = (!to_mesh).then(|| NeighborIndex::new(points));
-    let to_data = |buf: &mut Vec<Neighbor>, q: glam::DVec3| -> f32 {
-        if let Some(index) = &index {
-            return index.nearest(q.as_vec3()).map_or(0.0, |nb| {
+    let to_data = |buf: &mut Vec<Neighbor>, q: DVec3| -> f32 {
+        match &index {
+            Some(index) => index.nearest(q.as_vec3()).map_or(0.0, |nb| {
                 (points[nb.index as usize].as_dvec3() - q).length() as f32
-            });
+            }),
+            None => mesh.distance(q, buf) as f32,
         }
-        // a first bound from the nearest centroid of the largest class
-        // (the first), then every triangle that can lie closer: its
-        // centroid within the bound plus its class's reach
-        let qf = q.as_vec3();
-        let mut best = f64::INFINITY;
-        if let Some((_, ids, index)) = meshes.classes.first() {
-            if let Some(nb) = index.nearest(qf) {
-                let [a, b, c] = tri(&faces[ids[nb.index as usize] as usize]);
-                best = point_triangle_dist2(q, a, b, c);
-            }
-        }
-        for (reach, ids, index) in &meshes.classes {
-            index.within_into(qf, (best.sqrt() + reach) as f32 * 1.0001, buf);
-            for nb in buf.iter() {
-                let [a, b, c] = tri(&faces[ids[nb.index as usize] as usize]);
-                best = best.min(point_triangle_dist2(q, a, b, c));
-            }
-        }
-        best.sqrt() as f32
     };
     // each thread's distances in one vector (the figures below do not
     // depend on the order)

@@ -12,6 +12,7 @@
 //! | [`mls`] | §2.1, §2.3.1 | weighted plane, local feature size h, polynomial fit |
 //! | [`orient`] | – | consistent normal orientation over the neighbour graph |
 //! | [`select`] | §2.3.2, §2.3.3 | hole-free selection (quality s) and LOP (count M) |
+//! | [`mesh_distance`] | – | exact point-to-mesh distance (a grid of triangles) for the two-sided error |
 //! | [`metrics`] | §2.4 | Φ (eq. 3–4), geometric RMS / max error, holes |
 //! | [`pipeline`] | §2.3 | the whole fit: cloud in, [`SplatSet`] out |
 //! | [`resample`] | – | the splat surface as a dense point cloud (export) |
@@ -24,6 +25,7 @@ pub mod error;
 pub mod frame;
 pub mod linalg;
 pub mod math;
+pub mod mesh_distance;
 pub mod metrics;
 pub mod mls;
 pub mod neighbors;

@@ -10,6 +10,7 @@
 //!   it); RMS and max of it over the covered points, also relative to the
 //!   bounding-box diagonal;
 //! * points with J empty are *uncovered*: holes in the representation.
+use crate::mesh_distance::MeshDistance;
 use crate::mls::patch_distance;
 use crate::neighbors::{Neighbor, NeighborIndex};
 use crate::splat::SplatSet;
@@ -72,85 +73,6 @@ impl RadiusClasses {
             })
             .collect();
         Self { classes }
-    }
-}
-
-/// A mesh's triangles grouped by reach (the largest centroid-to-vertex
-/// distance, within a factor of two), one index over the centroids each,
-/// as [`RadiusClasses`] groups discs: a triangle within distance d of a
-/// point has its centroid within d plus its reach, so a few large
-/// triangles (a scan's hole filled) widen only their own class's queries.
-struct TriangleClasses<'a> {
-    points: &'a [Vec3],
-    /// the faces whose indices are in range
-    faces: Vec<[u32; 3]>,
-    /// (largest reach, triangle ids, index over their centroids), the
-    /// class with the most triangles first
-    classes: Vec<(f64, Vec<u32>, NeighborIndex)>,
-}
-
-impl<'a> TriangleClasses<'a> {
-    fn new(points: &'a [Vec3], faces: &[[u32; 3]]) -> Self {
-        let faces: Vec<[u32; 3]> = faces
-            .iter()
-            .copied()
-            .filter(|f| f.iter().all(|&i| (i as usize) < points.len()))
-            .collect();
-        let mut by: std::collections::BTreeMap<i32, (f64, Vec<u32>, Vec<Vec3>)> =
-            Default::default();
-        let mut me = Self {
-            points,
-            faces,
-            classes: Vec::new(),
-        };
-        for (t, f) in me.faces.iter().enumerate() {
-            let [a, b, c] = me.triangle(f);
-            let centroid = (a + b + c) / 3.0;
-            let reach = [a, b, c]
-                .iter()
-                .map(|v| (*v - centroid).length())
-                .fold(0.0, f64::max);
-            let class = by
-                .entry(reach.max(f64::MIN_POSITIVE).log2().floor() as i32)
-                .or_default();
-            class.0 = class.0.max(reach);
-            class.1.push(t as u32);
-            class.2.push(centroid.as_vec3());
-        }
-        me.classes = by
-            .into_values()
-            .map(|(reach, ids, centroids)| (reach, ids, NeighborIndex::new(&centroids)))
-            .collect();
-        me.classes.sort_by_key(|c| std::cmp::Reverse(c.1.len()));
-        me
-    }
-
-    fn triangle(&self, f: &[u32; 3]) -> [DVec3; 3] {
-        f.map(|i| self.points[i as usize].as_dvec3())
-    }
-
-    /// The distance from `q` to the mesh: a first bound from the nearest
-    /// centroid of the largest class, then every triangle that can lie
-    /// closer (its centroid within the bound plus its class's reach).
-    fn distance(&self, q: DVec3, buf: &mut Vec<Neighbor>) -> f64 {
-        let qf = q.as_vec3();
-        let dist2 = |ids: &[u32], at: u32| {
-            let [a, b, c] = self.triangle(&self.faces[ids[at as usize] as usize]);
-            point_triangle_dist2(q, a, b, c)
-        };
-        let mut best = f64::INFINITY;
-        if let Some((_, ids, index)) = self.classes.first() {
-            if let Some(nb) = index.nearest(qf) {
-                best = dist2(ids, nb.index);
-            }
-        }
-        for (reach, ids, index) in &self.classes {
-            index.within_into(qf, (best.sqrt() + reach) as f32 * 1.0001, buf);
-            for nb in buf.iter() {
-                best = best.min(dist2(ids, nb.index));
-            }
-        }
-        best.sqrt()
     }
 }
 
@@ -285,52 +207,11 @@ pub struct SurfaceError {
     pub hausdorff_rel: f64,
 }
 
-/// Squared distance from p to the triangle (a, b, c) (Ericson, Real-Time
-/// Collision Detection §5.1.5: the closest point by Voronoi regions).
-fn point_triangle_dist2(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return ap.length_squared();
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return bp.length_squared();
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return (p - (a + ab * v)).length_squared();
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return cp.length_squared();
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return (p - (a + ac * w)).length_squared();
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return (p - (b + (c - b) * w)).length_squared();
-    }
-    let denom = 1.0 / (va + vb + vc);
-    let (v, w) = (vb * denom, vc * denom);
-    (p - (a + ab * v + ac * w)).length_squared()
-}
-
 /// Measures the patches against the data: `points`, and `faces` over them
 /// when the input is a mesh. `data_side` is [`evaluate`]'s report of the
 /// same set, for the symmetric figures (its mean comes from its RMS's
-/// companion, `mean`). Exact for meshes: a triangle within the best
-/// distance found so far has its centroid within that distance plus its
-/// centroid-to-vertex reach, which [`TriangleClasses`] bounds per class
-/// (one bound for all triangles made every query as wide as the largest
-/// triangle: the error check took 1.21 s on the horse, now 0.35 s).
+/// companion, `mean`). The distance to a mesh is exact
+/// ([`MeshDistance`]).
 pub fn surface_error(
     points: &[Vec3],
     faces: &[[u32; 3]],
@@ -344,8 +225,8 @@ pub fn surface_error(
     // distances per sample, as f32, without holding the samples (a sample
     // is 24 bytes, and 65 of them a splat were the fit's peak memory)
     let (rings, spokes) = (4, 16);
-    let mesh = TriangleClasses::new(points, faces);
-    let to_mesh = !mesh.faces.is_empty();
+    let mesh = MeshDistance::new(points, faces);
+    let to_mesh = !mesh.is_empty();
     let index = (!to_mesh).then(|| NeighborIndex::new(points));
     let to_data = |buf: &mut Vec<Neighbor>, q: DVec3| -> f32 {
         match &index {

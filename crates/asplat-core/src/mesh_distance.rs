@@ -1,0 +1,423 @@
+//! Exact distance from a point to a triangle mesh, for the surface side
+//! of the two-sided error ([`crate::metrics::surface_error`]: every patch
+//! sample's distance to the input mesh).
+//!
+//! Most queries lie on or near the surface, a triangle or two from it, so
+//! the common case is a uniform grid: each triangle is listed in every
+//! cell its bounding box overlaps, and a query reads its own cell, then
+//! every cell the ball of the best distance so far reaches. That answer is
+//! exact: a triangle closer than d has a point within d of the query, in a
+//! cell of that ball's box, and the triangle is listed there. Two cases
+//! leave the grid:
+//! * triangles much larger than the typical one (a scan's hole filled)
+//!   would be listed in many cells; they go to [`TriangleClasses`] instead,
+//!   searched after the grid with its bound;
+//! * a query far from the mesh (a disc standing past the data), whose ball
+//!   would cover many cells, asks the classes of every triangle.
+//!
+//! The grid took the whole error check (both sides) from 0.49 to 0.29 s
+//! on the bunny's default fit, from 1.41 to 0.84 s on igea, with the same
+//! figures to the last digit (the classes alone were themselves the fix
+//! for one bound for all triangles: horse 1.21 s, then 0.35 s).
+use crate::neighbors::{Neighbor, NeighborIndex};
+use glam::{DVec3, Vec3};
+
+/// A triangle spanning more cells than this along an axis is "large".
+const SMALL_SPAN: usize = 4;
+/// A query whose ball covers more cells than this asks the classes.
+const MAX_SCAN_CELLS: usize = 64;
+/// At most this many cells per triangle (and never more than 2²²).
+const CELLS_PER_TRIANGLE: usize = 8;
+
+/// The distance from points to a mesh's triangles (faces with an index
+/// out of range are left out).
+pub struct MeshDistance<'a> {
+    points: &'a [Vec3],
+    faces: Vec<[u32; 3]>,
+    grid: TriangleGrid,
+    /// the triangles the grid leaves out
+    large: TriangleClasses,
+    /// every triangle: for queries far from the mesh
+    all: TriangleClasses,
+}
+
+impl<'a> MeshDistance<'a> {
+    /// Indexes `faces` over `points`.
+    pub fn new(points: &'a [Vec3], faces: &[[u32; 3]]) -> Self {
+        let faces: Vec<[u32; 3]> = faces
+            .iter()
+            .copied()
+            .filter(|f| f.iter().all(|&i| (i as usize) < points.len()))
+            .collect();
+        let tri = |f: &[u32; 3]| f.map(|i| points[i as usize].as_dvec3());
+        let boxes: Vec<(DVec3, DVec3)> = faces
+            .iter()
+            .map(|f| {
+                let [a, b, c] = tri(f);
+                (a.min(b).min(c), a.max(b).max(c))
+            })
+            .collect();
+        let grid = TriangleGrid::new(&boxes);
+        let large: Vec<u32> = (0..faces.len() as u32)
+            .filter(|&t| !grid.holds(&boxes[t as usize]))
+            .collect();
+        let large = TriangleClasses::new(points, &faces, large.into_iter());
+        let all = TriangleClasses::new(points, &faces, 0..faces.len() as u32);
+        Self {
+            points,
+            faces,
+            grid,
+            large,
+            all,
+        }
+    }
+
+    /// Whether there are triangles to measure against.
+    pub fn is_empty(&self) -> bool {
+        self.faces.is_empty()
+    }
+
+    fn dist2(&self, q: DVec3, t: u32) -> f64 {
+        let [a, b, c] = self.faces[t as usize].map(|i| self.points[i as usize].as_dvec3());
+        point_triangle_dist2(q, a, b, c)
+    }
+
+    /// The distance from `q` to the nearest triangle (infinite without
+    /// triangles); `buf` is scratch for the index queries.
+    pub fn distance(&self, q: DVec3, buf: &mut Vec<Neighbor>) -> f64 {
+        let mut best = f64::INFINITY;
+        let g = &self.grid;
+        let scan = |best: &mut f64, lo: [usize; 3], hi: [usize; 3]| {
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        for &t in g.cell(g.flat([x, y, z])) {
+                            *best = best.min(self.dist2(q, t));
+                        }
+                    }
+                }
+            }
+        };
+        let mut done = None;
+        if !g.is_empty() {
+            // a first bound from the query's own cell, else the cells around
+            let (lo, hi) = g.range(q, 0.0);
+            scan(&mut best, lo, hi);
+            let mut seen = (lo, hi);
+            if !best.is_finite() {
+                let (lo, hi) = g.range(q, g.cell);
+                scan(&mut best, lo, hi);
+                seen = (lo, hi);
+            }
+            if best.is_finite() {
+                let (lo, hi) = g.range(q, best.sqrt() * (1.0 + 1e-9) + 1e-12 * g.cell);
+                let inside = (0..3).all(|k| lo[k] >= seen.0[k] && hi[k] <= seen.1[k]);
+                if inside {
+                    done = Some(());
+                } else if TriangleGrid::cells(lo, hi) <= MAX_SCAN_CELLS {
+                    scan(&mut best, lo, hi);
+                    done = Some(());
+                }
+            }
+        }
+        match done {
+            Some(()) => self.large.closest(self, q, &mut best, buf),
+            None => self.all.closest(self, q, &mut best, buf),
+        }
+        best.sqrt()
+    }
+}
+
+/// A uniform grid listing the triangles by the cells their bounding boxes
+/// overlap (compressed rows: `start[c]..start[c + 1]` into `tris`).
+struct TriangleGrid {
+    origin: DVec3,
+    cell: f64,
+    dims: [usize; 3],
+    start: Vec<u32>,
+    tris: Vec<u32>,
+}
+
+impl TriangleGrid {
+    /// A cell 1.5 times the median triangle's largest box side, so a
+    /// typical triangle spans one or two cells an axis; a triangle spanning
+    /// more than [`SMALL_SPAN`] is left out ([`TriangleGrid::holds`]).
+    fn new(boxes: &[(DVec3, DVec3)]) -> Self {
+        let empty = Self {
+            origin: DVec3::ZERO,
+            cell: 1.0,
+            dims: [0; 3],
+            start: vec![0],
+            tris: Vec::new(),
+        };
+        if boxes.is_empty() {
+            return empty;
+        }
+        let mut sides: Vec<f64> = boxes.iter().map(|(a, b)| (*b - *a).max_element()).collect();
+        let mid = sides.len() / 2;
+        let median = *sides.select_nth_unstable_by(mid, f64::total_cmp).1;
+        let (lo, hi) = boxes.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), (a, b)| (lo.min(*a), hi.max(*b)),
+        );
+        let extent = hi - lo;
+        if !extent.is_finite() {
+            return empty;
+        }
+        let budget = (CELLS_PER_TRIANGLE * boxes.len()).min(1 << 22) as f64;
+        let mut cell = (1.5 * median).max(extent.max_element() * 1e-6);
+        if !(cell > 0.0) {
+            cell = 1.0;
+        }
+        let count = |cell: f64| {
+            let d = (extent / cell).floor() + 1.0;
+            d.x * d.y * d.z
+        };
+        while count(cell) > budget {
+            cell *= (count(cell) / budget).cbrt().max(1.01);
+        }
+        let d = (extent / cell).floor() + 1.0;
+        let mut g = Self {
+            origin: lo,
+            cell,
+            dims: [d.x as usize, d.y as usize, d.z as usize],
+            start: Vec::new(),
+            tris: Vec::new(),
+        };
+        let n = g.dims.iter().product::<usize>();
+        let mut count = vec![0u32; n + 1];
+        g.each_cell(boxes, |c, _| count[c + 1] += 1);
+        for c in 0..n {
+            count[c + 1] += count[c];
+        }
+        let mut fill = count.clone();
+        let mut tris = vec![0; count[n] as usize];
+        g.each_cell(boxes, |c, t| {
+            tris[fill[c] as usize] = t;
+            fill[c] += 1;
+        });
+        g.start = count;
+        g.tris = tris;
+        g
+    }
+
+    fn is_empty(&self) -> bool {
+        self.tris.is_empty()
+    }
+
+    /// Visits (cell, triangle) for every small triangle and cell it overlaps.
+    fn each_cell(&self, boxes: &[(DVec3, DVec3)], mut f: impl FnMut(usize, u32)) {
+        for (t, b) in boxes.iter().enumerate() {
+            if !self.holds(b) {
+                continue;
+            }
+            let (lo, hi) = (self.index(b.0), self.index(b.1));
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        f(self.flat([x, y, z]), t as u32);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether a triangle with this bounding box is listed.
+    fn holds(&self, b: &(DVec3, DVec3)) -> bool {
+        if self.dims[0] == 0 || !(b.0.is_finite() && b.1.is_finite()) {
+            return false;
+        }
+        let (lo, hi) = (self.index(b.0), self.index(b.1));
+        (0..3).all(|k| hi[k] - lo[k] < SMALL_SPAN)
+    }
+
+    /// The cell of p, clamped to the grid.
+    fn index(&self, p: DVec3) -> [usize; 3] {
+        let c = ((p - self.origin) / self.cell).floor();
+        let clamp = |v: f64, d: usize| v.clamp(0.0, (d - 1) as f64) as usize;
+        [
+            clamp(c.x, self.dims[0]),
+            clamp(c.y, self.dims[1]),
+            clamp(c.z, self.dims[2]),
+        ]
+    }
+
+    /// The cells of the box [q − r, q + r], clamped to the grid.
+    fn range(&self, q: DVec3, r: f64) -> ([usize; 3], [usize; 3]) {
+        (self.index(q - r), self.index(q + r))
+    }
+
+    fn cells(lo: [usize; 3], hi: [usize; 3]) -> usize {
+        (0..3).map(|k| hi[k] - lo[k] + 1).product()
+    }
+
+    fn flat(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    fn cell(&self, c: usize) -> &[u32] {
+        &self.tris[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+}
+
+/// Triangles grouped by reach (the largest centroid-to-vertex distance,
+/// within a factor of two), one index over the centroids each, as the
+/// error's radius classes group discs: a triangle within distance d of a
+/// point has its centroid within d plus its reach, so a few large
+/// triangles widen only their own class's queries.
+struct TriangleClasses {
+    /// (largest reach, triangle ids, index over their centroids), the
+    /// class with the most triangles first
+    classes: Vec<(f64, Vec<u32>, NeighborIndex)>,
+}
+
+impl TriangleClasses {
+    fn new(points: &[Vec3], faces: &[[u32; 3]], ids: impl Iterator<Item = u32>) -> Self {
+        let mut by: std::collections::BTreeMap<i32, (f64, Vec<u32>, Vec<Vec3>)> =
+            Default::default();
+        for t in ids {
+            let [a, b, c] = faces[t as usize].map(|i| points[i as usize].as_dvec3());
+            let centroid = (a + b + c) / 3.0;
+            let reach = [a, b, c]
+                .iter()
+                .map(|v| (*v - centroid).length())
+                .fold(0.0, f64::max);
+            let class = by
+                .entry(reach.max(f64::MIN_POSITIVE).log2().floor() as i32)
+                .or_default();
+            class.0 = class.0.max(reach);
+            class.1.push(t);
+            class.2.push(centroid.as_vec3());
+        }
+        let mut classes: Vec<_> = by
+            .into_values()
+            .map(|(reach, ids, centroids)| (reach, ids, NeighborIndex::new(&centroids)))
+            .collect();
+        classes.sort_by_key(|c| std::cmp::Reverse(c.1.len()));
+        Self { classes }
+    }
+
+    /// Lowers `best` (a squared distance) to the nearest of these
+    /// triangles: a first bound, when there is none, from the nearest
+    /// centroid of the largest class, then every triangle that can lie
+    /// closer (its centroid within the bound plus its class's reach).
+    fn closest(&self, mesh: &MeshDistance, q: DVec3, best: &mut f64, buf: &mut Vec<Neighbor>) {
+        let qf = q.as_vec3();
+        if !best.is_finite() {
+            if let Some((_, ids, index)) = self.classes.first() {
+                if let Some(nb) = index.nearest(qf) {
+                    *best = mesh.dist2(q, ids[nb.index as usize]);
+                }
+            }
+        }
+        for (reach, ids, index) in &self.classes {
+            index.within_into(qf, (best.sqrt() + reach) as f32 * 1.0001, buf);
+            for nb in buf.iter() {
+                *best = best.min(mesh.dist2(q, ids[nb.index as usize]));
+            }
+        }
+    }
+}
+
+/// Squared distance from p to the triangle (a, b, c) (Ericson, Real-Time
+/// Collision Detection §5.1.5: the closest point by Voronoi regions).
+pub fn point_triangle_dist2(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length_squared();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length_squared();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (p - (a + ab * v)).length_squared();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length_squared();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (p - (a + ac * w)).length_squared();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + (c - b) * w)).length_squared();
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    (p - (a + ab * v + ac * w)).length_squared()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Against the brute-force minimum over every triangle: a fine grid
+    /// beside two large triangles, degenerate and out-of-range faces, and
+    /// queries on, near and far from the mesh.
+    #[test]
+    fn distance_is_the_brute_force_minimum() {
+        let n = 24;
+        let mut points = Vec::new();
+        let mut faces = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let (x, y) = (i as f32 / n as f32, j as f32 / n as f32);
+                points.push(Vec3::new(x, y, 0.1 * (6.0 * x).sin() * y));
+            }
+        }
+        let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        for j in 0..n {
+            for i in 0..n {
+                faces.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                faces.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+            }
+        }
+        let base = points.len() as u32;
+        points.extend([Vec3::new(3.0, 0.0, 0.0), Vec3::new(3.0, 1.0, 0.5)]);
+        faces.push([at(n, 0), base, base + 1]);
+        faces.push([at(n, 0), base + 1, at(n, n)]);
+        faces.push([at(0, 0), at(0, 0), at(1, 0)]);
+        faces.push([0, 1, 99_999]);
+        let mesh = MeshDistance::new(&points, &faces);
+        assert!(!mesh.large.classes.is_empty(), "the two large triangles");
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
+        let mut buf = Vec::new();
+        for _ in 0..4000 {
+            let spread = [0.01, 0.1, 2.0][rng.random_range(0..3)];
+            let q = DVec3::new(
+                rng.random_range(-0.5..3.5),
+                rng.random_range(-0.5..1.5),
+                rng.random_range(-spread..spread),
+            );
+            let brute = faces[..faces.len() - 1]
+                .iter()
+                .map(|f| {
+                    let [a, b, c] = f.map(|i| points[i as usize].as_dvec3());
+                    point_triangle_dist2(q, a, b, c)
+                })
+                .fold(f64::INFINITY, f64::min)
+                .sqrt();
+            let got = mesh.distance(q, &mut buf);
+            assert!((got - brute).abs() <= 1e-12, "{q}: {got} vs {brute}");
+        }
+    }
+
+    #[test]
+    fn no_triangles_is_infinitely_far() {
+        let points = [Vec3::ZERO, Vec3::X];
+        let mesh = MeshDistance::new(&points, &[[0, 1, 2]]);
+        assert!(mesh.is_empty());
+        assert_eq!(mesh.distance(DVec3::ONE, &mut Vec::new()), f64::INFINITY);
+    }
+}

@@ -7,13 +7,12 @@
 //! cell its bounding box overlaps, and a query reads its own cell, then
 //! every cell the ball of the best distance so far reaches. That answer is
 //! exact: a triangle closer than d has a point within d of the query, in a
-//! cell of that ball's box, and the triangle is listed there. Two cases
-//! leave the grid:
-//! * triangles much larger than the typical one (a scan's hole filled)
-//!   would be listed in many cells; they go to [`TriangleClasses`] instead,
-//!   searched after the grid with its bound;
-//! * a query far from the mesh (a disc standing past the data), whose ball
-//!   would cover many cells, asks the classes of every triangle.
+//! cell of that ball's box, and the triangle is listed there. A query far
+//! from the mesh (a disc standing past the data), whose own cell is empty,
+//! takes its first bound from boxes of cells about it, twice as wide each
+//! time. Triangles much larger than the typical one (a scan's hole filled)
+//! would be listed in many cells; they go to [`TriangleClasses`] instead,
+//! searched after the grid with its bound.
 //!
 //! The grid took the whole error check (both sides) from 0.49 to 0.29 s
 //! on the bunny's default fit, from 1.41 to 0.84 s on igea, with the same
@@ -24,8 +23,6 @@ use glam::{DVec3, Vec3};
 
 /// A triangle spanning more cells than this along an axis is "large".
 const SMALL_SPAN: usize = 4;
-/// A query whose ball covers more cells than this asks the classes.
-const MAX_SCAN_CELLS: usize = 64;
 /// At most this many cells per triangle (and never more than 2²²).
 const CELLS_PER_TRIANGLE: usize = 8;
 
@@ -37,8 +34,6 @@ pub struct MeshDistance<'a> {
     grid: TriangleGrid,
     /// the triangles the grid leaves out
     large: TriangleClasses,
-    /// every triangle: for queries far from the mesh
-    all: TriangleClasses,
 }
 
 impl<'a> MeshDistance<'a> {
@@ -62,13 +57,11 @@ impl<'a> MeshDistance<'a> {
             .filter(|&t| !grid.holds(&boxes[t as usize]))
             .collect();
         let large = TriangleClasses::new(points, &faces, large.into_iter());
-        let all = TriangleClasses::new(points, &faces, 0..faces.len() as u32);
         Self {
             points,
             faces,
             grid,
             large,
-            all,
         }
     }
 
@@ -98,32 +91,32 @@ impl<'a> MeshDistance<'a> {
                 }
             }
         };
-        let mut done = None;
         if !g.is_empty() {
-            // a first bound from the query's own cell, else the cells around
-            let (lo, hi) = g.range(q, 0.0);
-            scan(&mut best, lo, hi);
-            let mut seen = (lo, hi);
-            if !best.is_finite() {
-                let (lo, hi) = g.range(q, g.cell);
-                scan(&mut best, lo, hi);
-                seen = (lo, hi);
+            // a first bound from the query's own cell, else from boxes of
+            // cells about it twice as wide each time (a query far from the
+            // mesh), then every cell the ball of that bound reaches
+            let c = g.index(q);
+            let around = |k: usize| {
+                let lo = c.map(|v| v.saturating_sub(k));
+                let hi = [0, 1, 2].map(|a| (c[a] + k).min(g.dims[a] - 1));
+                (lo, hi)
+            };
+            let mut k = 0;
+            let mut seen = around(0);
+            scan(&mut best, seen.0, seen.1);
+            while !best.is_finite() && TriangleGrid::cells(seen.0, seen.1) < g.len() {
+                k = (2 * k).max(1);
+                seen = around(k);
+                scan(&mut best, seen.0, seen.1);
             }
             if best.is_finite() {
                 let (lo, hi) = g.range(q, best.sqrt() * (1.0 + 1e-9) + 1e-12 * g.cell);
-                let inside = (0..3).all(|k| lo[k] >= seen.0[k] && hi[k] <= seen.1[k]);
-                if inside {
-                    done = Some(());
-                } else if TriangleGrid::cells(lo, hi) <= MAX_SCAN_CELLS {
+                if !(0..3).all(|a| lo[a] >= seen.0[a] && hi[a] <= seen.1[a]) {
                     scan(&mut best, lo, hi);
-                    done = Some(());
                 }
             }
         }
-        match done {
-            Some(()) => self.large.closest(self, q, &mut best, buf),
-            None => self.all.closest(self, q, &mut best, buf),
-        }
+        self.large.closest(self, q, &mut best, buf);
         best.sqrt()
     }
 }
@@ -245,6 +238,11 @@ impl TriangleGrid {
     /// The cells of the box [q − r, q + r], clamped to the grid.
     fn range(&self, q: DVec3, r: f64) -> ([usize; 3], [usize; 3]) {
         (self.index(q - r), self.index(q + r))
+    }
+
+    /// How many cells the grid has.
+    fn len(&self) -> usize {
+        self.dims.iter().product()
     }
 
     fn cells(lo: [usize; 3], hi: [usize; 3]) -> usize {

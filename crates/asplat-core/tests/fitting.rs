@@ -383,6 +383,27 @@ fn overhang_trim_keeps_discs_on_an_open_patch() {
     );
 }
 
+/// Below [`asplat_core::pipeline::OVERHANG_MIN_QUALITY`] the hole-free
+/// selection's discs get the ring trim only: no inset, so no global pass
+/// over inset discs (none removed), and the set stays hole free; at s = 1
+/// the same open patch has discs inset and then removed as redundant.
+#[test]
+fn small_quality_discs_are_not_inset() {
+    let cloud = synth::height_field(60, |x, y| 0.1 * (x * x - y * y), 3);
+    let at = |quality: f64| {
+        let cfg = FitConfig {
+            selection: Selection::HoleFree { quality },
+            ..FitConfig::default()
+        };
+        fit_cloud(&cloud, &cfg, &NoProgress).unwrap()
+    };
+    const { assert!(asplat_core::pipeline::OVERHANG_MIN_QUALITY > 0.5) };
+    let small = at(0.5);
+    assert_eq!(small.pruned, 0);
+    assert_eq!(evaluate(&cloud.positions, &small.splats).uncovered, 0);
+    assert!(at(1.0).pruned > 0, "s = 1: inset discs left redundant go");
+}
+
 /// Open boundaries: on a square patch the discs along its edges are moved
 /// inward (the inset), so the patches end near the last sample row, and
 /// every point stays covered after the global pass. Measured in sample steps past the square:

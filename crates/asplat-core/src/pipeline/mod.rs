@@ -119,6 +119,21 @@ pub const OVERHANG_SPACINGS: f64 = 1.5;
 /// it, its inner edge kept (see `Fit::inset`).
 pub const INSET_MARGIN: f64 = 0.5;
 
+/// The hole-free selection insets its discs at open boundaries (and the
+/// global pass may then drop the discs that touched) only at s at least
+/// this; below it the discs get the ring trim alone, as the error-bound
+/// selection's do. The small discs of s < 1 overlap by about one spacing
+/// and hold few points: their centroid strays off centre in a sparse
+/// interior as at an edge, and an inset or the pass after it leaves gaps
+/// between points that the repair, which covers points, does not see.
+/// Measured with `asplat eval` (six models, degrees 1–4, worst of three
+/// views, at equal bytes against the fit before the inset): up to 3.3 dB
+/// lost at s = 0.5 (angel), 2.6 dB at s = 0.25 (armadillo), 0.8 dB at
+/// s = 0.75 (horse), while at s ≥ 1 the fit with the inset gained (horse
+/// +2.3 dB). With the gate no cell of that grid is more than 0.3 dB below
+/// the fit before the inset (754e155), in the mean or the worst view.
+pub const OVERHANG_MIN_QUALITY: f64 = 1.0;
+
 /// Discs narrower than this many local spacings are not inset: a few
 /// samples cannot tell an open boundary from the irregular sampling of an
 /// interior (their centroid strays off centre either way), and such a

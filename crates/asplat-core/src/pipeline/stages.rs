@@ -72,6 +72,27 @@ type InsetScratch = (Vec<Neighbor>, Vec<(f64, f64, usize)>);
 /// and removed as redundant.
 type Cleanup = (usize, usize, usize);
 
+/// What [`Fit::clamp_and_repair`] does about overhang.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Trim {
+    /// The ring trim only (the error-bound selection, LOP, and the
+    /// hole-free selection below [`super::OVERHANG_MIN_QUALITY`]).
+    Ring,
+    /// The ring trim and the inset at open boundaries, then the global
+    /// pass over the discs they touched (the hole-free selection).
+    RingAndInset,
+}
+
+impl Trim {
+    fn hole_free(quality: f64) -> Self {
+        if quality >= super::OVERHANG_MIN_QUALITY {
+            Trim::RingAndInset
+        } else {
+            Trim::Ring
+        }
+    }
+}
+
 /// What the splat at one point is made of before it is stored.
 #[derive(Clone, Copy)]
 struct SplatFit {
@@ -563,7 +584,7 @@ impl<'a> Fit<'a> {
                 Selection::HoleFree { quality } => {
                     let (mut s, l, g) = self.select_hole_free(quality, progress);
                     let repair = |cov| self.select_hole_free_over(quality, cov).0;
-                    let ct = self.clamp_and_repair(&mut s, Some(&repair), true);
+                    let ct = self.clamp_and_repair(&mut s, Some(&repair), Trim::hole_free(quality));
                     (s, l, g, None, ct)
                 }
                 Selection::ErrorBoundAtMost(m) => {
@@ -689,7 +710,7 @@ impl<'a> Fit<'a> {
         let (q, (s, l, g, ct)) = search_budget(m, first, 2.0, |q| {
             let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
             let repair = |cov| self.select_hole_free_over(q, cov).0;
-            let ct = self.clamp_and_repair(&mut s, Some(&repair), true);
+            let ct = self.clamp_and_repair(&mut s, Some(&repair), Trim::hole_free(q));
             (s.len(), (s, l, g, ct))
         })?;
         Some((q, s, l, g, ct))
@@ -725,7 +746,7 @@ impl<'a> Fit<'a> {
             over.set(over.get() + more.over);
             more.splats
         };
-        let ct = self.clamp_and_repair(&mut run.splats, Some(&repair), false);
+        let ct = self.clamp_and_repair(&mut run.splats, Some(&repair), Trim::Ring);
         run.over += over.get();
         (run, ct)
     }
@@ -739,8 +760,8 @@ impl<'a> Fit<'a> {
     /// round but the last) and clamped with the rest. The coverage is checked only
     /// after a step that shrank something (the selection is hole free by
     /// construction otherwise); LOP has no repair. `--all` (R = h at every
-    /// point) has no selection to guard. `inset` only for the hole-free
-    /// selection: the error-bound discs already end where their patch
+    /// point) has no selection to guard. The inset only for the hole-free
+    /// selection ([`Trim`]): the error-bound discs already end where their patch
     /// leaves the data (inset, `fit --bytes B --search error` lost 5.9 dB
     /// summed over the six models' three budgets), and LOP has no repair
     /// for what an inset uncovers. Returns the discs clamped and trimmed
@@ -749,8 +770,9 @@ impl<'a> Fit<'a> {
         &self,
         splats: &mut Vec<Splat>,
         repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
-        inset: bool,
+        trim: Trim,
     ) -> Cleanup {
+        let inset = trim == Trim::RingAndInset;
         // the discs as selected: the global pass considers only those the
         // steps below changed or added
         let selected = if inset { splats.clone() } else { Vec::new() };
@@ -1096,7 +1118,7 @@ impl<'a> Fit<'a> {
         progress: &dyn Progress,
     ) -> (Vec<Splat>, usize, LopRun, Cleanup) {
         let (mut s, l, lop) = self.select_count(m, progress);
-        let ct = self.clamp_and_repair(&mut s, None, false);
+        let ct = self.clamp_and_repair(&mut s, None, Trim::Ring);
         (s, l, lop, ct)
     }
 

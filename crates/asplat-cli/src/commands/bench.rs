@@ -3,7 +3,8 @@
 //!
 //! * `mls-all`: every bunny point fitted (degree 2, k = 16, as PCL's
 //!   `MovingLeastSquares` with a radius holding ~17 neighbours), in process;
-//! * `fit-process`: `asplat fit bunny.ply --quality 1` as a whole process;
+//! * `fit-process`: `asplat fit bunny.ply` as a whole process: `--quality
+//!   1`, no options, `--error 0.002`, `--bytes 60000`, interleaved;
 //! * `lop`: LOP to 5 % of the bunny, in process, with the spacing evenness
 //!   (coefficient of variation of nearest-neighbour distances) beside a
 //!   random subset of the same size;
@@ -208,23 +209,43 @@ fn bench_mls_all(b: &Bench) -> Result<Value> {
 /// `fit-process`: `asplat fit bunny.ply --quality 1` as a whole process.
 fn bench_fit_process(b: &Bench) -> Result<Value> {
     let out = b.tmp.join("bunny_q1.ply");
-    let args = fit_args(b.bunny_path.as_os_str(), &out, &["--quality", "1"]);
-    let mut walls = Vec::new();
-    let mut last = Value::Null;
-    run_child(&args)?;
+    // the paper's mode, the default, and issue 11's two new modes (the
+    // error bound, and a byte budget: about half the default file)
+    let modes: [(&str, &[&str]); 4] = [
+        ("--quality 1", &["--quality", "1"]),
+        ("(no options)", &[]),
+        ("--error 0.002", &["--error", "0.002"]),
+        ("--bytes 60000", &["--bytes", "60000"]),
+    ];
+    let runs: Vec<Vec<&OsStr>> = modes
+        .iter()
+        .map(|(_, extra)| fit_args(b.bunny_path.as_os_str(), &out, extra))
+        .collect();
+    let mut walls = vec![Vec::new(); modes.len()];
+    let mut last = vec![Value::Null; modes.len()];
+    run_child(&runs[0])?;
+    // the modes interleaved, so that the machine's load falls on all alike
     for _ in 0..b.a.reps {
-        let (w, v) = run_child(&args)?;
-        walls.push(w);
-        last = v;
+        for (k, args) in runs.iter().enumerate() {
+            let (w, v) = run_child(args)?;
+            walls[k].push(w);
+            last[k] = v;
+        }
     }
-    let med = median(walls.clone());
-    (b.say)(format!(
-            "fit-process  asplat fit bunny.ply --quality 1 (whole process, incl. error check): median {:.1} ms; {} splats ({:.2} %)",
+    let mut rows = Vec::new();
+    for (k, (name, _)) in modes.iter().enumerate() {
+        let med = median(walls[k].clone());
+        (b.say)(format!(
+            "fit-process  asplat fit bunny.ply {name} (whole process, incl. error check): median {:.1} ms; {} splats ({:.2} %)",
             med * 1e3,
-            last["splats"],
-            last["percent"].as_f64().unwrap_or(0.0)
+            last[k]["splats"],
+            last[k]["percent"].as_f64().unwrap_or(0.0)
         ));
-    Ok(json!({"median_s": med, "runs_s": walls, "splats": last["splats"]}))
+        rows.push(
+            json!({"mode": name, "median_s": med, "runs_s": walls[k], "splats": last[k]["splats"]}),
+        );
+    }
+    Ok(json!({"median_s": rows[0]["median_s"], "modes": rows}))
 }
 
 /// `scan-fit`: the whole `asplat fit` process, error check included, on

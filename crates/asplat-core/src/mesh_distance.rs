@@ -358,45 +358,29 @@ pub fn point_triangle_dist2(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{Rng, SeedableRng};
 
     /// Against the brute-force minimum over every triangle: a fine grid
     /// beside two large triangles, degenerate and out-of-range faces, and
     /// queries on, near and far from the mesh.
     #[test]
     fn distance_is_the_brute_force_minimum() {
-        let n = 24;
-        let mut points = Vec::new();
-        let mut faces = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                let (x, y) = (i as f32 / n as f32, j as f32 / n as f32);
-                points.push(Vec3::new(x, y, 0.1 * (6.0 * x).sin() * y));
-            }
-        }
-        let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-        for j in 0..n {
-            for i in 0..n {
-                faces.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-                faces.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-            }
-        }
-        let base = points.len() as u32;
-        points.extend([Vec3::new(3.0, 0.0, 0.0), Vec3::new(3.0, 1.0, 0.5)]);
-        faces.push([at(n, 0), base, base + 1]);
-        faces.push([at(n, 0), base + 1, at(n, n)]);
-        faces.push([at(0, 0), at(0, 0), at(1, 0)]);
+        let (points, mut faces) = crate::testing::grid_beside_two_triangles(
+            24,
+            |x, y| 0.1 * (6.0 * x).sin() * y,
+            [Vec3::new(3.0, 0.0, 0.0), Vec3::new(3.0, 1.0, 0.5)],
+        );
+        faces.push([0, 0, 1]);
         faces.push([0, 1, 99_999]);
         let mesh = MeshDistance::new(&points, &faces);
         assert!(!mesh.large.classes.is_empty(), "the two large triangles");
-        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
+        let mut rng = crate::testing::Rng::new(7);
         let mut buf = Vec::new();
-        for _ in 0..4000 {
-            let spread = [0.01, 0.1, 2.0][rng.random_range(0..3)];
+        for k in 0..4000 {
+            let spread = [0.01, 0.1, 2.0][k % 3];
             let q = DVec3::new(
-                rng.random_range(-0.5..3.5),
-                rng.random_range(-0.5..1.5),
-                rng.random_range(-spread..spread),
+                -0.5 + 4.0 * rng.next_f64(),
+                -0.5 + 2.0 * rng.next_f64(),
+                spread * rng.sym(),
             );
             let brute = faces[..faces.len() - 1]
                 .iter()

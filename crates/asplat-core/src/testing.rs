@@ -52,3 +52,33 @@ pub fn fit_with(cloud: &PointCloud, degree: usize, selection: Selection) -> crat
 pub fn fit_hole_free(cloud: &PointCloud, degree: usize) -> SplatSet {
     fit_with(cloud, degree, Selection::HoleFree { quality: 1.0 }).splats
 }
+
+/// A mesh of unequal triangles: a grid of 2·n² over the unit square at
+/// height z(x, y), and beside it two large triangles from its x = 1 edge
+/// to `far` (the corners (far₀, far₁) with (1, 0) and (1, 1)).
+pub fn grid_beside_two_triangles(
+    n: usize,
+    z: impl Fn(f32, f32) -> f32,
+    far: [glam::Vec3; 2],
+) -> (Vec<glam::Vec3>, Vec<[u32; 3]>) {
+    let mut points = Vec::new();
+    let mut faces = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (i as f32 / n as f32, j as f32 / n as f32);
+            points.push(glam::Vec3::new(x, y, z(x, y)));
+        }
+    }
+    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    for j in 0..n {
+        for i in 0..n {
+            faces.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            faces.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    let base = points.len() as u32;
+    points.extend(far);
+    faces.push([at(n, 0), base, base + 1]);
+    faces.push([at(n, 0), base + 1, at(n, n)]);
+    (points, faces)
+}

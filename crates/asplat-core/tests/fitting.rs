@@ -310,25 +310,11 @@ fn surface_error_measures_a_disc_past_a_mesh_edge() {
 fn surface_error_is_exact_over_unequal_triangles() {
     use asplat_core::metrics::{surface_error, ErrorReport};
     use asplat_core::{Splat, SplatSet};
-    let n = 20;
-    let mut points = Vec::new();
-    let mut faces = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            points.push(Vec3::new(i as f32 / n as f32, j as f32 / n as f32, 0.0));
-        }
-    }
-    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    for j in 0..n {
-        for i in 0..n {
-            faces.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            faces.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
-    let base = points.len() as u32;
-    points.extend([Vec3::new(2.0, 0.0, 0.0), Vec3::new(2.0, 1.0, 0.0)]);
-    faces.push([at(n, 0), base, base + 1]);
-    faces.push([at(n, 0), base + 1, at(n, n)]);
+    let (points, faces) = asplat_core::testing::grid_beside_two_triangles(
+        20,
+        |_, _| 0.0,
+        [Vec3::new(2.0, 0.0, 0.0), Vec3::new(2.0, 1.0, 0.0)],
+    );
     let set = SplatSet {
         degree: 1,
         splats: vec![Splat {

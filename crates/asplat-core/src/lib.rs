@@ -23,6 +23,7 @@
 pub mod cloud;
 pub mod error;
 pub mod frame;
+mod grid;
 pub mod linalg;
 pub mod math;
 pub mod mesh_distance;

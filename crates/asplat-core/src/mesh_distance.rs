@@ -18,20 +18,17 @@
 //! on the bunny's default fit, from 1.41 to 0.84 s on igea, with the same
 //! figures to the last digit (the classes alone were themselves the fix
 //! for one bound for all triangles: horse 1.21 s, then 0.35 s).
+use crate::grid::BoxGrid;
 use crate::neighbors::{Neighbor, NeighborIndex};
 use glam::{DVec3, Vec3};
-
-/// A triangle spanning more cells than this along an axis is "large".
-const SMALL_SPAN: usize = 4;
-/// At most this many cells per triangle (and never more than 2²²).
-const CELLS_PER_TRIANGLE: usize = 8;
 
 /// The distance from points to a mesh's triangles (faces with an index
 /// out of range are left out).
 pub struct MeshDistance<'a> {
     points: &'a [Vec3],
     faces: Vec<[u32; 3]>,
-    grid: TriangleGrid,
+    /// the triangles' boxes, with cells 1.5 times the median box side
+    grid: BoxGrid,
     /// the triangles the grid leaves out
     large: TriangleClasses,
 }
@@ -52,7 +49,7 @@ impl<'a> MeshDistance<'a> {
                 (a.min(b).min(c), a.max(b).max(c))
             })
             .collect();
-        let grid = TriangleGrid::new(&boxes);
+        let grid = BoxGrid::new(&boxes, 1.5);
         let large: Vec<u32> = (0..faces.len() as u32)
             .filter(|&t| !grid.holds(&boxes[t as usize]))
             .collect();
@@ -104,13 +101,13 @@ impl<'a> MeshDistance<'a> {
             let mut k = 0;
             let mut seen = around(0);
             scan(&mut best, seen.0, seen.1);
-            while !best.is_finite() && TriangleGrid::cells(seen.0, seen.1) < g.len() {
+            while !best.is_finite() && BoxGrid::cells(seen.0, seen.1) < g.len() {
                 k = (2 * k).max(1);
                 seen = around(k);
                 scan(&mut best, seen.0, seen.1);
             }
             if best.is_finite() {
-                let (lo, hi) = g.range(q, best.sqrt() * (1.0 + 1e-9) + 1e-12 * g.cell);
+                let (lo, hi) = g.range(q, best.sqrt() * (1.0 + 1e-9) + 1e-12 * g.side);
                 if !(0..3).all(|a| lo[a] >= seen.0[a] && hi[a] <= seen.1[a]) {
                     scan(&mut best, lo, hi);
                 }
@@ -118,143 +115,6 @@ impl<'a> MeshDistance<'a> {
         }
         self.large.closest(self, q, &mut best, buf);
         best.sqrt()
-    }
-}
-
-/// A uniform grid listing the triangles by the cells their bounding boxes
-/// overlap (compressed rows: `start[c]..start[c + 1]` into `tris`).
-struct TriangleGrid {
-    origin: DVec3,
-    cell: f64,
-    dims: [usize; 3],
-    start: Vec<u32>,
-    tris: Vec<u32>,
-}
-
-impl TriangleGrid {
-    /// A cell 1.5 times the median triangle's largest box side, so a
-    /// typical triangle spans one or two cells an axis; a triangle spanning
-    /// more than [`SMALL_SPAN`] is left out ([`TriangleGrid::holds`]).
-    fn new(boxes: &[(DVec3, DVec3)]) -> Self {
-        let empty = Self {
-            origin: DVec3::ZERO,
-            cell: 1.0,
-            dims: [0; 3],
-            start: vec![0],
-            tris: Vec::new(),
-        };
-        if boxes.is_empty() {
-            return empty;
-        }
-        let mut sides: Vec<f64> = boxes.iter().map(|(a, b)| (*b - *a).max_element()).collect();
-        let mid = sides.len() / 2;
-        let median = *sides.select_nth_unstable_by(mid, f64::total_cmp).1;
-        let (lo, hi) = boxes.iter().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), (a, b)| (lo.min(*a), hi.max(*b)),
-        );
-        let extent = hi - lo;
-        if !extent.is_finite() {
-            return empty;
-        }
-        let budget = (CELLS_PER_TRIANGLE * boxes.len()).min(1 << 22) as f64;
-        let mut cell = (1.5 * median).max(extent.max_element() * 1e-6);
-        if !(cell > 0.0) {
-            cell = 1.0;
-        }
-        let count = |cell: f64| {
-            let d = (extent / cell).floor() + 1.0;
-            d.x * d.y * d.z
-        };
-        while count(cell) > budget {
-            cell *= (count(cell) / budget).cbrt().max(1.01);
-        }
-        let d = (extent / cell).floor() + 1.0;
-        let mut g = Self {
-            origin: lo,
-            cell,
-            dims: [d.x as usize, d.y as usize, d.z as usize],
-            start: Vec::new(),
-            tris: Vec::new(),
-        };
-        let n = g.dims.iter().product::<usize>();
-        let mut count = vec![0u32; n + 1];
-        g.each_cell(boxes, |c, _| count[c + 1] += 1);
-        for c in 0..n {
-            count[c + 1] += count[c];
-        }
-        let mut fill = count.clone();
-        let mut tris = vec![0; count[n] as usize];
-        g.each_cell(boxes, |c, t| {
-            tris[fill[c] as usize] = t;
-            fill[c] += 1;
-        });
-        g.start = count;
-        g.tris = tris;
-        g
-    }
-
-    fn is_empty(&self) -> bool {
-        self.tris.is_empty()
-    }
-
-    /// Visits (cell, triangle) for every small triangle and cell it overlaps.
-    fn each_cell(&self, boxes: &[(DVec3, DVec3)], mut f: impl FnMut(usize, u32)) {
-        for (t, b) in boxes.iter().enumerate() {
-            if !self.holds(b) {
-                continue;
-            }
-            let (lo, hi) = (self.index(b.0), self.index(b.1));
-            for z in lo[2]..=hi[2] {
-                for y in lo[1]..=hi[1] {
-                    for x in lo[0]..=hi[0] {
-                        f(self.flat([x, y, z]), t as u32);
-                    }
-                }
-            }
-        }
-    }
-
-    /// Whether a triangle with this bounding box is listed.
-    fn holds(&self, b: &(DVec3, DVec3)) -> bool {
-        if self.dims[0] == 0 || !(b.0.is_finite() && b.1.is_finite()) {
-            return false;
-        }
-        let (lo, hi) = (self.index(b.0), self.index(b.1));
-        (0..3).all(|k| hi[k] - lo[k] < SMALL_SPAN)
-    }
-
-    /// The cell of p, clamped to the grid.
-    fn index(&self, p: DVec3) -> [usize; 3] {
-        let c = ((p - self.origin) / self.cell).floor();
-        let clamp = |v: f64, d: usize| v.clamp(0.0, (d - 1) as f64) as usize;
-        [
-            clamp(c.x, self.dims[0]),
-            clamp(c.y, self.dims[1]),
-            clamp(c.z, self.dims[2]),
-        ]
-    }
-
-    /// The cells of the box [q − r, q + r], clamped to the grid.
-    fn range(&self, q: DVec3, r: f64) -> ([usize; 3], [usize; 3]) {
-        (self.index(q - r), self.index(q + r))
-    }
-
-    /// How many cells the grid has.
-    fn len(&self) -> usize {
-        self.dims.iter().product()
-    }
-
-    fn cells(lo: [usize; 3], hi: [usize; 3]) -> usize {
-        (0..3).map(|k| hi[k] - lo[k] + 1).product()
-    }
-
-    fn flat(&self, c: [usize; 3]) -> usize {
-        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
-    }
-
-    fn cell(&self, c: usize) -> &[u32] {
-        &self.tris[self.start[c] as usize..self.start[c + 1] as usize]
     }
 }
 

@@ -10,6 +10,7 @@
 //!   it); RMS and max of it over the covered points, also relative to the
 //!   bounding-box diagonal;
 //! * points with J empty are *uncovered*: holes in the representation.
+use crate::grid::BoxGrid;
 use crate::mesh_distance::MeshDistance;
 use crate::mls::patch_distance;
 use crate::neighbors::{Neighbor, NeighborIndex};
@@ -48,11 +49,15 @@ struct RadiusClasses {
 }
 
 impl RadiusClasses {
-    fn new(set: &SplatSet) -> Self {
+    fn new(set: &SplatSet, ids: impl Iterator<Item = u32>) -> Self {
         let mut by: std::collections::BTreeMap<i32, Vec<u32>> = Default::default();
-        for (j, s) in set.splats.iter().enumerate() {
-            let c = s.radius.max(f32::MIN_POSITIVE).log2().floor() as i32;
-            by.entry(c).or_default().push(j as u32);
+        for j in ids {
+            let c = set.splats[j as usize]
+                .radius
+                .max(f32::MIN_POSITIVE)
+                .log2()
+                .floor() as i32;
+            by.entry(c).or_default().push(j);
         }
         let classes = by
             .into_values()
@@ -76,24 +81,70 @@ impl RadiusClasses {
     }
 }
 
+/// The discs whose bounding cylinder may hold a point: a grid over the
+/// boxes of their bounding spheres (a point in the cylinder u² + v² ≤ R²,
+/// |w| ≤ R lies within √2 R of the origin), which answers with one cell,
+/// and [`RadiusClasses`] for the discs too large for the grid. On the
+/// bunny's default fit the error check's data side and the repair's
+/// coverage took about half the time of the classes alone.
+struct DiscIndex<'a> {
+    set: &'a SplatSet,
+    grid: BoxGrid,
+    large: RadiusClasses,
+}
+
+impl<'a> DiscIndex<'a> {
+    fn new(set: &'a SplatSet) -> Self {
+        let boxes: Vec<(DVec3, DVec3)> = set
+            .splats
+            .iter()
+            .map(|s| {
+                let o = s.origin.as_dvec3();
+                let r = s.radius as f64 * std::f64::consts::SQRT_2 * 1.0001;
+                (o - r, o + r)
+            })
+            .collect();
+        let grid = BoxGrid::new(&boxes, 1.0);
+        let large = (0..set.len() as u32).filter(|&j| !grid.holds(&boxes[j as usize]));
+        let large = RadiusClasses::new(set, large);
+        Self { set, grid, large }
+    }
+
+    /// Every disc whose bounding sphere may hold p, with its origin's
+    /// squared distance to p, into `out` (a superset: the caller tests the
+    /// cylinder).
+    fn near(&self, p: Vec3, buf: &mut Vec<Neighbor>, out: &mut Vec<(u32, f32)>) {
+        out.clear();
+        let splats = &self.set.splats;
+        out.extend(
+            self.grid
+                .at(p.as_dvec3())
+                .iter()
+                .map(|&j| (j, (splats[j as usize].origin - p).length_squared())),
+        );
+        for (rq, ids, index) in &self.large.classes {
+            index.within_into(p, *rq, buf);
+            out.extend(buf.iter().map(|nb| (ids[nb.index as usize], nb.dist2)));
+        }
+    }
+}
+
 /// Which of `points` lie in some splat's bounding cylinder (u² + v² ≤ R²,
 /// |w| ≤ R: the coverage [`evaluate`] counts).
 pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
     if set.is_empty() {
         return vec![false; points.len()];
     }
-    let classes = RadiusClasses::new(set);
+    let discs = DiscIndex::new(set);
     let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
     points
         .par_iter()
-        .map_init(Vec::<Neighbor>::new, |buf, p| {
+        .map_init(Default::default, |(buf, near), p| {
+            discs.near(*p, buf, near);
             let pd = p.as_dvec3();
-            classes.classes.iter().any(|(rq, ids, index)| {
-                index.within_into(*p, *rq, buf);
-                buf.iter().any(|nb| {
-                    let j = ids[nb.index as usize] as usize;
-                    set.splats[j].cylinder_holds(&frames[j], pd)
-                })
+            near.iter().any(|&(j, _)| {
+                let j = j as usize;
+                set.splats[j].cylinder_holds(&frames[j], pd)
             })
         })
         .collect()
@@ -101,6 +152,9 @@ pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
 
 /// Per point: (squared error, error, uncovered, δ_i, error for the sum).
 type PointError = (f64, f64, usize, f64, f64);
+
+/// A thread's buffers for [`DiscIndex::near`].
+type Scratch = (Vec<Neighbor>, Vec<(u32, f32)>);
 
 /// Measures `set` against `points`. The sums are taken in a fixed order
 /// (fixed chunks, summed in sequence), so the figures are the same to the
@@ -115,29 +169,27 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
             ..Default::default()
         };
     }
-    let classes = RadiusClasses::new(set);
+    let discs = DiscIndex::new(set);
     let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
     let coeffs: Vec<[f64; 15]> = set.splats.iter().map(|s| s.coeffs_f64()).collect();
     let m = set.degree;
-    let point_error = |buf: &mut Vec<Neighbor>, p: &Vec3| -> PointError {
+    let point_error = |(buf, near): &mut Scratch, p: &Vec3| -> PointError {
         let pd = p.as_dvec3();
         let mut best = f64::INFINITY;
         let mut delta = 0.0;
-        for (rq, ids, index) in &classes.classes {
-            index.within_into(*p, *rq, buf);
-            for nb in buf.iter() {
-                let j = ids[nb.index as usize] as usize;
-                let s = &set.splats[j];
-                let r = s.radius as f64;
-                let l = frames[j].to_local(pd);
-                if l.x * l.x + l.y * l.y > r * r || l.z.abs() > r {
-                    continue;
-                }
-                let e = patch_distance(m, &coeffs[j], l);
-                best = best.min(e);
-                let h = s.h as f64;
-                delta += e * (-(nb.dist2 as f64) / (h * h)).exp();
+        discs.near(*p, buf, near);
+        for &(j, dist2) in near.iter() {
+            let j = j as usize;
+            let s = &set.splats[j];
+            let r = s.radius as f64;
+            let l = frames[j].to_local(pd);
+            if l.x * l.x + l.y * l.y > r * r || l.z.abs() > r {
+                continue;
             }
+            let e = patch_distance(m, &coeffs[j], l);
+            best = best.min(e);
+            let h = s.h as f64;
+            delta += e * (-(dist2 as f64) / (h * h)).exp();
         }
         if best.is_finite() {
             (best * best, best, 0, delta, best)
@@ -149,10 +201,10 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
         |a: PointError, b: PointError| (a.0 + b.0, a.1.max(b.1), a.2 + b.2, a.3 + b.3, a.4 + b.4);
     let chunks: Vec<PointError> = points
         .par_chunks(4096)
-        .map_init(Vec::<Neighbor>::new, |buf, chunk| {
+        .map_init(Scratch::default, |scratch, chunk| {
             chunk
                 .iter()
-                .map(|p| point_error(buf, p))
+                .map(|p| point_error(scratch, p))
                 .fold((0.0, 0.0, 0, 0.0, 0.0), add)
         })
         .collect();
@@ -321,4 +373,65 @@ pub fn neighbour_median_radius(splats: &[crate::splat::Splat]) -> Vec<f32> {
             r.get(r.len() / 2).copied().unwrap_or(splats[i].radius)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::splat::Splat;
+
+    /// The grid and the radius classes find every disc whose cylinder holds
+    /// a point: small discs of many sizes, tilted, and two giant ones (the
+    /// grid leaves those to the classes), against the brute-force test.
+    #[test]
+    fn covered_points_is_the_brute_force_cylinder_test() {
+        let mut rng = crate::testing::Rng::new(3);
+        let mut splats = Vec::new();
+        for k in 0..600 {
+            let n = glam::DVec3::new(rng.sym(), rng.sym(), rng.sym() + 2.0).normalize();
+            let u = n.any_orthonormal_vector();
+            let radius = if k < 2 {
+                3.0
+            } else {
+                0.01 + 0.05 * rng.next_f64() as f32
+            };
+            splats.push(Splat {
+                origin: Vec3::new(rng.sym() as f32, rng.sym() as f32, 0.1 * rng.sym() as f32),
+                normal: n.as_vec3(),
+                u: u.as_vec3(),
+                radius,
+                h: radius,
+                coeffs: [0.0; 15],
+                color: [0; 3],
+            });
+        }
+        let set = SplatSet {
+            degree: 1,
+            splats,
+            ..Default::default()
+        };
+        let points: Vec<Vec3> = (0..5000)
+            .map(|k| {
+                let spread = if k % 2 == 0 { 1.1 } else { 4.0 };
+                Vec3::new(
+                    (spread * rng.sym()) as f32,
+                    (spread * rng.sym()) as f32,
+                    (0.3 * spread * rng.sym()) as f32,
+                )
+            })
+            .collect();
+        assert_eq!(DiscIndex::new(&set).large.classes.len(), 1, "the giants");
+        let got = covered_points(&points, &set);
+        let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
+        for (p, got) in points.iter().zip(&got) {
+            let brute = set
+                .splats
+                .iter()
+                .zip(&frames)
+                .any(|(s, f)| s.cylinder_holds(f, p.as_dvec3()));
+            assert_eq!(*got, brute, "{p}");
+        }
+        assert!(got.iter().filter(|c| **c).count() > 1000);
+        assert!(got.iter().any(|c| !*c));
+    }
 }

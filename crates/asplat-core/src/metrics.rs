@@ -110,22 +110,26 @@ impl<'a> DiscIndex<'a> {
         Self { set, grid, large }
     }
 
-    /// Every disc whose bounding sphere may hold p, with its origin's
-    /// squared distance to p, into `out` (a superset: the caller tests the
-    /// cylinder).
-    fn near(&self, p: Vec3, buf: &mut Vec<Neighbor>, out: &mut Vec<(u32, f32)>) {
-        out.clear();
+    /// Calls `f(j, d²)` for the discs whose bounding sphere may hold p (a
+    /// superset: the caller tests the cylinder), d² the squared distance
+    /// from p to disc j's origin, until `f` returns true; whether it did.
+    fn any_near(
+        &self,
+        p: Vec3,
+        buf: &mut Vec<Neighbor>,
+        mut f: impl FnMut(usize, f32) -> bool,
+    ) -> bool {
         let splats = &self.set.splats;
-        out.extend(
-            self.grid
-                .at(p.as_dvec3())
-                .iter()
-                .map(|&j| (j, (splats[j as usize].origin - p).length_squared())),
-        );
-        for (rq, ids, index) in &self.large.classes {
-            index.within_into(p, *rq, buf);
-            out.extend(buf.iter().map(|nb| (ids[nb.index as usize], nb.dist2)));
-        }
+        let in_grid = self.grid.at(p.as_dvec3()).iter().any(|&j| {
+            let j = j as usize;
+            f(j, (splats[j].origin - p).length_squared())
+        });
+        in_grid
+            || self.large.classes.iter().any(|(rq, ids, index)| {
+                index.within_into(p, *rq, buf);
+                buf.iter()
+                    .any(|nb| f(ids[nb.index as usize] as usize, nb.dist2))
+            })
     }
 }
 
@@ -139,22 +143,15 @@ pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
     let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
     points
         .par_iter()
-        .map_init(Default::default, |(buf, near), p| {
-            discs.near(*p, buf, near);
+        .map_init(Vec::<Neighbor>::new, |buf, p| {
             let pd = p.as_dvec3();
-            near.iter().any(|&(j, _)| {
-                let j = j as usize;
-                set.splats[j].cylinder_holds(&frames[j], pd)
-            })
+            discs.any_near(*p, buf, |j, _| set.splats[j].cylinder_holds(&frames[j], pd))
         })
         .collect()
 }
 
 /// Per point: (squared error, error, uncovered, δ_i, error for the sum).
 type PointError = (f64, f64, usize, f64, f64);
-
-/// A thread's buffers for [`DiscIndex::near`].
-type Scratch = (Vec<Neighbor>, Vec<(u32, f32)>);
 
 /// Measures `set` against `points`. The sums are taken in a fixed order
 /// (fixed chunks, summed in sequence), so the figures are the same to the
@@ -173,24 +170,22 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
     let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
     let coeffs: Vec<[f64; 15]> = set.splats.iter().map(|s| s.coeffs_f64()).collect();
     let m = set.degree;
-    let point_error = |(buf, near): &mut Scratch, p: &Vec3| -> PointError {
+    let point_error = |buf: &mut Vec<Neighbor>, p: &Vec3| -> PointError {
         let pd = p.as_dvec3();
         let mut best = f64::INFINITY;
         let mut delta = 0.0;
-        discs.near(*p, buf, near);
-        for &(j, dist2) in near.iter() {
-            let j = j as usize;
+        discs.any_near(*p, buf, |j, dist2| {
             let s = &set.splats[j];
             let r = s.radius as f64;
             let l = frames[j].to_local(pd);
-            if l.x * l.x + l.y * l.y > r * r || l.z.abs() > r {
-                continue;
+            if l.x * l.x + l.y * l.y <= r * r && l.z.abs() <= r {
+                let e = patch_distance(m, &coeffs[j], l);
+                best = best.min(e);
+                let h = s.h as f64;
+                delta += e * (-(dist2 as f64) / (h * h)).exp();
             }
-            let e = patch_distance(m, &coeffs[j], l);
-            best = best.min(e);
-            let h = s.h as f64;
-            delta += e * (-(dist2 as f64) / (h * h)).exp();
-        }
+            false
+        });
         if best.is_finite() {
             (best * best, best, 0, delta, best)
         } else {
@@ -201,10 +196,10 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
         |a: PointError, b: PointError| (a.0 + b.0, a.1.max(b.1), a.2 + b.2, a.3 + b.3, a.4 + b.4);
     let chunks: Vec<PointError> = points
         .par_chunks(4096)
-        .map_init(Scratch::default, |scratch, chunk| {
+        .map_init(Vec::<Neighbor>::new, |buf, chunk| {
             chunk
                 .iter()
-                .map(|p| point_error(scratch, p))
+                .map(|p| point_error(buf, p))
                 .fold((0.0, 0.0, 0, 0.0, 0.0), add)
         })
         .collect();

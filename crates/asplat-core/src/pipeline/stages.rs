@@ -1185,24 +1185,33 @@ struct LopRun {
 /// The budget search of [`Selection::HoleFreeAtMost`] and
 /// [`Selection::ErrorBoundAtMost`]: the smallest parameter x found (s or
 /// E, where a larger x gives fewer splats) whose `trial` gives at most `m`
-/// splats. Each trial predicts x from the bracket so far by the law
-/// n ∝ x^−e fitted in log space (e = `law` until both ends are known);
-/// the search stops once a feasible set holds 97 % of the budget, after
-/// at most [`super::BUDGET_TRIALS`] trials. None when no trial fits.
+/// splats. Each trial predicts x by the law n ∝ x^−e: e = `law` for the
+/// second trial, then the secant in log space through the last two
+/// trials (a secant, not only the bracket's ends: the law's exponent
+/// drifts with x, 2 near s = 1 and about 1.2 near s = 2 on the bunny),
+/// kept strictly inside the bracket once both ends are known. The search
+/// stops once a feasible set holds 97 % of the budget, after at most
+/// [`super::BUDGET_TRIALS`] trials, or when the count has stopped falling:
+/// two infeasible trials in a row whose secant exponent is below
+/// [`PLATEAU_EXPONENT`] (the discs cannot grow further: the supports and
+/// the radius clamp bound them). None when no trial fits.
 fn search_budget<T>(
     m: usize,
     first: f64,
     law: f64,
-    trial: impl Fn(f64) -> (usize, T),
+    mut trial: impl FnMut(f64) -> (usize, T),
 ) -> Option<(f64, T)> {
-    // (x, count) of the nearest feasible and infeasible trials
+    // (x, count) of the nearest feasible and infeasible trials, and the last
     type Trial = Option<(f64, usize)>;
-    let (mut lo, mut hi): (Trial, Trial) = (None, None);
+    let (mut lo, mut hi, mut last): (Trial, Trial, Trial) = (None, None, None);
     let mut best: Option<(f64, usize, T)> = None;
     let mut q = first;
+    let target = 0.985 * m as f64;
+    let ln_n = |n: usize| (n.max(1) as f64).ln();
     for _ in 0..super::BUDGET_TRIALS {
         let (n, t) = trial(q);
-        if n <= m {
+        let feasible = n <= m;
+        if feasible {
             if lo.is_none_or(|(lq, _)| q < lq) {
                 lo = Some((q, n));
             }
@@ -1215,27 +1224,34 @@ fn search_budget<T>(
         } else if hi.is_none_or(|(hq, _)| q > hq) {
             hi = Some((q, n));
         }
-        let next =
-            |(q0, n0): (f64, usize), target: f64| q0 * (n0.max(1) as f64 / target).powf(1.0 / law);
-        let target = 0.985 * m as f64;
-        q = match (lo, hi) {
-            (Some((q0, n0)), Some((q1, n1))) if n1 > n0 => {
-                let e = (n1 as f64 / n0.max(1) as f64).ln() / (q0 / q1).ln();
-                let guess = q0 * (n0.max(1) as f64 / target).powf(1.0 / e.max(0.25 * law));
-                // stay strictly inside the bracket
-                guess.clamp(q1 + 0.1 * (q0 - q1), q0 - 0.1 * (q0 - q1))
-            }
-            (Some(l), None) => next(l, target),
-            (None, Some(h)) => next(h, target).max(h.0 * 1.05),
-            (Some(l), Some(_)) => next(l, target),
-            (None, None) => unreachable!("a trial was made"),
+        // the exponent of the secant through this trial and the last
+        let e = match last {
+            Some((q0, n0)) if q0 != q => (ln_n(n0) - ln_n(n)) / (q / q0).ln(),
+            _ => law,
         };
-        if !(q.is_finite() && q > 0.0) {
+        if !feasible && last.is_some_and(|(_, n0)| n0 > m) && e < PLATEAU_EXPONENT {
             break;
         }
+        last = Some((q, n));
+        let mut next = q * ((ln_n(n) - target.ln()) / e.clamp(0.25 * law, 4.0 * law)).exp();
+        match (lo, hi) {
+            (Some((q0, _)), Some((q1, _))) if q0 > q1 => {
+                next = next.clamp(q1 + 0.1 * (q0 - q1), q0 - 0.1 * (q0 - q1));
+            }
+            (None, Some((q1, _))) => next = next.max(q1 * 1.05),
+            _ => {}
+        }
+        if !(next.is_finite() && next > 0.0) {
+            break;
+        }
+        q = next;
     }
     best.map(|(q, _, t)| (q, t))
 }
+
+/// The secant exponent below which [`search_budget`] takes the count for
+/// stalled: doubling x would remove less than 16 % of the splats.
+const PLATEAU_EXPONENT: f64 = 0.25;
 
 /// Whether point p's neighbourhood `buf` surrounds it: the mean of the
 /// neighbours' offsets in the tangent plane of `frame` lies within
@@ -1254,4 +1270,68 @@ fn interior(frame: &Frame, p: DVec3, buf: &[DVec3]) -> bool {
     }
     let c = c / buf.len().max(1) as f64;
     c.length() <= INTERIOR_CENTROID * rho2.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::search_budget;
+
+    /// Runs the search on a count law, returning the chosen x, its count
+    /// and the number of trials.
+    fn run(
+        m: usize,
+        first: f64,
+        law: f64,
+        count: impl Fn(f64) -> usize,
+    ) -> Option<(f64, usize, usize)> {
+        let mut trials = 0;
+        let r = search_budget(m, first, law, |x| {
+            trials += 1;
+            let n = count(x);
+            (n, n)
+        });
+        r.map(|(x, n)| (x, n, trials))
+    }
+
+    #[test]
+    fn power_laws_are_met_within_the_budget_in_few_trials() {
+        // the law's exponent off the search's first guess of it both ways
+        for e in [0.8, 1.2, 2.0, 3.0] {
+            for m in [300, 1_000, 5_000] {
+                let count = |x: f64| (1e4 * x.powf(-e)).round() as usize;
+                let (x, n, trials) = run(m, 1.5, 2.0, count).expect("a power law is met");
+                assert!(n <= m && n as f64 >= 0.97 * m as f64, "e {e} m {m}: {n}");
+                assert_eq!(count(x), n);
+                assert!(trials <= 4, "e {e} m {m}: {trials} trials");
+            }
+        }
+    }
+
+    #[test]
+    fn a_count_that_stops_falling_ends_the_search_early() {
+        // the count levels off at 320 whatever x: no budget below is met
+        let count = |x: f64| 320 + (1e4 * x.powf(-2.0)).round() as usize;
+        let mut trials = 0;
+        let r = search_budget(280, 2.5, 2.0, |x| {
+            trials += 1;
+            (count(x), ())
+        });
+        assert!(r.is_none());
+        assert!(trials < super::super::BUDGET_TRIALS, "{trials} trials");
+    }
+
+    #[test]
+    fn the_largest_feasible_count_is_kept() {
+        // counts in steps of 100: no trial gives 97 % of a budget of 950,
+        // so the search runs on and must return its best feasible trial
+        let count = |x: f64| ((1e4 * x.powf(-2.0)) / 100.0).round() as usize * 100;
+        let mut tried = Vec::new();
+        let (_, n) = search_budget(950, 2.0, 2.0, |x| {
+            tried.push(count(x));
+            (count(x), count(x))
+        })
+        .expect("x ≥ 3.3 fits");
+        assert!(tried.len() > 1);
+        assert_eq!(Some(n), tried.iter().copied().filter(|&c| c <= 950).max());
+    }
 }

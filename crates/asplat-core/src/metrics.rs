@@ -176,9 +176,7 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
         let mut delta = 0.0;
         discs.any_near(*p, buf, |j, dist2| {
             let s = &set.splats[j];
-            let r = s.radius as f64;
-            let l = frames[j].to_local(pd);
-            if l.x * l.x + l.y * l.y <= r * r && l.z.abs() <= r {
+            if let Some(l) = s.in_cylinder(&frames[j], pd) {
                 let e = patch_distance(m, &coeffs[j], l);
                 best = best.min(e);
                 let h = s.h as f64;

@@ -41,7 +41,10 @@ pub fn orient_normals(
 
 /// [`orient_normals`], with the inside-out check only when `outward_check`:
 /// hints from a sensor or an up direction are trusted as they are (a room
-/// scanned from inside faces inward on purpose).
+/// scanned from inside faces inward on purpose). Without file normals (no
+/// `reference`, or hints: `outward_check` false) a lone normal left facing
+/// against its neighbours is turned last ([`flip_lone_normals`]); file
+/// normals are the user's word and stay.
 pub fn orient_normals_with(
     positions: &[Vec3],
     normals: &mut [Vec3],
@@ -51,6 +54,7 @@ pub fn orient_normals_with(
     outward_check: bool,
 ) -> Vec<bool> {
     let n = positions.len();
+    let file = reference.is_some() && outward_check;
     let mut flipped = vec![false; n];
     let mut fixed = vec![false; n];
     if let Some(r) = reference {
@@ -63,17 +67,18 @@ pub fn orient_normals_with(
                 }
             }
         }
-        if fixed.iter().all(|f| *f) {
-            if outward_check {
-                turn_outward_if_inside_out(positions, normals, &mut flipped);
-            }
-            return flipped;
-        }
     }
-    let forest = spanning_forest(positions, normals, graph, stride);
-    propagate(positions, normals, &fixed, &mut flipped, &forest);
-    if reference.is_some() && outward_check {
+    if !fixed.iter().all(|f| *f) {
+        let forest = spanning_forest(positions, normals, graph, stride);
+        propagate(positions, normals, &fixed, &mut flipped, &forest);
+    }
+    if file {
         turn_outward_if_inside_out(positions, normals, &mut flipped);
+    } else {
+        let lone = flip_lone_normals(positions, normals, graph, stride);
+        for (f, l) in flipped.iter_mut().zip(lone) {
+            *f ^= l;
+        }
     }
     flipped
 }

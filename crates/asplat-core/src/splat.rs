@@ -53,9 +53,14 @@ impl Splat {
     /// |w| ≤ R in its frame `frame` ([`Splat::frame`]): the coverage the
     /// error figures count ([`crate::metrics::covered_points`]).
     pub fn cylinder_holds(&self, frame: &Frame, p: DVec3) -> bool {
+        self.in_cylinder(frame, p).is_some()
+    }
+
+    /// p in the disc's frame where [`Splat::cylinder_holds`] it.
+    pub fn in_cylinder(&self, frame: &Frame, p: DVec3) -> Option<DVec3> {
         let r = self.radius as f64;
         let l = frame.to_local(p);
-        l.x * l.x + l.y * l.y <= r * r && l.z.abs() <= r
+        (l.x * l.x + l.y * l.y <= r * r && l.z.abs() <= r).then_some(l)
     }
 
     /// World position of the patch point above (u, v).

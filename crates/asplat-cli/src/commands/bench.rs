@@ -206,9 +206,10 @@ fn bench_mls_all(b: &Bench) -> Result<Value> {
     )
 }
 
-/// `fit-process`: `asplat fit bunny.ply --quality 1` as a whole process.
+/// `fit-process`: `asplat fit bunny.ply` as a whole process, in four
+/// modes interleaved.
 fn bench_fit_process(b: &Bench) -> Result<Value> {
-    let out = b.tmp.join("bunny_q1.ply");
+    let out = b.tmp.join("bunny_fit.ply");
     // the paper's mode, the default, and issue 11's two new modes (the
     // error bound, and a byte budget: about half the default file)
     let modes: [(&str, &[&str]); 4] = [

@@ -11,7 +11,7 @@ use crate::error::CoreError;
 use crate::frame::Frame;
 use crate::mls::{self, PolyFit};
 use crate::neighbors::{Neighbor, NeighborIndex};
-use crate::orient::{flip_lone_normals, orient_normals_with};
+use crate::orient::orient_normals_with;
 use crate::poly::{self, MAX_COEFFS};
 use crate::select::{lop_project, select_grown_batched, LopConfig};
 use crate::splat::{Splat, SplatSet};
@@ -257,15 +257,8 @@ impl<'a> Fit<'a> {
             hint.as_ref().map(|h| h.0.as_slice()),
             hint.as_ref().is_some_and(|h| h.1),
         );
-        // file normals are the user's word; a hint or the tree may leave a
-        // lone point facing against its neighbours
-        let lone = if hint.as_ref().is_some_and(|h| h.1) {
-            vec![false; n]
-        } else {
-            flip_lone_normals(pos, &mut normals, &self.knn, self.stride)
-        };
-        for ((o, f), l) in offsets.iter_mut().zip(flipped).zip(lone) {
-            if f != l {
+        for (o, f) in offsets.iter_mut().zip(flipped) {
+            if f {
                 *o = -*o;
             }
         }

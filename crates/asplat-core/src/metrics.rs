@@ -150,6 +150,60 @@ pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
         .collect()
 }
 
+/// Radii between `trimmed` and each disc's own in `set` that keep covered
+/// every one of `points` that `set` covers: a point the trimmed discs leave
+/// outside every cylinder goes back to the disc of `set` that holds it with
+/// the least growth over its trimmed radius (to max(√(u² + v²), |w|) in
+/// its frame). The overhang trim shrinks each disc alone; this keeps what
+/// only a trimmed part covered (at scan rims, where the repair would
+/// otherwise add a disc for every few such points).
+pub fn keep_coverage(
+    points: &[Vec3],
+    set: &SplatSet,
+    trimmed: &[f32],
+    margin: impl Fn(usize) -> f32 + Sync,
+) -> Vec<f32> {
+    let mut out = trimmed.to_vec();
+    if set.is_empty() {
+        return out;
+    }
+    let held = covered_points(points, set);
+    let mut small = set.clone();
+    for (s, &r) in small.splats.iter_mut().zip(trimmed) {
+        s.radius = r;
+    }
+    let kept = covered_points(points, &small);
+    let discs = DiscIndex::new(set);
+    let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
+    let claims: Vec<(usize, f32)> = points
+        .par_iter()
+        .enumerate()
+        .zip(held.par_iter().zip(&kept))
+        .filter(|(_, (h, k))| **h && !**k)
+        .map_init(Vec::<Neighbor>::new, |buf, ((i, p), _)| {
+            let pd = p.as_dvec3();
+            let mut best: Option<(usize, f32, f32)> = None;
+            discs.any_near(*p, buf, |j, _| {
+                if let Some(l) = set.splats[j].in_cylinder(&frames[j], pd) {
+                    let need = l.x.hypot(l.y).max(l.z.abs()) as f32;
+                    let grow = need - trimmed[j];
+                    if best.is_none_or(|b| grow < b.2) {
+                        best = Some((j, need, grow));
+                    }
+                }
+                false
+            });
+            best.map(|(j, need, _)| (j, need * 1.000_001 + margin(i)))
+        })
+        .flatten()
+        .collect();
+    for (j, need) in claims {
+        // never past the disc's own radius
+        out[j] = out[j].max(need.min(set.splats[j].radius));
+    }
+    out
+}
+
 /// Per point: (squared error, error, uncovered, δ_i, error for the sum).
 type PointError = (f64, f64, usize, f64, f64);
 
@@ -426,5 +480,76 @@ mod tests {
         }
         assert!(got.iter().filter(|c| **c).count() > 1000);
         assert!(got.iter().any(|c| !*c));
+    }
+
+    /// Trimmed discs get back only what keeps every point covered that they
+    /// covered before: each radius between the trimmed one and its own,
+    /// every point covered before covered after, some discs grown and some
+    /// not, and a disc with no point near it stays trimmed.
+    #[test]
+    fn keep_coverage_keeps_every_point_and_no_more() {
+        let mut rng = crate::testing::Rng::new(11);
+        let disc = |rng: &mut crate::testing::Rng| {
+            let n = glam::DVec3::new(0.2 * rng.sym(), 0.2 * rng.sym(), 1.0).normalize();
+            let radius = 0.05 + 0.1 * rng.next_f64() as f32;
+            Splat {
+                origin: Vec3::new(rng.sym() as f32, rng.sym() as f32, 0.02 * rng.sym() as f32),
+                normal: n.as_vec3(),
+                u: n.any_orthonormal_vector().as_vec3(),
+                radius,
+                h: radius,
+                coeffs: [0.0; 15],
+                color: [0; 3],
+            }
+        };
+        let before = SplatSet {
+            degree: 1,
+            splats: (0..300).map(|_| disc(&mut rng)).collect(),
+            ..Default::default()
+        };
+        let points: Vec<Vec3> = (0..4000)
+            .map(|_| {
+                Vec3::new(
+                    1.1 * rng.sym() as f32,
+                    1.1 * rng.sym() as f32,
+                    0.03 * rng.sym() as f32,
+                )
+            })
+            .collect();
+        // one far disc with no point near it: shrunk, it must stay so
+        let mut before = before;
+        let mut far = disc(&mut rng);
+        far.origin = Vec3::new(9.0, 9.0, 0.0);
+        before.splats.push(far);
+        let trimmed: Vec<f32> = before
+            .splats
+            .iter()
+            .map(|s| s.radius * (0.3 + 0.5 * rng.next_f64() as f32))
+            .collect();
+        let radii = keep_coverage(&points, &before, &trimmed, |_| 0.0);
+        let with = |radii: &[f32]| {
+            let mut set = before.clone();
+            for (s, &r) in set.splats.iter_mut().zip(radii) {
+                s.radius = r;
+            }
+            covered_points(&points, &set)
+        };
+        let held = covered_points(&points, &before);
+        let covered = with(&radii);
+        assert!(held.iter().zip(&covered).all(|(h, c)| !h || *c));
+        let mut grown = 0;
+        for ((r, t), b) in radii.iter().zip(&trimmed).zip(&before.splats) {
+            assert!(*r >= *t && *r <= b.radius, "{r}");
+            grown += (*r > *t) as usize;
+        }
+        assert!(
+            grown > 0 && grown < before.len(),
+            "{grown} of {}",
+            before.len()
+        );
+        assert_eq!(radii.last(), trimmed.last());
+        // the trim alone lost points that the regrowth gave back
+        let lost = with(&trimmed);
+        assert!(held.iter().zip(&lost).any(|(h, l)| *h && !*l));
     }
 }

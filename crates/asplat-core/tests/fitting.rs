@@ -370,9 +370,10 @@ fn overhang_trim_keeps_discs_on_an_open_patch() {
 }
 
 /// Below [`asplat_core::pipeline::OVERHANG_MIN_QUALITY`] the hole-free
-/// selection's discs get the ring trim only: no inset, so no global pass
-/// over inset discs (none removed), and the set stays hole free; at s = 1
-/// the same open patch has discs inset and then removed as redundant.
+/// selection's discs get the ring trim only: no inset (every disc stays on
+/// its own point), no global pass over inset discs (none removed), and the
+/// set stays hole free; at s = 1 the same open patch has discs moved off
+/// their points by the inset.
 #[test]
 fn small_quality_discs_are_not_inset() {
     let cloud = synth::height_field(60, |x, y| 0.1 * (x * x - y * y), 3);
@@ -383,18 +384,37 @@ fn small_quality_discs_are_not_inset() {
         };
         fit_cloud(&cloud, &cfg, &NoProgress).unwrap()
     };
+    // how many discs lie off every sample by a third of a sample step (the
+    // clean height field's MLS projections lie on their points)
+    let step = 2.0 / 59.0;
+    let index = asplat_core::neighbors::NeighborIndex::new(&cloud.positions);
+    let moved = |out: &asplat_core::pipeline::FitOutput| {
+        out.splats
+            .splats
+            .iter()
+            .filter(|s| {
+                index
+                    .nearest(s.origin)
+                    .is_some_and(|q| (q.dist2 as f64).sqrt() > step / 3.0)
+            })
+            .count()
+    };
     const { assert!(asplat_core::pipeline::OVERHANG_MIN_QUALITY > 0.5) };
     let small = at(0.5);
     assert_eq!(small.pruned, 0);
+    assert_eq!(moved(&small), 0);
     assert_eq!(evaluate(&cloud.positions, &small.splats).uncovered, 0);
-    assert!(at(1.0).pruned > 0, "s = 1: inset discs left redundant go");
+    let one = at(1.0);
+    // measured: 33 of 174
+    assert!(moved(&one) > 0, "s = 1: discs are inset");
 }
 
 /// Open boundaries: on a square patch the discs along its edges are moved
 /// inward (the inset), so the patches end near the last sample row, and
-/// every point stays covered after the global pass. Measured in sample steps past the square:
-/// the farthest reach 1.87 (a corner) and the mean reach of the discs that
-/// pass it 0.84; without the inset (the ring trim about each disc's own
+/// every point stays covered. Measured in sample steps past the square:
+/// the farthest reach 1.94 (a corner) and the mean reach of the discs that
+/// pass it 0.83 (174 discs; with the trim alone and its repair 1.87 and
+/// 0.84 over 193); without the inset (the ring trim about each disc's own
 /// point, and untrimmed repair discs) 6.68 and 2.47.
 #[test]
 fn border_discs_end_near_the_last_sample_row() {
@@ -403,9 +423,6 @@ fn border_discs_end_near_the_last_sample_row() {
     let step = 2.0 / (side - 1) as f64;
     let cloud = synth::height_field(side, |x, y| 0.1 * (x * x - y * y), 5);
     let out = fit_cloud(&cloud, &FitConfig::default(), &NoProgress).unwrap();
-    // the trim, the inset and the repair leave a few discs redundant
-    // (measured: 4 of 197); the global pass removes them, still hole free
-    assert!(out.pruned > 0);
     assert_eq!(evaluate(&cloud.positions, &out.splats).uncovered, 0);
     // how far past the square a disc's patch reaches, in steps
     let reach = |s: &asplat_core::Splat| {
@@ -587,7 +604,7 @@ fn error_bound_needs_fewer_splats_than_hole_free_at_its_own_error() {
 /// out (the sensor hints are trusted only away from grazing), the noise is
 /// not fitted (the quartic's higher terms are dropped where a quadric
 /// explains the neighbourhood to the noise), so the patches lie within σ/2
-/// RMS of the true surface, and within 4σ everywhere.
+/// RMS of the true surface, and within 3σ everywhere.
 #[test]
 fn simulated_scans_fit_outward_and_within_half_the_noise() {
     use synth::{scanned, ScanSim, Star};
@@ -621,10 +638,12 @@ fn simulated_scans_fit_outward_and_within_half_the_noise() {
         let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
         assert!(rms <= 0.5 * sigma, "{star:?}: RMS {:.3}σ", rms / sigma);
         // no disc stands far past the scans' rims (the inset there, the
-        // global pass over the redundant discs): measured 1.95σ (sphere)
-        // and 3.58σ (blob), where untrimmed repair discs gave 6.15σ, 9.30σ
+        // trim that keeps the coverage, also on the repair's discs, the
+        // global pass over the redundant discs): measured 1.68σ (sphere)
+        // and 2.49σ (blob); with untrimmed repair discs 1.95σ and 3.58σ,
+        // before the inset 6.15σ and 9.30σ
         let max = d.iter().cloned().fold(0.0, f64::max);
-        assert!(max <= 4.0 * sigma, "{star:?}: max {:.2}σ", max / sigma);
+        assert!(max <= 3.0 * sigma, "{star:?}: max {:.2}σ", max / sigma);
     }
 }
 

@@ -134,6 +134,20 @@ pub const INSET_MARGIN: f64 = 0.5;
 /// the fit before the inset (754e155), in the mean or the worst view.
 pub const OVERHANG_MIN_QUALITY: f64 = 1.0;
 
+/// Where the overhang trim keeps the coverage (a scan's hole-free discs at
+/// s ≥ [`OVERHANG_MIN_QUALITY`]; see `stages::Fit::trim_kept`), a disc
+/// grown back for a point that only its trimmed part held reaches this
+/// many of the point's local spacings past it, so that it overlaps the
+/// discs beyond as the selection's own do (R = s·h plus a spacing) and
+/// the surface closes between the points, not only at them. Measured with
+/// the coverage kept at every s (`asplat eval --quick`, worst of three
+/// views, against the trim alone with its repair): at 0 spacings the
+/// angel's quadrics at s = 0.5 fell 6.2 dB (holes between the points), at
+/// 1 spacing 2.5 dB, at 2 0.9 dB, at 3 0.6 dB; autzen kept 8.8, 8.5 and
+/// 8.4 % of its points at 1, 2 and 3, the simulated blob's max distance to
+/// the truth was 2.1σ, 2.5σ and 2.5σ and its views' PSNR best at 2.
+pub const KEEP_MARGIN: f64 = 2.0;
+
 /// Discs narrower than this many local spacings are not inset: a few
 /// samples cannot tell an open boundary from the irregular sampling of an
 /// interior (their centroid strays off centre either way), and such a

@@ -59,6 +59,8 @@ pub struct Fit<'a> {
     /// whether the error-bound selection's support floor applies (not in
     /// the search over s it falls back to)
     error_floor: bool,
+    /// the input is a mesh's vertices (its faces are not kept here)
+    meshed: bool,
 }
 
 /// The splats fitted at (point, support) during a budget search.
@@ -131,6 +133,7 @@ impl<'a> Fit<'a> {
     /// Stage 1: the cloud in Morton order and every point's neighbours.
     pub fn neighbors(cloud: &PointCloud, cfg: &'a FitConfig, progress: &dyn Progress) -> Self {
         let t0 = Instant::now();
+        let meshed = !cloud.faces.is_empty();
         let (cloud, perm) = spatial_sort(cloud);
         let n = cloud.len();
         let stride = cfg.k_normal.min(n - 1) + 1;
@@ -167,6 +170,7 @@ impl<'a> Fit<'a> {
                 cfg.selection,
                 Selection::ErrorBound { .. } | Selection::ErrorBoundAtMost(_)
             ),
+            meshed,
         }
     }
 
@@ -755,9 +759,11 @@ impl<'a> Fit<'a> {
     /// ([`super::RADIUS_CLAMP`]), then, for the hole-free and error-bound
     /// selections, a repair: the points the shrunk discs no longer cover
     /// are selected again (`repair` runs the selection over the points not
-    /// yet covered), up to [`super::REPAIR_ROUNDS`] rounds. The repair's
-    /// discs are not trimmed; they are inset at open boundaries (in every
-    /// round but the last) and clamped with the rest. The coverage is checked only
+    /// yet covered), up to [`super::REPAIR_ROUNDS`] rounds. Where the inset
+    /// runs, and for LOP, the trim keeps the coverage ([`Fit::trim_kept`]);
+    /// there the repair's discs are trimmed the same way, elsewhere not.
+    /// They are inset at open boundaries (in every round but the last) and
+    /// clamped with the rest. The coverage is checked only
     /// after a step that shrank something (the selection is hole free by
     /// construction otherwise); LOP has no repair. `--all` (R = h at every
     /// point) has no selection to guard. The inset only for the hole-free
@@ -776,7 +782,11 @@ impl<'a> Fit<'a> {
         // the discs as selected: the global pass considers only those the
         // steps below changed or added
         let selected = if inset { splats.clone() } else { Vec::new() };
-        let mut trimmed = self.trim_overhang(splats, inset);
+        // the trim keeps the coverage of a scan where the inset runs (the
+        // repair then fills what the inset and the clamp leave); see
+        // `Fit::trim_kept` for where it does not
+        let keep = inset && !self.meshed;
+        let mut trimmed = self.trim_overhang(splats, inset, keep);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
             return (clamped, trimmed, 0);
@@ -799,16 +809,26 @@ impl<'a> Fit<'a> {
             }
             let mut more = repair(cov);
             // the repair's discs are sized to fill the holes: inset at open
-            // boundaries (that keeps the data side covered), not trimmed
-            // (trimmed, a noisy point whose patch passes beside it is never
-            // covered and the rounds do not converge: autzen kept 134
-            // points uncovered and the angel lost 3 dB)
+            // boundaries (that keeps the data side covered) in every round
+            // but the last, then, with `keep`, trimmed with what only a
+            // trimmed part held grown back (trimmed alone, a noisy point
+            // whose patch passes beside it is never covered and the rounds
+            // do not converge: autzen kept 134 points uncovered and the
+            // angel lost 3 dB)
             last = 0;
             if inset && round + 1 < super::REPAIR_ROUNDS {
                 last = self.inset_all(&mut more);
                 trimmed += last;
             }
+            let from = splats.len();
             splats.extend(more);
+            if keep {
+                trimmed += self
+                    .trim_kept(splats, from, true)
+                    .iter()
+                    .filter(|m| **m)
+                    .count();
+            }
             let c = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
             clamped += c;
             last += c;
@@ -904,49 +924,116 @@ impl<'a> Fit<'a> {
     /// [`super::OVERHANG_SPACINGS`] local spacings, or a quarter of their
     /// radius if more (plus 3σ), from every input point are shrunk to the last ring of
     /// samples (R·k/6, 16 spokes) that stays within it, but never below one
-    /// spacing; then, with `inset`, every disc is inset at an open
-    /// boundary ([`Fit::inset`]). Returns how many were shrunk or inset.
-    fn trim_overhang(&self, splats: &mut [Splat], inset: bool) -> usize {
-        use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
-        let Some(mult) = self.cfg.overhang else {
+    /// spacing (with `keep`, grown back where that uncovers a point:
+    /// [`Fit::trim_kept`]); then, with `inset`, every disc is inset at an
+    /// open boundary ([`Fit::inset`]). Returns how many were shrunk or inset.
+    fn trim_overhang(&self, splats: &mut [Splat], inset: bool, keep: bool) -> usize {
+        if self.cfg.overhang.is_none() {
             return 0;
+        }
+        let mut moved = self.trim_kept(splats, 0, keep);
+        if inset {
+            splats.par_iter_mut().zip(&mut moved).for_each_init(
+                InsetScratch::default,
+                |scratch, (s, m)| {
+                    *m |= self.inset(s, scratch);
+                },
+            );
+        }
+        moved.iter().filter(|m| **m).count()
+    }
+
+    /// The ring trim ([`Fit::trimmed_radius`]) of the discs `splats[from..]`;
+    /// with `keep`, one that keeps the coverage: a point that only a trimmed
+    /// part held grows its disc back to reach it and [`super::KEEP_MARGIN`]
+    /// spacings more ([`crate::metrics::keep_coverage`]; the repair would
+    /// otherwise add a disc for every few such points at a scan's rim).
+    /// `keep` holds for the hole-free selection at s ≥ 1 on a point cloud
+    /// (the inset's cases), with the repair's discs trimmed the same way.
+    /// Not on a mesh's vertices: there a point the trim uncovers is surface
+    /// the trimmed disc missed, not scatter, and the repair's fresh disc
+    /// there carries it (kept, `asplat eval` lost up to 1.7 dB at s = 1.5–2
+    /// with 2–5 % fewer splats). Not below s = 1 (there the small discs
+    /// grown back left holes between the points: the angel's s = 0.5 cells
+    /// 0.9 dB down), nor for the error-bound discs or LOP (LOP gained 2 dB
+    /// on the bunny and lost 2.5 on the dragon).
+    /// Per disc of `splats[from..]`, whether it ended smaller.
+    fn trim_kept(&self, splats: &mut [Splat], from: usize, keep: bool) -> Vec<bool> {
+        let before: Vec<f32> = splats[from..].iter().map(|s| s.radius).collect();
+        let trimmed: Vec<f32> = splats[from..]
+            .par_iter()
+            .map(|s| self.trimmed_radius(s) as f32)
+            .collect();
+        if trimmed.iter().zip(&before).all(|(t, r)| t >= r) {
+            return vec![false; before.len()];
+        }
+        if !keep {
+            return splats[from..]
+                .iter_mut()
+                .zip(trimmed)
+                .map(|(s, t)| {
+                    let shrunk = t < s.radius;
+                    s.radius = s.radius.min(t);
+                    shrunk
+                })
+                .collect();
+        }
+        let whole = SplatSet {
+            degree: self.cfg.degree,
+            splats: splats.to_vec(),
+            has_color: false,
+            source_bbox: None,
+            sensors: Vec::new(),
+        };
+        let mut all: Vec<f32> = splats[..from].iter().map(|s| s.radius).collect();
+        all.extend(trimmed.iter().zip(&before).map(|(t, r)| t.min(*r)));
+        let radii = crate::metrics::keep_coverage(&self.cloud.positions, &whole, &all, |i| {
+            (super::KEEP_MARGIN * self.local_spacing(i)) as f32
+        });
+        splats[from..]
+            .iter_mut()
+            .zip(&radii[from..])
+            .zip(&before)
+            .map(|((s, &r), &b)| {
+                s.radius = r;
+                r < b
+            })
+            .collect()
+    }
+
+    /// The radius of [`Fit::trim_overhang`]'s ring trim: the last ring of
+    /// samples whose every sample stays within the overhang tolerance of
+    /// the data, never below one spacing (the radius itself when the trim
+    /// is off or nothing stands past the data).
+    fn trimmed_radius(&self, s: &Splat) -> f64 {
+        use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
+        let r = s.radius as f64;
+        let Some(mult) = self.cfg.overhang else {
+            return r;
         };
         let m = self.cfg.degree;
         let slack = 3.0 * self.noise;
-        splats
-            .par_iter_mut()
-            .map_init(InsetScratch::default, |scratch, s| {
-                let r = s.radius as f64;
-                // a quarter of the radius at least: sampling that is sparser
-                // across scan lines than along them (aerial LiDAR) leaves
-                // gaps wider than the mean spacing inside the data
-                let floor_tol = 0.25 * r;
-                let mut keep = RINGS;
-                'rings: for k in 1..=RINGS {
-                    let rr = r * k as f64 / RINGS as f64;
-                    for a in 0..SPOKES {
-                        let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64)
-                            / SPOKES as f64;
-                        let p = s.surface_point(m, rr * t.cos(), rr * t.sin()).as_vec3();
-                        let Some(nb) = self.index.nearest(p) else {
-                            continue;
-                        };
-                        let tol =
-                            (mult * self.local_spacing(nb.index as usize)).max(floor_tol) + slack;
-                        if (nb.dist2 as f64).sqrt() > tol {
-                            keep = k - 1;
-                            break 'rings;
-                        }
-                    }
+        // a quarter of the radius at least: sampling that is sparser
+        // across scan lines than along them (aerial LiDAR) leaves
+        // gaps wider than the mean spacing inside the data
+        let floor_tol = 0.25 * r;
+        let mut keep = RINGS;
+        'rings: for k in 1..=RINGS {
+            let rr = r * k as f64 / RINGS as f64;
+            for a in 0..SPOKES {
+                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / SPOKES as f64;
+                let p = s.surface_point(m, rr * t.cos(), rr * t.sin()).as_vec3();
+                let Some(nb) = self.index.nearest(p) else {
+                    continue;
+                };
+                let tol = (mult * self.local_spacing(nb.index as usize)).max(floor_tol) + slack;
+                if (nb.dist2 as f64).sqrt() > tol {
+                    keep = k - 1;
+                    break 'rings;
                 }
-                let new_r = (r * keep as f64 / RINGS as f64).max(self.spacing);
-                let shrunk = new_r < r;
-                if shrunk {
-                    s.radius = new_r as f32;
-                }
-                (inset && self.inset(s, scratch) || shrunk) as usize
-            })
-            .sum()
+            }
+        }
+        (r * keep as f64 / RINGS as f64).max(self.spacing).min(r)
     }
 
     /// [`Fit::inset`] on every disc; returns how many moved.

@@ -427,6 +427,19 @@ mod tests {
     use super::*;
     use crate::splat::Splat;
 
+    /// A planar disc (h = R) at `origin` facing `n`.
+    fn flat_disc(origin: Vec3, n: glam::DVec3, radius: f32) -> Splat {
+        Splat {
+            origin,
+            normal: n.as_vec3(),
+            u: n.any_orthonormal_vector().as_vec3(),
+            radius,
+            h: radius,
+            coeffs: [0.0; 15],
+            color: [0; 3],
+        }
+    }
+
     /// The grid and the radius classes find every disc whose cylinder holds
     /// a point: small discs of many sizes, tilted, and two giant ones (the
     /// grid leaves those to the classes), against the brute-force test.
@@ -436,21 +449,13 @@ mod tests {
         let mut splats = Vec::new();
         for k in 0..600 {
             let n = glam::DVec3::new(rng.sym(), rng.sym(), rng.sym() + 2.0).normalize();
-            let u = n.any_orthonormal_vector();
             let radius = if k < 2 {
                 3.0
             } else {
                 0.01 + 0.05 * rng.next_f64() as f32
             };
-            splats.push(Splat {
-                origin: Vec3::new(rng.sym() as f32, rng.sym() as f32, 0.1 * rng.sym() as f32),
-                normal: n.as_vec3(),
-                u: u.as_vec3(),
-                radius,
-                h: radius,
-                coeffs: [0.0; 15],
-                color: [0; 3],
-            });
+            let o = Vec3::new(rng.sym() as f32, rng.sym() as f32, 0.1 * rng.sym() as f32);
+            splats.push(flat_disc(o, n, radius));
         }
         let set = SplatSet {
             degree: 1,
@@ -492,15 +497,8 @@ mod tests {
         let disc = |rng: &mut crate::testing::Rng| {
             let n = glam::DVec3::new(0.2 * rng.sym(), 0.2 * rng.sym(), 1.0).normalize();
             let radius = 0.05 + 0.1 * rng.next_f64() as f32;
-            Splat {
-                origin: Vec3::new(rng.sym() as f32, rng.sym() as f32, 0.02 * rng.sym() as f32),
-                normal: n.as_vec3(),
-                u: n.any_orthonormal_vector().as_vec3(),
-                radius,
-                h: radius,
-                coeffs: [0.0; 15],
-                color: [0; 3],
-            }
+            let o = Vec3::new(rng.sym() as f32, rng.sym() as f32, 0.02 * rng.sym() as f32);
+            flat_disc(o, n, radius)
         };
         let before = SplatSet {
             degree: 1,

@@ -154,9 +154,11 @@ pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
 /// every one of `points` that `set` covers: a point the trimmed discs leave
 /// outside every cylinder goes back to the disc of `set` that holds it with
 /// the least growth over its trimmed radius (to max(√(u² + v²), |w|) in
-/// its frame). The overhang trim shrinks each disc alone; this keeps what
-/// only a trimmed part covered (at scan rims, where the repair would
-/// otherwise add a disc for every few such points).
+/// its frame, plus `margin(point)`, never past the disc's own radius); a
+/// point no disc of `set` holds stays uncovered. The overhang trim shrinks
+/// each disc alone; this keeps what only a trimmed part covered (at scan
+/// rims, where the repair would otherwise add a disc for every few such
+/// points).
 pub fn keep_coverage(
     points: &[Vec3],
     set: &SplatSet,
@@ -167,7 +169,6 @@ pub fn keep_coverage(
     if set.is_empty() {
         return out;
     }
-    let held = covered_points(points, set);
     let mut small = set.clone();
     for (s, &r) in small.splats.iter_mut().zip(trimmed) {
         s.radius = r;
@@ -175,11 +176,13 @@ pub fn keep_coverage(
     let kept = covered_points(points, &small);
     let discs = DiscIndex::new(set);
     let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
+    // the discs at their own radii that hold a point the trimmed ones do
+    // not: none, and `set` did not cover it either
     let claims: Vec<(usize, f32)> = points
         .par_iter()
         .enumerate()
-        .zip(held.par_iter().zip(&kept))
-        .filter(|(_, (h, k))| **h && !**k)
+        .zip(&kept)
+        .filter(|(_, k)| !**k)
         .map_init(Vec::<Neighbor>::new, |buf, ((i, p), _)| {
             let pd = p.as_dvec3();
             let mut best: Option<(usize, f32, f32)> = None;
@@ -198,7 +201,6 @@ pub fn keep_coverage(
         .flatten()
         .collect();
     for (j, need) in claims {
-        // never past the disc's own radius
         out[j] = out[j].max(need.min(set.splats[j].radius));
     }
     out

@@ -760,7 +760,7 @@ impl<'a> Fit<'a> {
     /// selections, a repair: the points the shrunk discs no longer cover
     /// are selected again (`repair` runs the selection over the points not
     /// yet covered), up to [`super::REPAIR_ROUNDS`] rounds. Where the inset
-    /// runs, and for LOP, the trim keeps the coverage ([`Fit::trim_kept`]);
+    /// runs on a point cloud the trim keeps the coverage ([`Fit::trim_kept`]);
     /// there the repair's discs are trimmed the same way, elsewhere not.
     /// They are inset at open boundaries (in every round but the last) and
     /// clamped with the rest. The coverage is checked only
@@ -967,37 +967,30 @@ impl<'a> Fit<'a> {
         if trimmed.iter().zip(&before).all(|(t, r)| t >= r) {
             return vec![false; before.len()];
         }
-        if !keep {
-            return splats[from..]
-                .iter_mut()
-                .zip(trimmed)
-                .map(|(s, t)| {
-                    let shrunk = t < s.radius;
-                    s.radius = s.radius.min(t);
-                    shrunk
-                })
-                .collect();
-        }
-        let whole = SplatSet {
+        // the discs as they were, for the regrowth
+        let whole = keep.then(|| SplatSet {
             degree: self.cfg.degree,
             splats: splats.to_vec(),
             has_color: false,
             source_bbox: None,
             sensors: Vec::new(),
-        };
-        let mut all: Vec<f32> = splats[..from].iter().map(|s| s.radius).collect();
-        all.extend(trimmed.iter().zip(&before).map(|(t, r)| t.min(*r)));
-        let radii = crate::metrics::keep_coverage(&self.cloud.positions, &whole, &all, |i| {
-            (super::KEEP_MARGIN * self.local_spacing(i)) as f32
         });
-        splats[from..]
-            .iter_mut()
-            .zip(&radii[from..])
-            .zip(&before)
-            .map(|((s, &r), &b)| {
+        for (s, &t) in splats[from..].iter_mut().zip(&trimmed) {
+            s.radius = t;
+        }
+        if let Some(whole) = whole {
+            let now: Vec<f32> = splats.iter().map(|s| s.radius).collect();
+            let radii = crate::metrics::keep_coverage(&self.cloud.positions, &whole, &now, |i| {
+                (super::KEEP_MARGIN * self.local_spacing(i)) as f32
+            });
+            for (s, r) in splats.iter_mut().zip(radii) {
                 s.radius = r;
-                r < b
-            })
+            }
+        }
+        splats[from..]
+            .iter()
+            .zip(&before)
+            .map(|(s, &b)| s.radius < b)
             .collect()
     }
 

@@ -243,16 +243,12 @@ fn fit_poly_core(
         if pts.len() >= k || m == 0 {
             let mut a = [[0.0f64; MAX_COEFFS]; MAX_COEFFS];
             let mut b = [0.0f64; MAX_COEFFS];
-            let mut mono = [0.0f64; MAX_COEFFS];
-            for &(u, v, f, w) in pts.iter() {
-                poly::monomials(m, u, v, &mut mono);
-                for r in 0..k {
-                    let wr = w * mono[r];
-                    b[r] += wr * f;
-                    for s in 0..=r {
-                        a[r][s] += wr * mono[s];
-                    }
-                }
+            match k {
+                1 => normal_equations::<1>(m, pts, &mut a, &mut b),
+                3 => normal_equations::<3>(m, pts, &mut a, &mut b),
+                6 => normal_equations::<6>(m, pts, &mut a, &mut b),
+                10 => normal_equations::<10>(m, pts, &mut a, &mut b),
+                _ => normal_equations::<MAX_COEFFS>(m, pts, &mut a, &mut b),
             }
             for r in 0..k {
                 for s in 0..r {
@@ -293,6 +289,33 @@ fn fit_poly_core(
             };
         }
         m -= 1;
+    }
+}
+
+/// The lower triangle of the weighted normal equations AᵀWA c = AᵀWf of
+/// the degree-m fit over the scaled local points (u, v, f, w), K =
+/// [`num_coeffs`]`(m)` monomials: K a constant, so that the loops unroll
+/// (the fit's hot loop: a quartic over 100 to 500 neighbours).
+#[inline]
+fn normal_equations<const K: usize>(
+    m: usize,
+    pts: &[(f64, f64, f64, f64)],
+    a: &mut [[f64; MAX_COEFFS]; MAX_COEFFS],
+    b: &mut [f64; MAX_COEFFS],
+) {
+    debug_assert_eq!(num_coeffs(m), K);
+    let mut mono = [0.0f64; MAX_COEFFS];
+    for &(u, v, f, w) in pts {
+        poly::monomials(m, u, v, &mut mono);
+        for r in 0..K {
+            let wr = w * mono[r];
+            b[r] += wr * f;
+            // whole rows (they vectorise; the triangle did not): the
+            // upper part is overwritten by the lower one after
+            for s in 0..K {
+                a[r][s] += wr * mono[s];
+            }
+        }
     }
 }
 

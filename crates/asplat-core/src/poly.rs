@@ -78,6 +78,26 @@ pub fn eval(m: usize, c: &[f64], u: f64, v: f64) -> f64 {
     (0..num_coeffs(m)).map(|i| c[i] * mono[i]).sum()
 }
 
+/// Per monomial u^a v^b (up to degree 4): (a, index of u^(a−1) v^b) and
+/// (b, index of u^a v^(b−1)), the factor 0 where the power is 0: its two
+/// partial derivatives as one monomial each, so [`eval_grad`] reads them
+/// instead of working out the exponents per term.
+const DERIVS: [((f64, usize), (f64, usize)); MAX_COEFFS] = {
+    let mut t = [((0.0, 0), (0.0, 0)); MAX_COEFFS];
+    let mut i = 0;
+    while i < MAX_COEFFS {
+        let (a, b) = exponents_of(i);
+        if a > 0 {
+            t[i].0 = (a as f64, index(a - 1, b));
+        }
+        if b > 0 {
+            t[i].1 = (b as f64, index(a, b - 1));
+        }
+        i += 1;
+    }
+    t
+};
+
 /// Evaluates g and its gradient (g, ∂g/∂u, ∂g/∂v).
 #[inline]
 pub fn eval_grad(m: usize, c: &[f64], u: f64, v: f64) -> (f64, f64, f64) {
@@ -87,14 +107,15 @@ pub fn eval_grad(m: usize, c: &[f64], u: f64, v: f64) -> (f64, f64, f64) {
     let mut g = 0.0;
     let mut gu = 0.0;
     let mut gv = 0.0;
-    for (i, ci) in c.iter().enumerate().take(num_coeffs(m)) {
-        g += ci * mono[i];
-        let (a, b) = exponents(i);
-        if a > 0 {
-            gu += ci * a as f64 * mono[index(a - 1, b)];
+    for (ci, (mi, &((a, du), (b, dv)))) in
+        c.iter().zip(mono.iter().zip(&DERIVS)).take(num_coeffs(m))
+    {
+        g += ci * mi;
+        if a > 0.0 {
+            gu += ci * a * mono[du];
         }
-        if b > 0 {
-            gv += ci * b as f64 * mono[index(a, b - 1)];
+        if b > 0.0 {
+            gv += ci * b * mono[dv];
         }
     }
     (g, gu, gv)

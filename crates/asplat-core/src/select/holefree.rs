@@ -26,7 +26,7 @@
 //! Every point of P therefore either becomes a splat or lies within the
 //! disc (and near the patch) of a selected one: the representation is hole
 //! free with respect to P by construction.
-use crate::mls::{patch_distance, PolyFit};
+use crate::mls::PolyFit;
 use crate::neighbors::{Neighbor, NeighborIndex};
 use crate::poly;
 use crate::Frame;
@@ -271,11 +271,12 @@ impl Represents {
         if l.x * l.x + l.y * l.y > r_in * r_in || l.z.abs() > r_in {
             return None;
         }
-        let d = patch_distance(fit.degree, &fit.coeffs, l);
+        // `mls::patch_distance`, with the gradient kept for the normal below
+        let (g, gu, gv) = poly::eval_grad(fit.degree, &fit.coeffs, l.x, l.y);
+        let d = (l.z - g).abs() / (1.0 + gu * gu + gv * gv).sqrt();
         if d > self.tau {
             return None;
         }
-        let (_, gu, gv) = poly::eval_grad(fit.degree, &fit.coeffs, l.x, l.y);
         let np = (frame.n - frame.u * gu - frame.v * gv).normalize();
         let nj: DVec3 = n.as_dvec3();
         if nj.length_squared() > 0.0 && np.dot(nj) < 0.5 * nj.length() {

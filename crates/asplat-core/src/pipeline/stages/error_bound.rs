@@ -42,6 +42,20 @@ const START: usize = 3;
 const RINGS: usize = 6;
 const SPOKES: usize = 32;
 
+/// The spokes' directions (cos, sin) of the surface-side test: angle
+/// 2π(a + ½·(k mod 2))/spokes on ring k, for the [`SPOKES`] of the outer
+/// rings and the half of the inner ones, by the ring's parity.
+type SpokeDirs = ([[(f64, f64); SPOKES]; 2], [[(f64, f64); SPOKES / 2]; 2]);
+static SPOKE_DIRS: std::sync::LazyLock<SpokeDirs> = std::sync::LazyLock::new(|| {
+    fn dirs<const N: usize>(odd: usize) -> [(f64, f64); N] {
+        std::array::from_fn(|a| {
+            let t = std::f64::consts::TAU * (a as f64 + 0.5 * odd as f64) / N as f64;
+            (t.cos(), t.sin())
+        })
+    }
+    ([dirs(0), dirs(1)], [dirs(0), dirs(1)])
+});
+
 /// The grown splats' two-sided errors by (point, ladder step), while a
 /// budget search runs several error-bound selections over the same
 /// points: the error, and whether it is exact (else a lower bound: the
@@ -214,7 +228,10 @@ impl Fit<'_> {
             return (err, false);
         }
         let rs = r + self.local_spacing(i);
+        // the patch as stored (f32), its frame and coefficients taken once
+        // (`Splat::surface_point` per sample, without the conversions)
         let s = make_splat(&f.frame, f.h, rs, &f.poly, [0; 3]);
+        let (frame, c) = (s.frame(), s.coeffs_f64());
         let m = self.cfg.degree;
         let mult = super::super::OVERHANG_SPACINGS;
         // the rim first: where a disc fails, it is there; the inner rings
@@ -222,14 +239,14 @@ impl Fit<'_> {
         // sampled more sparsely
         for k in (0..=RINGS).rev() {
             let rr = rs * k as f64 / RINGS as f64;
-            let spokes = match k {
-                0 => 1,
-                k if k + 2 > RINGS => SPOKES,
-                _ => SPOKES / 2,
+            let spokes: &[(f64, f64)] = match k {
+                0 => &[(1.0, 0.0)],
+                k if k + 2 > RINGS => &SPOKE_DIRS.0[k % 2],
+                _ => &SPOKE_DIRS.1[k % 2],
             };
-            for a in 0..spokes {
-                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / spokes as f64;
-                let q = s.surface_point(m, rr * t.cos(), rr * t.sin());
+            for &(cos, sin) in spokes {
+                let (u, v) = (rr * cos, rr * sin);
+                let q = frame.to_world(DVec3::new(u, v, crate::poly::eval(m, &c, u, v)));
                 let Some(x) = self.index.nearest(q.as_vec3()) else {
                     continue;
                 };

@@ -85,7 +85,7 @@ pub fn fit_plane(center: DVec3, nbrs: &[DVec3]) -> Option<PlaneFit> {
     let h0 = sum / cnt as f64;
     let mut wsum = 0.0;
     let mut c = DVec3::ZERO;
-    let mut ws = [0.0f64; 256];
+    let mut ws = [0.0f64; 1024];
     let use_buf = nbrs.len() <= ws.len();
     for (j, p) in nbrs.iter().enumerate() {
         let w = theta((*p - center).length_squared(), h0);

@@ -14,6 +14,12 @@ use std::num::NonZero;
 /// Bucket size of the tree leaves.
 const BUCKET: usize = 32;
 
+/// [`NeighborIndex::knn_into`] answers k above this with a ball query.
+const BALL_FROM: usize = 48;
+
+/// The neighbours that measure the density for such a ball.
+const PROBE: usize = 16;
+
 /// A static kd-tree over a point set.
 pub struct NeighborIndex {
     tree: Option<ImmutableKdTree<f32, u32, 3, BUCKET>>,
@@ -56,16 +62,58 @@ impl NeighborIndex {
 
     /// The `k` nearest points to `q` (including a point at `q` itself),
     /// nearest first, appended to `out` after clearing it.
+    ///
+    /// A large k (the wide supports, up to several hundred) is a ball
+    /// query instead: the [`PROBE`] nearest give the density, a ball that
+    /// holds about 1.5 k on a surface is gathered unsorted (widened until it
+    /// holds k), and the k nearest of it are sorted, ties by index. kiddo's
+    /// `nearest_n` keeps its candidates in a binary heap, whose sifting was
+    /// an eighth of the bunny's `fit --bytes 30000`.
     pub fn knn_into(&self, q: Vec3, k: usize, out: &mut Vec<Neighbor>) {
         out.clear();
         let (Some(tree), Some(k)) = (self.tree.as_ref(), NonZero::new(k.min(self.len))) else {
             return;
         };
-        let found = tree.nearest_n::<SquaredEuclidean>(&q.to_array(), k);
-        out.extend(found.into_iter().map(|n| Neighbor {
+        let qa = q.to_array();
+        let as_neighbor = |n: kiddo::NearestNeighbour<f32, u32>| Neighbor {
             index: n.item,
             dist2: n.distance,
-        }));
+        };
+        if k.get() <= BALL_FROM {
+            let found = tree.nearest_n::<SquaredEuclidean>(&qa, k);
+            out.extend(found.into_iter().map(as_neighbor));
+            return;
+        }
+        let probe = tree.nearest_n::<SquaredEuclidean>(&qa, NonZero::new(PROBE).expect("> 0"));
+        let d2 = probe.last().map_or(0.0, |n| n.distance);
+        // on a surface the count grows with the ball's area
+        let mut r2 = d2 * (1.5 * k.get() as f32 / PROBE as f32);
+        loop {
+            out.clear();
+            out.extend(
+                tree.within_unsorted::<SquaredEuclidean>(&qa, r2)
+                    .into_iter()
+                    .map(as_neighbor),
+            );
+            if out.len() >= k.get() || out.len() >= self.len || !(r2 > 0.0 && r2.is_finite()) {
+                break;
+            }
+            r2 *= 2.0;
+        }
+        if !(r2 > 0.0 && r2.is_finite()) && out.len() < k.get() {
+            // all at one spot (or a non-finite coordinate): kiddo's answer
+            out.clear();
+            let found = tree.nearest_n::<SquaredEuclidean>(&qa, k);
+            out.extend(found.into_iter().map(as_neighbor));
+            return;
+        }
+        let by =
+            |a: &Neighbor, b: &Neighbor| a.dist2.total_cmp(&b.dist2).then(a.index.cmp(&b.index));
+        if out.len() > k.get() {
+            out.select_nth_unstable_by(k.get() - 1, by);
+            out.truncate(k.get());
+        }
+        out.sort_unstable_by(by);
     }
 
     /// The nearest point to `q` (kiddo's `nearest_one`: several times
@@ -421,6 +469,44 @@ mod tests {
                     .collect();
                 assert_eq!(got, want, "point {i}, k {k}");
             }
+        }
+    }
+
+    /// Above [`BALL_FROM`] the ball query gives exactly the k nearest,
+    /// nearest first, on a sheet (what its first ball assumes), on a line
+    /// and in a volume (fewer and more points in that ball than it
+    /// expects), among duplicates, and all points when k exceeds them.
+    #[test]
+    fn large_k_ball_is_the_k_nearest() {
+        let mut rng = crate::testing::Rng::new(7);
+        let mut rnd = || rng.next_f64() as f32;
+        let sheet: Vec<Vec3> = (0..4000)
+            .map(|_| Vec3::new(rnd(), rnd(), 0.01 * rnd()))
+            .collect();
+        let line: Vec<Vec3> = (0..3000).map(|_| Vec3::new(rnd(), 0.0, 0.0)).collect();
+        let volume: Vec<Vec3> = (0..4000).map(|_| Vec3::new(rnd(), rnd(), rnd())).collect();
+        let mut dups: Vec<Vec3> = (0..600).map(|i| Vec3::splat((i % 3) as f32)).collect();
+        dups.extend((0..200).map(|_| Vec3::new(rnd(), rnd(), rnd())));
+        for (name, pts) in [
+            ("sheet", sheet),
+            ("line", line),
+            ("volume", volume),
+            ("dups", dups),
+        ] {
+            let idx = NeighborIndex::new(&pts);
+            let mut out = Vec::new();
+            for k in [BALL_FROM + 1, 300, 900] {
+                for i in (0..pts.len()).step_by(97) {
+                    idx.knn_into(pts[i], k, &mut out);
+                    let got: Vec<f32> = out.iter().map(|n| n.dist2).collect();
+                    assert_eq!(got, brute_knn(&pts, pts[i], k), "{name}, k {k}, point {i}");
+                    for n in &out {
+                        assert_eq!((pts[n.index as usize] - pts[i]).length_squared(), n.dist2);
+                    }
+                }
+            }
+            idx.knn_into(pts[0], pts.len() + 10, &mut out);
+            assert_eq!(out.len(), pts.len(), "{name}: every point");
         }
     }
 

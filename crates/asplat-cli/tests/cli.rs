@@ -442,6 +442,9 @@ fn aerial_lidar_is_read_directly_and_seen_from_above() {
     assert_eq!(v["has_colors"], true);
     assert!(v["max_radius_ratio"].as_f64().unwrap() <= 4.0 + 1e-3, "{v}");
     assert_eq!(v["uncovered_points"], 0, "{v}");
+    // issue 10's target: at most 8 % of the points as splats (7.97 %; the
+    // trees' scatter is discarded without its normals)
+    assert!(v["percent"].as_f64().unwrap() <= 8.0, "{v}");
     // from above (elevation 90 around the z axis) with back faces culled the
     // ground is there: normals point up
     let (a, b) = (tmp("autzen-cull.png"), tmp("autzen-nocull.png"));

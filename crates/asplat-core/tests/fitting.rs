@@ -696,3 +696,47 @@ fn scatter_keeps_its_support_and_detail_still_halves_it() {
         "detail halves the support: {bumps} splats against {flat}"
     );
 }
+
+/// Scatter has no normal (issue 10): a tree's points over clean ground
+/// (a ball of volumetric scatter, as an aerial scan's foliage) are
+/// discarded by the patches passing within τ of them whatever their
+/// normals say: measured 421 splats for the tree's 2500 points, 604 with
+/// the normal test kept there; the set stays hole free.
+#[test]
+fn scatter_is_discarded_without_its_normals() {
+    let side = 90;
+    let step = 2.0 / (side - 1) as f64;
+    let mut rng = synth::SplitMix::new(5);
+    let mut pos = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            let x = -1.0 + step * (i as f64 + 0.3 * rng.sym());
+            let y = -1.0 + step * (j as f64 + 0.3 * rng.sym());
+            pos.push(Vec3::new(x as f32, y as f32, 0.0));
+        }
+    }
+    let ground = pos.len();
+    // the tree: a ball of radius 8 steps, 12 steps above the ground, about
+    // as many points per step² of its silhouette as the ground has
+    let (c, r) = (DVec3::new(0.3, 0.2, 12.0 * step), 8.0 * step);
+    while pos.len() < ground + 2500 {
+        let p = DVec3::new(rng.sym(), rng.sym(), rng.sym());
+        if p.length_squared() <= 1.0 {
+            pos.push((c + p * r).as_vec3());
+        }
+    }
+    let cloud = PointCloud::from_positions(pos.clone());
+    let out = fit(&cloud, 2, Selection::HoleFree { quality: 1.0 });
+    let report = evaluate(&pos, &out.splats);
+    assert_eq!(report.uncovered, 0);
+    let in_tree = out
+        .splats
+        .splats
+        .iter()
+        .filter(|s| (s.origin.as_dvec3() - c).length() < r + step)
+        .count();
+    assert!(
+        in_tree < 500,
+        "the tree keeps {in_tree} splats for 2500 points"
+    );
+}

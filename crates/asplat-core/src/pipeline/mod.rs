@@ -222,6 +222,26 @@ pub const NOISE_RESIDUAL: f64 = 2.0;
 /// models within 0.3 dB (README).
 pub const HALVING_GAIN: f64 = 0.8;
 
+/// Scatter (issue 10: foliage, a stereo camera's grain): a point of a
+/// point cloud whose local noise (the median quadric residual over its
+/// neighbour row) exceeds this fraction of its local spacing, and whose
+/// neighbours' normals agree with its own by less than
+/// [`SCATTER_COHERENCE`] (mean |n_i · n_j| over the row; a surface, noisy
+/// or a thin sheet's two sides, stays near 1, random directions give ½),
+/// has no normal to speak of: the hole-free discard test waives its normal
+/// condition there ([`crate::select::Represents::test`] with a zero
+/// normal), so a patch through a tree discards the scatter it passes
+/// within τ of instead of leaving each point with a disc of its own.
+/// Not on a mesh's vertices (a surface by construction). Measured:
+/// autzen_trim.las 8.50 → 7.97 % splats, the PCD mug scene 5.27 → 5.26 %,
+/// the simulated scans (σ = 0.5 spacing: noise, not scatter) 14 of 60 k
+/// points affected; waiving it on the noise alone (0.5 spacing) touched
+/// 8 k of those 60 k.
+pub const SCATTER_NOISE: f64 = 0.5;
+
+/// See [`SCATTER_NOISE`].
+pub const SCATTER_COHERENCE: f64 = 0.7;
+
 /// A neighbourhood is interior when its tangential centroid lies within
 /// this fraction of its radius of the point (an open edge's half disc:
 /// 0.42); only interior splats keep the support above for noise.

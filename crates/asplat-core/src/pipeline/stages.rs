@@ -15,7 +15,7 @@ use crate::orient::orient_normals_with;
 use crate::poly::{self, MAX_COEFFS};
 use crate::select::{lop_project, select_grown_batched, LopConfig};
 use crate::splat::{Splat, SplatSet};
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Mutex;
@@ -61,6 +61,9 @@ pub struct Fit<'a> {
     error_floor: bool,
     /// the input is a mesh's vertices (its faces are not kept here)
     meshed: bool,
+    /// the normals the hole-free discard test reads: zero at scatter
+    /// ([`super::SCATTER_NOISE`]), taken once at the first selection
+    discard_normals: std::sync::OnceLock<Vec<Vec3>>,
 }
 
 /// The splats fitted at (point, support) during a budget search.
@@ -171,6 +174,7 @@ impl<'a> Fit<'a> {
                 Selection::ErrorBound { .. } | Selection::ErrorBoundAtMost(_)
             ),
             meshed,
+            discard_normals: std::sync::OnceLock::new(),
         }
     }
 
@@ -1117,6 +1121,35 @@ impl<'a> Fit<'a> {
         self.select_hole_free_over(quality, vec![false; self.cloud.len()])
     }
 
+    /// The oriented normals, zero at the scatter points of a point cloud
+    /// ([`super::SCATTER_NOISE`]), for the hole-free discard test.
+    fn discard_normals(&self) -> &[Vec3] {
+        self.discard_normals.get_or_init(|| {
+            let normals = &self.frames.normals;
+            (0..normals.len())
+                .into_par_iter()
+                .map(|i| {
+                    let ni = normals[i];
+                    let noisy = !self.meshed
+                        && self.local_noise.get(i).is_some_and(|&r| {
+                            r as f64 > super::SCATTER_NOISE * self.local_spacing(i)
+                        });
+                    if !noisy {
+                        return ni;
+                    }
+                    let (sum, n) = self.row(i).filter(|&j| j != i).fold((0.0, 0), |(s, n), j| {
+                        (s + normals[j].dot(ni).abs() as f64, n + 1)
+                    });
+                    if n > 0 && sum < super::SCATTER_COHERENCE * n as f64 {
+                        Vec3::ZERO
+                    } else {
+                        ni
+                    }
+                })
+                .collect()
+        })
+    }
+
     /// The support of a splat at quality s: k, times (s/[`FREE_REACH`])²
     /// past FREE_REACH ([`Fit::splat_at`]).
     fn wide_support(&self, quality: f64) -> usize {
@@ -1136,7 +1169,7 @@ impl<'a> Fit<'a> {
         type Scratch = (Vec<Neighbor>, Vec<DVec3>);
         let chosen = select_grown_batched(
             pos,
-            &self.frames.normals,
+            self.discard_normals(),
             &self.index,
             self.cfg.seed,
             covered,

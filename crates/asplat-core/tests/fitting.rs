@@ -647,6 +647,28 @@ fn simulated_scans_fit_outward_and_within_half_the_noise() {
     }
 }
 
+/// A side × side grid over [−1, 1]², each point jittered by 0.3 of the
+/// step, at height `z(x, y, step, rng)`; the step, and the generator to
+/// go on with.
+fn jittered_plane(
+    side: usize,
+    seed: u64,
+    mut z: impl FnMut(f64, f64, f64, &mut synth::SplitMix) -> f64,
+) -> (Vec<Vec3>, f64, synth::SplitMix) {
+    let step = 2.0 / (side - 1) as f64;
+    let mut rng = synth::SplitMix::new(seed);
+    let mut pos = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            let x = -1.0 + step * (i as f64 + 0.3 * rng.sym());
+            let y = -1.0 + step * (j as f64 + 0.3 * rng.sym());
+            let h = z(x, y, step, &mut rng);
+            pos.push(Vec3::new(x as f32, y as f32, h as f32));
+        }
+    }
+    (pos, step, rng)
+}
+
 /// Noise is not detail (issue 10): on a plane of which one quadrant is
 /// scattered (a scan's grain there, σ ≈ 0.35 spacings) and one carries
 /// bumps 1.5 spacings high, 10 spacings apart, the scattered quadrant
@@ -654,25 +676,14 @@ fn simulated_scans_fit_outward_and_within_half_the_noise() {
 /// which halving resolves, still get smaller ones.
 #[test]
 fn scatter_keeps_its_support_and_detail_still_halves_it() {
-    let side = 100;
-    let step = 2.0 / (side - 1) as f64;
-    let mut rng = synth::SplitMix::new(11);
-    let mut pos = Vec::new();
-    for i in 0..side {
-        for j in 0..side {
-            let x = -1.0 + step * (i as f64 + 0.3 * rng.sym());
-            let y = -1.0 + step * (j as f64 + 0.3 * rng.sym());
-            let z = match (x < 0.0, y < 0.0) {
-                (true, true) => 0.6 * step * rng.sym(),
-                (false, true) => {
-                    let w = std::f64::consts::TAU / (10.0 * step);
-                    1.5 * step * (w * x).sin() * (w * y).sin()
-                }
-                _ => 0.0,
-            };
-            pos.push(Vec3::new(x as f32, y as f32, z as f32));
+    let (pos, _, _) = jittered_plane(100, 11, |x, y, step, rng| match (x < 0.0, y < 0.0) {
+        (true, true) => 0.6 * step * rng.sym(),
+        (false, true) => {
+            let w = std::f64::consts::TAU / (10.0 * step);
+            1.5 * step * (w * x).sin() * (w * y).sin()
         }
-    }
+        _ => 0.0,
+    });
     let cloud = PointCloud::from_positions(pos);
     let out = fit(&cloud, 2, Selection::HoleFree { quality: 1.0 });
     // splats whose centre lies well inside each quadrant
@@ -704,17 +715,7 @@ fn scatter_keeps_its_support_and_detail_still_halves_it() {
 /// the normal test kept there; the set stays hole free.
 #[test]
 fn scatter_is_discarded_without_its_normals() {
-    let side = 90;
-    let step = 2.0 / (side - 1) as f64;
-    let mut rng = synth::SplitMix::new(5);
-    let mut pos = Vec::new();
-    for i in 0..side {
-        for j in 0..side {
-            let x = -1.0 + step * (i as f64 + 0.3 * rng.sym());
-            let y = -1.0 + step * (j as f64 + 0.3 * rng.sym());
-            pos.push(Vec3::new(x as f32, y as f32, 0.0));
-        }
-    }
+    let (mut pos, step, mut rng) = jittered_plane(90, 5, |_, _, _, _| 0.0);
     let ground = pos.len();
     // the tree: a ball of radius 8 steps, 12 steps above the ground, about
     // as many points per step² of its silhouette as the ground has

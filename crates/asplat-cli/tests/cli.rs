@@ -442,7 +442,7 @@ fn aerial_lidar_is_read_directly_and_seen_from_above() {
     assert_eq!(v["has_colors"], true);
     assert!(v["max_radius_ratio"].as_f64().unwrap() <= 4.0 + 1e-3, "{v}");
     assert_eq!(v["uncovered_points"], 0, "{v}");
-    // issue 10's target: at most 8 % of the points as splats (7.97 %; the
+    // issue 10's target: at most 8 % of the points as splats (7.94 %; the
     // trees' scatter is discarded without its normals)
     assert!(v["percent"].as_f64().unwrap() <= 8.0, "{v}");
     // from above (elevation 90 around the z axis) with back faces culled the

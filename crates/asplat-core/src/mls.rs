@@ -85,24 +85,24 @@ pub fn fit_plane(center: DVec3, nbrs: &[DVec3]) -> Option<PlaneFit> {
     let h0 = sum / cnt as f64;
     let mut wsum = 0.0;
     let mut c = DVec3::ZERO;
-    let mut ws = [0.0f64; 1024];
-    let use_buf = nbrs.len() <= ws.len();
-    for (j, p) in nbrs.iter().enumerate() {
-        let w = theta((*p - center).length_squared(), h0);
-        if use_buf {
-            ws[j] = w;
-        }
-        wsum += w;
-        c += *p * w;
+    // the weights, on the stack for the usual supports (a wide one, up to
+    // ~1,400 neighbours, on the heap)
+    let mut local = [0.0f64; 256];
+    let mut heap = Vec::new();
+    let ws: &mut [f64] = if nbrs.len() <= local.len() {
+        &mut local[..nbrs.len()]
+    } else {
+        heap.resize(nbrs.len(), 0.0);
+        &mut heap
+    };
+    for (w, p) in ws.iter_mut().zip(nbrs) {
+        *w = theta((*p - center).length_squared(), h0);
+        wsum += *w;
+        c += *p * *w;
     }
     c /= wsum;
     let mut cov = [[0.0f64; 3]; 3];
-    for (j, p) in nbrs.iter().enumerate() {
-        let w = if use_buf {
-            ws[j]
-        } else {
-            theta((*p - center).length_squared(), h0)
-        };
+    for (&w, p) in ws.iter().zip(nbrs) {
         let d = (*p - c).to_array();
         for r in 0..3 {
             for s in r..3 {
@@ -355,8 +355,15 @@ fn slope_is_sane(m: usize, b: &[f64; MAX_COEFFS]) -> bool {
 /// order: |w − g| / √(1 + |∇g|²).
 #[inline]
 pub fn patch_distance(degree: usize, coeffs: &[f64], l: DVec3) -> f64 {
+    patch_distance_grad(degree, coeffs, l).0
+}
+
+/// [`patch_distance`], and g's gradient (∂g/∂u, ∂g/∂v) at (u, v), for a
+/// caller that also wants the patch normal there.
+#[inline]
+pub fn patch_distance_grad(degree: usize, coeffs: &[f64], l: DVec3) -> (f64, f64, f64) {
     let (g, gu, gv) = poly::eval_grad(degree, coeffs, l.x, l.y);
-    (l.z - g).abs() / (1.0 + gu * gu + gv * gv).sqrt()
+    ((l.z - g).abs() / (1.0 + gu * gu + gv * gv).sqrt(), gu, gv)
 }
 
 #[cfg(test)]

@@ -79,33 +79,30 @@ impl NeighborIndex {
             index: n.item,
             dist2: n.distance,
         };
-        if k.get() <= BALL_FROM {
+        let by_heap = |out: &mut Vec<Neighbor>| {
+            out.clear();
             let found = tree.nearest_n::<SquaredEuclidean>(&qa, k);
             out.extend(found.into_iter().map(as_neighbor));
-            return;
+        };
+        if k.get() <= BALL_FROM {
+            return by_heap(out);
         }
         let probe = tree.nearest_n::<SquaredEuclidean>(&qa, NonZero::new(PROBE).expect("> 0"));
         let d2 = probe.last().map_or(0.0, |n| n.distance);
         // on a surface the count grows with the ball's area
         let mut r2 = d2 * (1.5 * k.get() as f32 / PROBE as f32);
-        loop {
+        while r2 > 0.0 && r2.is_finite() {
             out.clear();
-            out.extend(
-                tree.within_unsorted::<SquaredEuclidean>(&qa, r2)
-                    .into_iter()
-                    .map(as_neighbor),
-            );
-            if out.len() >= k.get() || out.len() >= self.len || !(r2 > 0.0 && r2.is_finite()) {
+            let found = tree.within_unsorted::<SquaredEuclidean>(&qa, r2);
+            out.extend(found.into_iter().map(as_neighbor));
+            if out.len() >= k.get() {
                 break;
             }
             r2 *= 2.0;
         }
-        if !(r2 > 0.0 && r2.is_finite()) && out.len() < k.get() {
-            // all at one spot (or a non-finite coordinate): kiddo's answer
-            out.clear();
-            let found = tree.nearest_n::<SquaredEuclidean>(&qa, k);
-            out.extend(found.into_iter().map(as_neighbor));
-            return;
+        if out.len() < k.get() {
+            // the probe all at one spot, or a non-finite coordinate
+            return by_heap(out);
         }
         let by =
             |a: &Neighbor, b: &Neighbor| a.dist2.total_cmp(&b.dist2).then(a.index.cmp(&b.index));

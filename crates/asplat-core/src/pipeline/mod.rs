@@ -231,9 +231,11 @@ pub const HALVING_GAIN: f64 = 0.8;
 /// has no normal to speak of: the hole-free discard test waives its normal
 /// condition there ([`crate::select::Represents::test`] with a zero
 /// normal), so a patch through a tree discards the scatter it passes
-/// within τ of instead of leaving each point with a disc of its own.
+/// within τ of instead of leaving each point with a disc of its own; so
+/// does the global pass's test of which points lie on a patch.
 /// Not on a mesh's vertices (a surface by construction). Measured:
-/// autzen_trim.las 8.50 → 7.97 % splats, the PCD mug scene 5.27 → 5.26 %,
+/// autzen_trim.las 8.50 → 7.94 % splats (7.97 with the discard test
+/// alone), the PCD mug scene 5.27 → 5.26 %,
 /// the simulated scans (σ = 0.5 spacing: noise, not scatter) 14 of 60 k
 /// points affected; waiving it on the noise alone (0.5 spacing) touched
 /// 8 k of those 60 k.

@@ -873,6 +873,7 @@ impl<'a> Fit<'a> {
         let pos = &self.cloud.positions;
         let n = pos.len() as u32;
         let slack = 3.0 * self.noise;
+        let normals = self.discard_normals();
         // per disc, one set over 2n elements: the points on its patch (j),
         // then those in its bounding cylinder (u² + v² ≤ R², |w| ≤ R: what
         // `uncovered_points` counts; n + j), and how many are on it
@@ -896,10 +897,12 @@ impl<'a> Fit<'a> {
                     }
                     let tol = super::OVERHANG_SPACINGS * self.local_spacing(j) + slack;
                     let (g, gu, gv) = poly::eval_grad(m, &c, l.x, l.y);
-                    // facing the same way: a thin part's other side is not on it
+                    // facing the same way: a thin part's other side is not
+                    // on it (scatter, with no normal, faces every way)
                     let np = frame.n - frame.u * gu - frame.v * gv;
-                    let nj = self.frames.normals[j].as_dvec3();
-                    if (l.z - g).abs() <= tol && np.dot(nj) > 0.0 {
+                    let nj = normals[j].as_dvec3();
+                    let facing = nj == DVec3::ZERO || np.dot(nj) > 0.0;
+                    if (l.z - g).abs() <= tol && facing {
                         set.push(q.index);
                     }
                 }
@@ -1122,7 +1125,8 @@ impl<'a> Fit<'a> {
     }
 
     /// The oriented normals, zero at the scatter points of a point cloud
-    /// ([`super::SCATTER_NOISE`]), for the hole-free discard test.
+    /// ([`super::SCATTER_NOISE`]), for the hole-free discard test and the
+    /// global pass ([`Fit::prune_covered`]).
     fn discard_normals(&self) -> &[Vec3] {
         self.discard_normals.get_or_init(|| {
             let normals = &self.frames.normals;

@@ -26,7 +26,7 @@
 //! Every point of P therefore either becomes a splat or lies within the
 //! disc (and near the patch) of a selected one: the representation is hole
 //! free with respect to P by construction.
-use crate::mls::PolyFit;
+use crate::mls::{patch_distance_grad, PolyFit};
 use crate::neighbors::{Neighbor, NeighborIndex};
 use crate::poly;
 use crate::Frame;
@@ -271,9 +271,7 @@ impl Represents {
         if l.x * l.x + l.y * l.y > r_in * r_in || l.z.abs() > r_in {
             return None;
         }
-        // `mls::patch_distance`, with the gradient kept for the normal below
-        let (g, gu, gv) = poly::eval_grad(fit.degree, &fit.coeffs, l.x, l.y);
-        let d = (l.z - g).abs() / (1.0 + gu * gu + gv * gv).sqrt();
+        let (d, gu, gv) = patch_distance_grad(fit.degree, &fit.coeffs, l);
         if d > self.tau {
             return None;
         }

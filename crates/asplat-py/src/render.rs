@@ -88,8 +88,10 @@ fn frame_box(f: &Bound<'_, PyAny>) -> PyResult<(Vec3, Vec3)> {
 
 /// Compares two (H, W, 3) uint8 images, `a` the reference, as `asplat
 /// compare` does: a dict with `psnr` (dB), `ssim`, `hole_fraction` (b's
-/// background where a has surface, as a share of a's surface) and
-/// `reference_pixels`.
+/// background where a has surface, as a share of a's surface),
+/// `excess_fraction` (b's surface where a has background, on the same
+/// scale), `silhouette_share` (the share of the squared error on pixels
+/// where exactly one of the two is background) and `reference_pixels`.
 #[pyfunction]
 pub fn compare<'py>(
     py: Python<'py>,
@@ -117,6 +119,8 @@ pub fn compare<'py>(
     d.set_item("psnr", c.psnr)?;
     d.set_item("ssim", c.ssim)?;
     d.set_item("hole_fraction", c.hole_fraction)?;
+    d.set_item("excess_fraction", c.excess_fraction)?;
+    d.set_item("silhouette_share", c.silhouette_share)?;
     d.set_item("reference_pixels", c.reference_pixels)?;
     Ok(d)
 }

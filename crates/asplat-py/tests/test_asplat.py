@@ -196,3 +196,6 @@ def test_render_frames_like_the_command_line_and_compares(tmp_path):
     assert same["psnr"] == float("inf") and same["hole_fraction"] == 0
     diff = asplat.compare(a, b)
     assert diff["psnr"] < 30 and diff["hole_fraction"] > 0.3
+    assert same["silhouette_share"] == 0 and same["excess_fraction"] == 0
+    # the smaller picture's error is mostly where the larger has surface
+    assert diff["silhouette_share"] > 0.5 and diff["excess_fraction"] < 0.01

@@ -5,7 +5,14 @@
 //!   Gaussian window (σ = 1.5), C1 = (0.01 L)², C2 = (0.03 L)², L = 255,
 //!   averaged over the window positions that fit in the image;
 //! * hole fraction: pixels that are surface in the reference A but
-//!   background (0, 0, 0) in B, over A's surface pixels.
+//!   background (0, 0, 0) in B, over A's surface pixels;
+//! * excess fraction, the converse: B's surface where A is background,
+//!   over A's surface pixels (a surface standing past the reference's
+//!   silhouette or across its holes);
+//! * silhouette share: the part of the squared error that lies on the
+//!   pixels where exactly one image is background (the outline and the
+//!   holes, against the shading of the surface both show): where a PSNR
+//!   is lost.
 
 /// The three figures.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,6 +25,11 @@ pub struct Comparison {
     pub hole_fraction: f64,
     /// A's surface pixels.
     pub reference_pixels: usize,
+    /// B's surface where A is background, as a share of A's surface pixels.
+    pub excess_fraction: f64,
+    /// The share of the squared error on the pixels where exactly one of
+    /// A and B is background (0 for identical images).
+    pub silhouette_share: f64,
 }
 
 /// Two images that cannot be compared: their byte counts differ from
@@ -68,25 +80,35 @@ pub fn compare(
     };
     let (la, lb) = (lum(a), lum(b));
     let ssim = ssim(&la, &lb, width, height);
-    let mut surf = 0usize;
-    let mut holes = 0usize;
+    let (mut surf, mut holes, mut excess) = (0usize, 0usize, 0usize);
+    let mut edge_se = 0.0;
     for (pa, pb) in a.chunks_exact(3).zip(b.chunks_exact(3)) {
-        if pa != [0, 0, 0] {
-            surf += 1;
-            if pb == [0, 0, 0] {
-                holes += 1;
-            }
+        let (fa, fb) = (pa != [0, 0, 0], pb != [0, 0, 0]);
+        surf += fa as usize;
+        holes += (fa && !fb) as usize;
+        excess += (!fa && fb) as usize;
+        if fa != fb {
+            edge_se += pa
+                .iter()
+                .zip(pb)
+                .map(|(x, y)| (*x as f64 - *y as f64).powi(2))
+                .sum::<f64>();
         }
     }
+    let share = |k: usize| {
+        if surf > 0 {
+            k as f64 / surf as f64
+        } else {
+            0.0
+        }
+    };
     Ok(Comparison {
         psnr,
         ssim,
-        hole_fraction: if surf > 0 {
-            holes as f64 / surf as f64
-        } else {
-            0.0
-        },
+        hole_fraction: share(holes),
         reference_pixels: surf,
+        excess_fraction: share(excess),
+        silhouette_share: if se > 0.0 { edge_se / se } else { 0.0 },
     })
 }
 
@@ -165,6 +187,18 @@ mod tests {
         let c = compare(&a, &b, w, h).unwrap();
         assert!((c.hole_fraction - 10.0 / (w * h) as f64).abs() < 1e-12);
         assert!(c.psnr < 40.0 && c.ssim < 1.0);
+        // every error lies on those ten pixels, none of them excess
+        assert_eq!((c.silhouette_share, c.excess_fraction), (1.0, 0.0));
+        // the converse: B covers ten of A's background pixels
+        let c = compare(&b, &a, w, h).unwrap();
+        assert_eq!(c.hole_fraction, 0.0);
+        assert!((c.excess_fraction - 10.0 / (w * h - 10) as f64).abs() < 1e-12);
+        assert_eq!(c.silhouette_share, 1.0);
+        // an error on the shading alone has no share at the silhouette
+        let mut e = a.clone();
+        e[0] ^= 2;
+        let c = compare(&a, &e, w, h).unwrap();
+        assert_eq!((c.silhouette_share, c.excess_fraction), (0.0, 0.0));
         // a uniform error of one level: 10 log10(255²) = 48.13 dB
         let d: Vec<u8> = a.iter().map(|x| x - 1).collect();
         assert!((compare(&a, &d, w, h).unwrap().psnr - 48.1308).abs() < 1e-3);

@@ -488,12 +488,14 @@ fn bench_render_scaling(b: &Bench) -> Result<Value> {
 /// the true surface: splats %, RMS and max distance of the splat surface
 /// (every patch sampled inside its disc) to the truth, in units of σ, and
 /// PSNR against the true surface's mesh (the part the scans saw) from the
-/// three views.
+/// three views, with the share of each view's squared error that lies on
+/// the silhouette and the holes (pixels one image covers and the other
+/// does not) and the splats' excess cover there.
 fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
     use asplat_core::synth::{scanned, ScanSim, Star};
     let sim = ScanSim::default();
     let mut rows = Vec::new();
-    say("synth-truth  surface | points | splats % | outliers dropped | RMS / σ | max / σ | PSNR views (dB) vs the true mesh".into());
+    say("synth-truth  surface | points | splats % | outliers dropped | RMS / σ | max / σ | PSNR views (dB) vs the true mesh | error at the silhouette % | excess cover %".into());
     for (name, star) in [("sphere", Star::Sphere), ("blob", Star::Blob)] {
         let (cloud, spacing) = scanned(star, 60_000, &sim, 4);
         let sigma = sim.noise * spacing;
@@ -522,7 +524,7 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
         let refs = mesh_pictures(&mesh, bb, &VIEWS);
         let mut r = SplatRenderer::new(&out.splats);
         let mut img = Image::default();
-        let mut psnr = Vec::new();
+        let (mut psnr, mut edge, mut excess) = (Vec::new(), Vec::new(), Vec::new());
         // the true mesh is open where no scan looked, and the mesh renderer
         // draws its back faces through that hole; the splats are drawn the
         // same way (no culling), so the hole is compared like for like
@@ -532,21 +534,31 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
         };
         for (k, &v) in VIEWS.iter().enumerate() {
             r.render(&camera(bb, v, 512, 512), &two_sided, &mut img);
-            psnr.push(compare(&refs[k].rgb, &img.rgb, 512, 512)?.psnr);
+            let c = compare(&refs[k].rgb, &img.rgb, 512, 512)?;
+            psnr.push(c.psnr);
+            edge.push(100.0 * c.silhouette_share);
+            excess.push(100.0 * c.excess_fraction);
         }
         let pct = 100.0 * out.splats.len() as f64 / cloud.len() as f64;
         say(format!(
-            "synth-truth  {name} | {} | {pct:.2} | {} | {:.3} | {:.2} | {:.1} / {:.1} / {:.1}",
+            "synth-truth  {name} | {} | {pct:.2} | {} | {:.3} | {:.2} | {:.1} / {:.1} / {:.1} | {:.0} / {:.0} / {:.0} | {:.2} / {:.2} / {:.2}",
             cloud.len(),
             out.outliers,
             rms / sigma,
             max / sigma,
             psnr[0],
             psnr[1],
-            psnr[2]
+            psnr[2],
+            edge[0],
+            edge[1],
+            edge[2],
+            excess[0],
+            excess[1],
+            excess[2]
         ));
         rows.push(json!({"surface": name, "points": cloud.len(), "splats": out.splats.len(), "percent": pct,
-            "outliers": out.outliers, "sigma": sigma, "rms_over_sigma": rms / sigma, "max_over_sigma": max / sigma, "psnr": psnr}));
+            "outliers": out.outliers, "sigma": sigma, "rms_over_sigma": rms / sigma, "max_over_sigma": max / sigma, "psnr": psnr,
+            "silhouette_share_percent": edge, "excess_percent": excess}));
     }
     Ok(Value::Array(rows))
 }

@@ -1,4 +1,5 @@
-//! `asplat compare`: PSNR, SSIM and hole fraction of two PNGs.
+//! `asplat compare`: PSNR, SSIM, hole and excess fractions of two PNGs,
+//! and the share of the error at the silhouette.
 use anyhow::{bail, Result};
 use asplat_render::compare::compare;
 use serde_json::json;
@@ -44,16 +45,19 @@ pub fn run(a: CompareArgs) -> Result<()> {
     } else {
         json!(null)
     };
-    let v = json!({"a": a.a, "b": a.b, "width": wa, "height": ha, "psnr": psnr, "identical": !c.psnr.is_finite(), "ssim": c.ssim, "hole_fraction": c.hole_fraction, "reference_pixels": c.reference_pixels});
+    let v = json!({"a": a.a, "b": a.b, "width": wa, "height": ha, "psnr": psnr, "identical": !c.psnr.is_finite(), "ssim": c.ssim, "hole_fraction": c.hole_fraction, "reference_pixels": c.reference_pixels,
+        "excess_fraction": c.excess_fraction, "silhouette_share": c.silhouette_share});
     if a.json {
         println!("{}", serde_json::to_string(&v)?);
     } else {
         println!(
-            "PSNR {:.2} dB, SSIM {:.4}, holes {:.4} % of {} reference pixels",
+            "PSNR {:.2} dB, SSIM {:.4}, holes {:.4} % and excess {:.4} % of {} reference pixels; {:.1} % of the squared error at the silhouette",
             c.psnr,
             c.ssim,
             100.0 * c.hole_fraction,
-            c.reference_pixels
+            100.0 * c.excess_fraction,
+            c.reference_pixels,
+            100.0 * c.silhouette_share
         );
     }
     Ok(())

@@ -14,7 +14,7 @@
 //!   holes, against the shading of the surface both show): where a PSNR
 //!   is lost.
 
-/// The three figures.
+/// The figures.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Comparison {
     /// Peak signal-to-noise ratio in dB (∞ for identical images).
@@ -62,11 +62,26 @@ pub fn compare(
             height,
         });
     }
-    let se: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (*x as f64 - *y as f64).powi(2))
-        .sum();
+    // one pass over the pixels: the squared error (all of it, and the
+    // part where exactly one image is background), and the counts of
+    // A's surface, B's holes in it and B's surface past it
+    let (mut surf, mut holes, mut excess) = (0usize, 0usize, 0usize);
+    let (mut se, mut edge_se) = (0.0, 0.0);
+    for (pa, pb) in a.chunks_exact(3).zip(b.chunks_exact(3)) {
+        let e: f64 = pa
+            .iter()
+            .zip(pb)
+            .map(|(x, y)| (*x as f64 - *y as f64).powi(2))
+            .sum();
+        se += e;
+        let (fa, fb) = (pa != [0, 0, 0], pb != [0, 0, 0]);
+        surf += fa as usize;
+        holes += (fa && !fb) as usize;
+        excess += (!fa && fb) as usize;
+        if fa != fb {
+            edge_se += e;
+        }
+    }
     let mse = se / a.len() as f64;
     let psnr = if mse == 0.0 {
         f64::INFINITY
@@ -80,21 +95,6 @@ pub fn compare(
     };
     let (la, lb) = (lum(a), lum(b));
     let ssim = ssim(&la, &lb, width, height);
-    let (mut surf, mut holes, mut excess) = (0usize, 0usize, 0usize);
-    let mut edge_se = 0.0;
-    for (pa, pb) in a.chunks_exact(3).zip(b.chunks_exact(3)) {
-        let (fa, fb) = (pa != [0, 0, 0], pb != [0, 0, 0]);
-        surf += fa as usize;
-        holes += (fa && !fb) as usize;
-        excess += (!fa && fb) as usize;
-        if fa != fb {
-            edge_se += pa
-                .iter()
-                .zip(pb)
-                .map(|(x, y)| (*x as f64 - *y as f64).powi(2))
-                .sum::<f64>();
-        }
-    }
     let share = |k: usize| {
         if surf > 0 {
             k as f64 / surf as f64

@@ -1126,18 +1126,21 @@ impl<'a> Fit<'a> {
 
     /// The oriented normals, zero at the scatter points of a point cloud
     /// ([`super::SCATTER_NOISE`]), for the hole-free discard test and the
-    /// global pass ([`Fit::prune_covered`]).
+    /// global pass ([`Fit::prune_covered`]); a mesh's own.
     fn discard_normals(&self) -> &[Vec3] {
+        if self.meshed {
+            return &self.frames.normals;
+        }
         self.discard_normals.get_or_init(|| {
             let normals = &self.frames.normals;
             (0..normals.len())
                 .into_par_iter()
                 .map(|i| {
                     let ni = normals[i];
-                    let noisy = !self.meshed
-                        && self.local_noise.get(i).is_some_and(|&r| {
-                            r as f64 > super::SCATTER_NOISE * self.local_spacing(i)
-                        });
+                    let noisy = self
+                        .local_noise
+                        .get(i)
+                        .is_some_and(|&r| r as f64 > super::SCATTER_NOISE * self.local_spacing(i));
                     if !noisy {
                         return ni;
                     }

@@ -148,6 +148,24 @@ pub const OVERHANG_MIN_QUALITY: f64 = 1.0;
 /// the truth was 2.1σ, 2.5σ and 2.5σ and its views' PSNR best at 2.
 pub const KEEP_MARGIN: f64 = 2.0;
 
+/// On a scan, a disc the hole repair adds is sized to the points it is
+/// added for: it reaches each point that no other disc covers, plus this
+/// many of the point's local spacings, and is never narrower than that
+/// (see `stages::Fit::fit_to_claims`). The repair's points lie at rims,
+/// where the first discs were trimmed and inset, a few to a disc; at its
+/// full hole-free radius (the simulated blob's worst: 8.6 spacings, for
+/// two points) the disc stood past the scan's edge again and its patch
+/// bent away from the truth there. Measured with `asplat bench --only
+/// synth-truth` against the ring trim with [`KEEP_MARGIN`] (before): blob
+/// max 2.49σ → 1.90σ (at 1.5, 1 and 0.5 spacings: 2.30, 2.08 and 1.90σ),
+/// every view 0.1–0.7 dB up (sphere 35.7 / 34.8 / 28.0 → 36.4 / 35.0 /
+/// 28.4, blob 33.7 / 29.1 / 23.8 → 33.8 / 29.4 / 24.2); autzen 8731 →
+/// 8739 splats, the mug 11001 → 11004, none uncovered. Not on a mesh's
+/// vertices (keep off, as for the ring trim): there the angel's worst view
+/// fell 2.2 dB (holes between its vertices that the points' coverage does
+/// not see).
+pub const REPAIR_MARGIN: f64 = 0.5;
+
 /// Discs narrower than this many local spacings are not inset: a few
 /// samples cannot tell an open boundary from the irregular sampling of an
 /// interior (their centroid strays off centre either way), and such a

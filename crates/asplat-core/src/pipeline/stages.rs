@@ -799,13 +799,7 @@ impl<'a> Fit<'a> {
             if last == 0 {
                 break;
             }
-            let set = SplatSet {
-                degree: self.cfg.degree,
-                splats: std::mem::take(splats),
-                has_color: false,
-                source_bbox: None,
-                sensors: Vec::new(),
-            };
+            let set = self.bare_set(std::mem::take(splats));
             let cov = crate::metrics::covered_points(&self.cloud.positions, &set);
             *splats = set.splats;
             if cov.iter().all(|c| *c) {
@@ -814,11 +808,11 @@ impl<'a> Fit<'a> {
             let mut more = repair(cov);
             // the repair's discs are sized to fill the holes: inset at open
             // boundaries (that keeps the data side covered) in every round
-            // but the last, then, with `keep`, trimmed with what only a
-            // trimmed part held grown back (trimmed alone, a noisy point
-            // whose patch passes beside it is never covered and the rounds
-            // do not converge: autzen kept 134 points uncovered and the
-            // angel lost 3 dB)
+            // but the last, then, with `keep`, shrunk to the points they
+            // were added for (each kept inside its disc's cylinder: a ring
+            // trim alone left a noisy point whose patch passes beside it
+            // uncovered, and the rounds did not converge: autzen kept 134
+            // points uncovered and the angel lost 3 dB)
             last = 0;
             if inset && round + 1 < super::REPAIR_ROUNDS {
                 last = self.inset_all(&mut more);
@@ -827,11 +821,7 @@ impl<'a> Fit<'a> {
             let from = splats.len();
             splats.extend(more);
             if keep {
-                trimmed += self
-                    .trim_kept(splats, from, true)
-                    .iter()
-                    .filter(|m| **m)
-                    .count();
+                trimmed += self.fit_to_claims(splats, from);
             }
             let c = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
             clamped += c;
@@ -938,7 +928,7 @@ impl<'a> Fit<'a> {
         if self.cfg.overhang.is_none() {
             return 0;
         }
-        let mut moved = self.trim_kept(splats, 0, keep);
+        let mut moved = self.trim_kept(splats, keep);
         if inset {
             splats.par_iter_mut().zip(&mut moved).for_each_init(
                 InsetScratch::default,
@@ -950,13 +940,14 @@ impl<'a> Fit<'a> {
         moved.iter().filter(|m| **m).count()
     }
 
-    /// The ring trim ([`Fit::trimmed_radius`]) of the discs `splats[from..]`;
+    /// The ring trim ([`Fit::trimmed_radius`]) of every disc;
     /// with `keep`, one that keeps the coverage: a point that only a trimmed
     /// part held grows its disc back to reach it and [`super::KEEP_MARGIN`]
     /// spacings more ([`crate::metrics::keep_coverage`]; the repair would
     /// otherwise add a disc for every few such points at a scan's rim).
     /// `keep` holds for the hole-free selection at s ≥ 1 on a point cloud
-    /// (the inset's cases), with the repair's discs trimmed the same way.
+    /// (the inset's cases; the repair's discs are then sized to their
+    /// points, [`Fit::fit_to_claims`]).
     /// Not on a mesh's vertices: there a point the trim uncovers is surface
     /// the trimmed disc missed, not scatter, and the repair's fresh disc
     /// there carries it (kept, `asplat eval` lost up to 1.7 dB at s = 1.5–2
@@ -964,10 +955,10 @@ impl<'a> Fit<'a> {
     /// grown back left holes between the points: the angel's s = 0.5 cells
     /// 0.9 dB down), nor for the error-bound discs or LOP (LOP gained 2 dB
     /// on the bunny and lost 2.5 on the dragon).
-    /// Per disc of `splats[from..]`, whether it ended smaller.
-    fn trim_kept(&self, splats: &mut [Splat], from: usize, keep: bool) -> Vec<bool> {
-        let before: Vec<f32> = splats[from..].iter().map(|s| s.radius).collect();
-        let trimmed: Vec<f32> = splats[from..]
+    /// Per disc, whether it ended smaller.
+    fn trim_kept(&self, splats: &mut [Splat], keep: bool) -> Vec<bool> {
+        let before: Vec<f32> = splats.iter().map(|s| s.radius).collect();
+        let trimmed: Vec<f32> = splats
             .par_iter()
             .map(|s| self.trimmed_radius(s) as f32)
             .collect();
@@ -975,30 +966,61 @@ impl<'a> Fit<'a> {
             return vec![false; before.len()];
         }
         // the discs as they were, for the regrowth
-        let whole = keep.then(|| SplatSet {
-            degree: self.cfg.degree,
-            splats: splats.to_vec(),
-            has_color: false,
-            source_bbox: None,
-            sensors: Vec::new(),
-        });
-        for (s, &t) in splats[from..].iter_mut().zip(&trimmed) {
+        let whole = keep.then(|| self.bare_set(splats.to_vec()));
+        for (s, &t) in splats.iter_mut().zip(&trimmed) {
             s.radius = t;
         }
         if let Some(whole) = whole {
-            let now: Vec<f32> = splats.iter().map(|s| s.radius).collect();
-            let radii = crate::metrics::keep_coverage(&self.cloud.positions, &whole, &now, |i| {
-                (super::KEEP_MARGIN * self.local_spacing(i)) as f32
-            });
+            let radii =
+                crate::metrics::keep_coverage(&self.cloud.positions, &whole, &trimmed, |i| {
+                    (super::KEEP_MARGIN * self.local_spacing(i)) as f32
+                });
             for (s, r) in splats.iter_mut().zip(radii) {
                 s.radius = r;
             }
         }
-        splats[from..]
+        splats
             .iter()
             .zip(&before)
             .map(|(s, &b)| s.radius < b)
             .collect()
+    }
+
+    /// `splats` as a set of the fit's degree (no colours, source box or
+    /// sensors: for the coverage tests of the cleanup).
+    fn bare_set(&self, splats: Vec<Splat>) -> SplatSet {
+        SplatSet {
+            degree: self.cfg.degree,
+            splats,
+            has_color: false,
+            source_bbox: None,
+            sensors: Vec::new(),
+        }
+    }
+
+    /// The repair's discs `splats[from..]` on a scan, each shrunk to reach
+    /// the points that no other disc covers and it holds, plus
+    /// [`super::REPAIR_MARGIN`] local spacings, and no narrower than that
+    /// ([`crate::metrics::keep_coverage`] from that floor; the other discs
+    /// keep their radii). Returns how many shrank.
+    fn fit_to_claims(&self, splats: &mut [Splat], from: usize) -> usize {
+        let margin = |i: usize| (super::REPAIR_MARGIN * self.local_spacing(i)) as f32;
+        let floor: Vec<f32> = splats
+            .iter()
+            .enumerate()
+            .map(|(j, s)| match self.index.nearest(s.origin) {
+                Some(q) if j >= from => margin(q.index as usize).min(s.radius),
+                _ => s.radius,
+            })
+            .collect();
+        let whole = self.bare_set(splats.to_vec());
+        let radii = crate::metrics::keep_coverage(&self.cloud.positions, &whole, &floor, margin);
+        let mut shrunk = 0;
+        for (s, r) in splats.iter_mut().zip(radii).skip(from) {
+            shrunk += (r < s.radius) as usize;
+            s.radius = r;
+        }
+        shrunk
     }
 
     /// The radius of [`Fit::trim_overhang`]'s ring trim: the last ring of

@@ -604,7 +604,7 @@ fn error_bound_needs_fewer_splats_than_hole_free_at_its_own_error() {
 /// out (the sensor hints are trusted only away from grazing), the noise is
 /// not fitted (the quartic's higher terms are dropped where a quadric
 /// explains the neighbourhood to the noise), so the patches lie within σ/2
-/// RMS of the true surface, and within 3σ everywhere.
+/// RMS of the true surface, and within 2σ everywhere (issue 10's bound).
 #[test]
 fn simulated_scans_fit_outward_and_within_half_the_noise() {
     use synth::{scanned, ScanSim, Star};
@@ -638,12 +638,13 @@ fn simulated_scans_fit_outward_and_within_half_the_noise() {
         let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
         assert!(rms <= 0.5 * sigma, "{star:?}: RMS {:.3}σ", rms / sigma);
         // no disc stands far past the scans' rims (the inset there, the
-        // trim that keeps the coverage, also on the repair's discs, the
-        // global pass over the redundant discs): measured 1.68σ (sphere)
-        // and 2.49σ (blob); with untrimmed repair discs 1.95σ and 3.58σ,
-        // before the inset 6.15σ and 9.30σ
+        // trim that keeps the coverage, the repair's discs sized to their
+        // points, the global pass over the redundant discs): measured
+        // 1.68σ (sphere) and 1.90σ (blob); with the repair's discs
+        // ring-trimmed 1.68σ and 2.49σ, untrimmed 1.95σ and 3.58σ, before
+        // the inset 6.15σ and 9.30σ
         let max = d.iter().cloned().fold(0.0, f64::max);
-        assert!(max <= 3.0 * sigma, "{star:?}: max {:.2}σ", max / sigma);
+        assert!(max <= 2.0 * sigma, "{star:?}: max {:.2}σ", max / sigma);
     }
 }
 

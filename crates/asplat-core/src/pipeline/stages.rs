@@ -765,8 +765,8 @@ impl<'a> Fit<'a> {
     /// are selected again (`repair` runs the selection over the points not
     /// yet covered), up to [`super::REPAIR_ROUNDS`] rounds. Where the inset
     /// runs on a point cloud the trim keeps the coverage ([`Fit::trim_kept`]);
-    /// there the repair's discs are trimmed the same way, elsewhere not.
-    /// They are inset at open boundaries (in every round but the last) and
+    /// there the repair's discs are shrunk to the points they were added
+    /// for ([`Fit::fit_to_claims`]), elsewhere not. They are inset at open boundaries (in every round but the last) and
     /// clamped with the rest. The coverage is checked only
     /// after a step that shrank something (the selection is hole free by
     /// construction otherwise); LOP has no repair. `--all` (R = h at every

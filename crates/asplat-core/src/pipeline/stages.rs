@@ -766,13 +766,13 @@ impl<'a> Fit<'a> {
     /// yet covered), up to [`super::REPAIR_ROUNDS`] rounds. Where the inset
     /// runs on a point cloud the trim keeps the coverage ([`Fit::trim_kept`]);
     /// there the repair's discs are shrunk to the points they were added
-    /// for ([`Fit::fit_to_claims`]), elsewhere not. They are inset at open boundaries (in every round but the last) and
-    /// clamped with the rest. The coverage is checked only
-    /// after a step that shrank something (the selection is hole free by
-    /// construction otherwise); LOP has no repair. `--all` (R = h at every
-    /// point) has no selection to guard. The inset only for the hole-free
-    /// selection ([`Trim`]): the error-bound discs already end where their patch
-    /// leaves the data (inset, `fit --bytes B --search error` lost 5.9 dB
+    /// for ([`Fit::fit_to_claims`]), elsewhere not. They are inset at open
+    /// boundaries (in every round but the last) and clamped with the rest.
+    /// The coverage is checked only after a step that shrank something
+    /// (the selection is hole free by construction otherwise); LOP has no
+    /// repair. `--all` (R = h at every point) has no selection to guard.
+    /// The inset only for the hole-free selection ([`Trim`]): the
+    /// error-bound discs already end where their patch leaves the data (inset, `fit --bytes B --search error` lost 5.9 dB
     /// summed over the six models' three budgets), and LOP has no repair
     /// for what an inset uncovers. Returns the discs clamped and trimmed
     /// (inset included).
@@ -1005,14 +1005,13 @@ impl<'a> Fit<'a> {
     /// keep their radii). Returns how many shrank.
     fn fit_to_claims(&self, splats: &mut [Splat], from: usize) -> usize {
         let margin = |i: usize| (super::REPAIR_MARGIN * self.local_spacing(i)) as f32;
-        let floor: Vec<f32> = splats
-            .iter()
-            .enumerate()
-            .map(|(j, s)| match self.index.nearest(s.origin) {
-                Some(q) if j >= from => margin(q.index as usize).min(s.radius),
-                _ => s.radius,
-            })
-            .collect();
+        // the others keep their radii: only the new discs ask the tree
+        let mut floor: Vec<f32> = splats.iter().map(|s| s.radius).collect();
+        for (f, s) in floor[from..].iter_mut().zip(&splats[from..]) {
+            if let Some(q) = self.index.nearest(s.origin) {
+                *f = margin(q.index as usize).min(s.radius);
+            }
+        }
         let whole = self.bare_set(splats.to_vec());
         let radii = crate::metrics::keep_coverage(&self.cloud.positions, &whole, &floor, margin);
         let mut shrunk = 0;

@@ -53,6 +53,7 @@ pub fn load(spec: &str) -> Result<Input> {
     let path = Path::new(spec);
     let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
     let mut loaded = asplat_io::read_any(path)?;
+    crate::trim_freed_memory();
     let mut dropped = 0;
     if let Loaded::Points(c) = &mut loaded {
         dropped = c.drop_non_finite();

@@ -78,6 +78,21 @@ fn return_freed_memory() {
     }
 }
 
+/// What a reader freed, handed back to the system once it is done. glibc
+/// gives each new thread a heap of its own (an arena) and keeps the pages
+/// freed there mapped after the thread ends; the LAS/LAZ reader decodes on
+/// its own thread, and the LAZ decompressor's buffers left 2.2 MB
+/// resident through the whole fit of `autzen_trim.laz` (peak RSS per input
+/// point 317 → 297 B, as the same points read from LAS).
+pub fn trim_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free pages of glibc's heaps to the
+    // system; no memory in use is touched.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 fn main() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     return_freed_memory();

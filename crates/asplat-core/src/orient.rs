@@ -83,6 +83,9 @@ pub fn orient_normals_with(
     flipped
 }
 
+/// Points per block while the spanning tree's edge list is written.
+const EDGE_BLOCK: usize = 4096;
+
 /// The minimum spanning forest of the neighbour graph, as adjacency lists
 /// (compressed rows: the neighbours of i are `adj[deg[i]..deg[i + 1]]`).
 struct Forest {
@@ -107,22 +110,45 @@ fn spanning_forest(positions: &[Vec3], normals: &[Vec3], graph: &[u32], stride: 
     // each undirected edge once: (i, j) from i's list, unless j < i lists i
     // too (then it came from j's); sorted as one u64 key, cost then index
     let lists = |i: usize| &graph[i * stride..i * stride + used];
-    let mut edges: Vec<u64> = (0..n)
-        .into_par_iter()
-        .flat_map_iter(|i| {
-            lists(i)
-                .iter()
-                .enumerate()
-                .filter(move |&(_, &j)| {
-                    j != u32::MAX
-                        && (j as usize) != i
-                        && ((j as usize) > i || !lists(j as usize).contains(&(i as u32)))
-                })
-                .map(move |(s, &j)| {
-                    ((cost(i, j as usize, normals) as u64) << 32) | (i * used + s) as u64
-                })
+    let taken = |i: usize, j: u32| {
+        j != u32::MAX
+            && (j as usize) != i
+            && ((j as usize) > i || !lists(j as usize).contains(&(i as u32)))
+    };
+    // written in place, block by block, into a list of exactly its length
+    // (a parallel collect holds its pieces and the joined list at once:
+    // on an aerial scan, the fit's peak memory)
+    let blocks: Vec<std::ops::Range<usize>> = (0..n)
+        .step_by(EDGE_BLOCK)
+        .map(|b| b..(b + EDGE_BLOCK).min(n))
+        .collect();
+    let counts: Vec<usize> = blocks
+        .par_iter()
+        .map(|r| {
+            r.clone()
+                .map(|i| lists(i).iter().filter(|&&j| taken(i, j)).count())
+                .sum()
         })
         .collect();
+    let mut edges = vec![0u64; counts.iter().sum()];
+    let mut rest = edges.as_mut_slice();
+    let mut parts = Vec::with_capacity(blocks.len());
+    for (r, &c) in blocks.into_iter().zip(&counts) {
+        let (part, tail) = rest.split_at_mut(c);
+        parts.push((r, part));
+        rest = tail;
+    }
+    parts.into_par_iter().for_each(|(r, part)| {
+        let mut out = part.iter_mut();
+        for i in r {
+            for (s, &j) in lists(i).iter().enumerate() {
+                if taken(i, j) {
+                    let e = out.next().expect("counted");
+                    *e = ((cost(i, j as usize, normals) as u64) << 32) | (i * used + s) as u64;
+                }
+            }
+        }
+    });
     edges.par_sort_unstable();
     let mut parent: Vec<u32> = (0..n as u32).collect();
     fn find(parent: &mut [u32], mut x: u32) -> u32 {

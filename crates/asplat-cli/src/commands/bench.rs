@@ -8,6 +8,9 @@
 //! * `lop`: LOP to 5 % of the bunny, in process, with the spacing evenness
 //!   (coefficient of variation of nearest-neighbour distances) beside a
 //!   random subset of the same size;
+//! * `readers`: `asplat fit` as a whole process on each shared file, one
+//!   per reader (LAS, LAZ, PCD, E57, PLY, OBJ, IFS, zip, XYZ): seconds and
+//!   peak memory per input point, beside the process's fixed memory;
 //! * `scaling`: a 2-million-point synthetic cloud fitted by a child process:
 //!   seconds per point against the bunny's, and peak memory per point;
 //! * `models`: the shared models' table (degrees, s, LOP; error figures;
@@ -40,8 +43,8 @@ pub struct BenchArgs {
     /// Runs per measurement (the median is reported).
     #[arg(long, default_value_t = 9)]
     pub reps: usize,
-    /// Only these benchmarks (mls-all, fit-process, scan-fit, lop, scaling,
-    /// models, export, render-scaling, synth-truth, gpu).
+    /// Only these benchmarks (mls-all, fit-process, scan-fit, readers, lop,
+    /// scaling, models, export, render-scaling, synth-truth, gpu).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
     /// Points asked of the simulated scans of the scan-fit benchmark (the
@@ -143,10 +146,11 @@ pub fn run(a: BenchArgs) -> Result<()> {
     };
     let mut report = serde_json::Map::new();
     type Run = fn(&Bench) -> Result<Value>;
-    let benches: [(&str, &str, Run); 6] = [
+    let benches: [(&str, &str, Run); 7] = [
         ("mls-all", "mls_all", bench_mls_all),
         ("fit-process", "fit_process", bench_fit_process),
         ("scan-fit", "scan_fit", bench_scan_fit),
+        ("readers", "readers", bench_readers),
         ("lop", "lop", bench_lop),
         ("scaling", "scaling", bench_scaling),
         ("render-scaling", "render_scaling", bench_render_scaling),
@@ -288,6 +292,70 @@ fn bench_scan_fit(b: &Bench) -> Result<Value> {
               "seconds": last["seconds"]}),
     )
 }
+
+/// The shared files of [`bench_readers`], one or more per reader.
+const READER_FILES: [&str; 10] = [
+    "autzen_trim.las",
+    "autzen_trim.laz",
+    "table_scene_mug_stereo_textured.pcd",
+    "e57/bunnyFloat.e57",
+    "bunny.ply",
+    "igea.ply",
+    "armadillo.obj",
+    "angel.ifs",
+    "horse.zip",
+    "armadillo_low.xyz",
+];
+
+/// `readers`: `asplat fit F` as a whole process on each of
+/// [`READER_FILES`], the median wall time and peak RSS per input point;
+/// beside them the peak RSS of a 1,000-point fit, what any process holds
+/// (code, libraries, thread stacks), and each file's bytes per point above
+/// it.
+fn bench_readers(b: &Bench) -> Result<Value> {
+    let dir = b.bunny_path.parent().unwrap_or(Path::new("."));
+    let out = b.tmp.join("reader.asp");
+    let reps = b.a.reps.clamp(1, 5);
+    let peak = |args: &[&OsStr]| -> Result<(f64, f64, Value)> {
+        let (mut walls, mut rss, mut last) = (Vec::new(), Vec::new(), Value::Null);
+        for _ in 0..reps {
+            let (w, v) = run_child(args)?;
+            walls.push(w);
+            rss.push(v["peak_rss_bytes"].as_f64().unwrap_or(f64::NAN));
+            last = v;
+        }
+        Ok((median(walls), median(rss), last))
+    };
+    let (_, base, _) = peak(&fit_args("synth:sphere:1000".as_ref(), &out, &[]))?;
+    (b.say)(format!(
+        "readers   a 1,000-point fit's peak RSS (the fixed part): {:.1} MiB",
+        base / MIB
+    ));
+    let mut rows = Vec::new();
+    for name in READER_FILES {
+        let path = dir.join(name);
+        if !path.exists() {
+            (b.say)(format!("readers   {name}: skipped, not in the shared data"));
+            continue;
+        }
+        let (wall, rss, v) = peak(&fit_args(path.as_os_str(), &out, &[]))?;
+        let points = v["input_points"].as_f64().unwrap_or(f64::NAN);
+        (b.say)(format!(
+            "readers   {name:<38} {points:>8} points  {wall:>5.2} s  peak RSS {:>5.1} MiB = {:>4.0} B/point ({:>4.0} above the fixed part)",
+            rss / MIB,
+            rss / points,
+            (rss - base) / points
+        ));
+        rows.push(
+            json!({"file": name, "points": points, "median_s": wall, "peak_rss_bytes": rss,
+            "bytes_per_point": rss / points, "bytes_per_point_above_fixed": (rss - base) / points}),
+        );
+    }
+    Ok(json!({"fixed_rss_bytes": base, "files": rows}))
+}
+
+/// Bytes in a MiB.
+const MIB: f64 = 1024.0 * 1024.0;
 
 /// `export`: 3DGS and mesh exports of the bunny quadrics, 3DGS of a
 /// 1-million-splat set (the bunny's splats tiled side by side).

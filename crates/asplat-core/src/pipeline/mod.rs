@@ -26,6 +26,7 @@ use crate::select::LopConfig;
 use crate::splat::SplatSet;
 use glam::{DVec3, Vec3};
 use stages::Fit;
+use std::borrow::Cow;
 
 /// Which points become splats.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -498,9 +499,8 @@ pub fn fit_cloud(
         }
         None => cloud,
     };
-    let mut fit = Fit::neighbors(cloud, cfg, progress);
+    let mut fit = Fit::neighbors(Cow::Borrowed(cloud), cfg, progress);
     let (mut outliers, mut kept, mut outlier_seconds) = (0, None, 0.0);
-    let filtered;
     // a mesh's vertices are the surface by construction (reconstructed,
     // resampled): only point clouds are filtered; on the clean shared
     // meshes the filter would take the tips of thin parts (the horse's
@@ -518,9 +518,8 @@ pub fn fit_cloud(
             // (two at once were the peak memory of a filtered scan)
             std::mem::drop(fit);
             validate_cloud(&c.positions, cfg.k.min(cfg.k_normal).max(3))?;
-            filtered = c;
             kept = Some(input);
-            fit = Fit::neighbors(&filtered, cfg, progress);
+            fit = Fit::neighbors(Cow::Owned(c), cfg, progress);
         }
         outlier_seconds = t.elapsed().as_secs_f64();
     }

@@ -32,7 +32,8 @@ pub struct Fit<'a> {
     perm: Vec<u32>,
     index: NeighborIndex,
     /// the `stride − 1` nearest neighbours of every point, row by row
-    /// (each row starts with the point itself; `u32::MAX` pads)
+    /// (each row starts with the point itself; `u32::MAX` pads); emptied
+    /// when the selection starts ([`Fit::drop_neighbor_table`])
     knn: Vec<u32>,
     stride: usize,
     /// neighbourhood size of a splat's fit, at most n − 1
@@ -49,6 +50,9 @@ pub struct Fit<'a> {
     /// row (a scan's noise varies over it: foliage, water, a sensor's far
     /// range)
     local_noise: Vec<f32>,
+    /// each point's median neighbour h, for the radius guard, taken from
+    /// the neighbour table before it goes (empty until then)
+    neighbor_h: Vec<f32>,
     degenerate: usize,
     times: StageTimes,
     /// the splats fitted so far, by point, while a budget search runs
@@ -133,11 +137,19 @@ pub(super) fn make_splat(
 }
 
 impl<'a> Fit<'a> {
-    /// Stage 1: the cloud in Morton order and every point's neighbours.
-    pub fn neighbors(cloud: &PointCloud, cfg: &'a FitConfig, progress: &dyn Progress) -> Self {
+    /// Stage 1: the cloud in Morton order and every point's neighbours. A
+    /// cloud handed over (the filtered one) goes once it is sorted: only
+    /// the fit's copy stays.
+    pub fn neighbors(
+        cloud: std::borrow::Cow<'_, PointCloud>,
+        cfg: &'a FitConfig,
+        progress: &dyn Progress,
+    ) -> Self {
         let t0 = Instant::now();
         let meshed = !cloud.faces.is_empty();
-        let (cloud, perm) = spatial_sort(cloud);
+        let (sorted, perm) = spatial_sort(&cloud);
+        drop(cloud);
+        let cloud = sorted;
         let n = cloud.len();
         let stride = cfg.k_normal.min(n - 1) + 1;
         progress.start("neighbors", n as u64);
@@ -164,6 +176,7 @@ impl<'a> Fit<'a> {
             spacing: 0.0,
             noise: 0.0,
             local_noise: Vec::new(),
+            neighbor_h: Vec::new(),
             degenerate: 0,
             times,
             cloud,
@@ -209,7 +222,8 @@ impl<'a> Fit<'a> {
         let n = self.cloud.len();
         progress.start("planes", n as u64);
         let pos = &self.cloud.positions;
-        let planes: Vec<(DVec3, f64, f64, f32)> = (0..n)
+        // kept in f32 as the frames are (half the transient memory)
+        let planes: Vec<(Vec3, f32, f32, f32)> = (0..n)
             .into_par_iter()
             .map_init(Vec::new, |buf: &mut Vec<DVec3>, i| {
                 buf.clear();
@@ -221,9 +235,9 @@ impl<'a> Fit<'a> {
                         // the noise: what a quadric over the neighbourhood
                         // leaves (a plane's residual would count curvature)
                         let rms = mls::fit_poly_with(&pl.frame, pl.h, p, buf, 2, true).rms as f32;
-                        (n, n.dot(p - o), pl.h, rms)
+                        (n.as_vec3(), n.dot(p - o) as f32, pl.h as f32, rms)
                     }
-                    None => (DVec3::ZERO, 0.0, 0.0, f32::NAN),
+                    None => (Vec3::ZERO, 0.0, 0.0, f32::NAN),
                 }
             })
             .collect();
@@ -248,9 +262,9 @@ impl<'a> Fit<'a> {
             let mid = rms.len() / 2;
             self.noise = *rms.select_nth_unstable_by(mid, f32::total_cmp).1 as f64;
         }
-        let mut normals: Vec<_> = planes.iter().map(|p| p.0.as_vec3()).collect();
-        let mut offsets: Vec<f32> = planes.iter().map(|p| p.1 as f32).collect();
-        let h: Vec<f32> = planes.iter().map(|p| p.2 as f32).collect();
+        let mut normals: Vec<_> = planes.iter().map(|p| p.0).collect();
+        let mut offsets: Vec<f32> = planes.iter().map(|p| p.1).collect();
+        let h: Vec<f32> = planes.iter().map(|p| p.2).collect();
         drop(planes);
         self.degenerate = h.iter().filter(|h| **h <= 0.0).count();
         if self.degenerate == n {
@@ -335,7 +349,7 @@ impl<'a> Fit<'a> {
         buf: &mut Vec<DVec3>,
     ) {
         let pos = &self.cloud.positions;
-        if k_fit < self.stride {
+        if k_fit < self.stride && !self.knn.is_empty() {
             nb.clear();
             nb.extend(
                 self.knn[i * self.stride..i * self.stride + k_fit + 1]
@@ -517,7 +531,25 @@ impl<'a> Fit<'a> {
         if hi <= 0.0 {
             return 1.0;
         }
-        // the neighbours' h, on the stack (a row holds at most k_normal + 1)
+        let med = match self.neighbor_h.get(i) {
+            Some(&m) => m,
+            None => self.median_neighbor_h(i),
+        };
+        if med.is_nan() {
+            return 1.0;
+        }
+        let bound = g * med as f64;
+        if hi > bound {
+            bound / hi
+        } else {
+            1.0
+        }
+    }
+
+    /// The median h of point i's neighbours (itself left out, degenerate
+    /// ones too), NaN where there is none.
+    fn median_neighbor_h(&self, i: usize) -> f32 {
+        // on the stack (a row holds at most k_normal + 1)
         let mut buf = [0.0f32; 64];
         let mut len = 0;
         for j in self.row(i).filter(|&j| j != i) {
@@ -528,17 +560,27 @@ impl<'a> Fit<'a> {
             }
         }
         if len == 0 {
-            return 1.0;
+            return f32::NAN;
         }
         let hs = &mut buf[..len];
         let mid = len / 2;
-        let (_, med, _) = hs.select_nth_unstable_by(mid, f32::total_cmp);
-        let bound = g * *med as f64;
-        if hi > bound {
-            bound / hi
-        } else {
-            1.0
+        *hs.select_nth_unstable_by(mid, f32::total_cmp).1
+    }
+
+    /// Frees the neighbour table before the selection, which needs of it
+    /// only what is taken here: the radius guard's median neighbour h and
+    /// the discard normals; a support of k_normal asks the kd-tree instead
+    /// (the same rows). The table was a quarter of an aerial scan's peak
+    /// memory, held through the selection for nothing else.
+    fn drop_neighbor_table(&mut self) {
+        if self.cfg.radius_guard.is_some() {
+            self.neighbor_h = (0..self.cloud.len())
+                .into_par_iter()
+                .map(|i| self.median_neighbor_h(i))
+                .collect();
         }
+        self.discard_normals();
+        self.knn = Vec::new();
     }
 
     /// The plane and h of the splat at i over `buf` (support `k_try`): the
@@ -583,6 +625,7 @@ impl<'a> Fit<'a> {
     /// Stage 3: the selection, and the polynomials of the chosen points.
     pub fn select(mut self, progress: &dyn Progress) -> Result<FitOutput, CoreError> {
         let t2 = Instant::now();
+        self.drop_neighbor_table();
         let mut chosen_quality = None;
         let mut pruned = 0;
         let mut fell_back = false;

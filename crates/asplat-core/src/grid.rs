@@ -28,7 +28,10 @@ impl BoxGrid {
     /// Cells `scale` times the median item's largest box side (so at 1–1.5
     /// a typical item spans one or two cells an axis); an item spanning
     /// more than [`SMALL_SPAN`] cells is left out ([`BoxGrid::holds`]).
-    pub(crate) fn new(boxes: &[(DVec3, DVec3)], scale: f64) -> Self {
+    /// Item t's box is `box_of(t)`, t < n, asked again as needed rather
+    /// than held (a mesh's triangle boxes were 48 bytes a face: on igea the
+    /// largest allocation of the whole fit).
+    pub(crate) fn new(n: usize, box_of: impl Fn(usize) -> (DVec3, DVec3), scale: f64) -> Self {
         let empty = Self {
             origin: DVec3::ZERO,
             side: 1.0,
@@ -36,21 +39,30 @@ impl BoxGrid {
             start: vec![0],
             items: Vec::new(),
         };
-        if boxes.is_empty() {
+        if n == 0 {
             return empty;
         }
-        let mut sides: Vec<f64> = boxes.iter().map(|(a, b)| (*b - *a).max_element()).collect();
+        let mut sides: Vec<f64> = (0..n)
+            .map(|t| {
+                let (a, b) = box_of(t);
+                (b - a).max_element()
+            })
+            .collect();
         let mid = sides.len() / 2;
         let median = *sides.select_nth_unstable_by(mid, f64::total_cmp).1;
-        let (lo, hi) = boxes.iter().fold(
+        drop(sides);
+        let (lo, hi) = (0..n).fold(
             (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), (a, b)| (lo.min(*a), hi.max(*b)),
+            |(lo, hi), t| {
+                let (a, b) = box_of(t);
+                (lo.min(a), hi.max(b))
+            },
         );
         let extent = hi - lo;
         if !extent.is_finite() {
             return empty;
         }
-        let budget = (CELLS_PER_ITEM * boxes.len()).min(1 << 22) as f64;
+        let budget = (CELLS_PER_ITEM * n).min(1 << 22) as f64;
         let mut cell = (scale * median).max(extent.max_element() * 1e-6);
         if !(cell > 0.0) {
             cell = 1.0;
@@ -70,19 +82,23 @@ impl BoxGrid {
             start: Vec::new(),
             items: Vec::new(),
         };
-        let n = g.dims.iter().product::<usize>();
-        let mut count = vec![0u32; n + 1];
-        g.each_cell(boxes, |c, _| count[c + 1] += 1);
-        for c in 0..n {
-            count[c + 1] += count[c];
+        let cells = g.dims.iter().product::<usize>();
+        // counted into start[c + 1], summed to each row's start, used as
+        // each row's cursor (which leaves it at the row's end: the next
+        // row's start), then moved back one row
+        let mut start = vec![0u32; cells + 1];
+        g.each_cell(n, &box_of, |c, _| start[c + 1] += 1);
+        for c in 0..cells {
+            start[c + 1] += start[c];
         }
-        let mut fill = count.clone();
-        let mut items = vec![0; count[n] as usize];
-        g.each_cell(boxes, |c, t| {
-            items[fill[c] as usize] = t;
-            fill[c] += 1;
+        let mut items = vec![0; start[cells] as usize];
+        g.each_cell(n, &box_of, |c, t| {
+            items[start[c] as usize] = t;
+            start[c] += 1;
         });
-        g.start = count;
+        start.copy_within(0..cells, 1);
+        start[0] = 0;
+        g.start = start;
         g.items = items;
         g
     }
@@ -93,8 +109,14 @@ impl BoxGrid {
     }
 
     /// Visits (cell, item) for every listed item and cell it overlaps.
-    fn each_cell(&self, boxes: &[(DVec3, DVec3)], mut f: impl FnMut(usize, u32)) {
-        for (t, b) in boxes.iter().enumerate() {
+    fn each_cell(
+        &self,
+        n: usize,
+        box_of: &impl Fn(usize) -> (DVec3, DVec3),
+        mut f: impl FnMut(usize, u32),
+    ) {
+        for t in 0..n {
+            let b = &box_of(t);
             if !self.holds(b) {
                 continue;
             }

@@ -21,12 +21,14 @@
 use crate::grid::BoxGrid;
 use crate::neighbors::{Neighbor, NeighborIndex};
 use glam::{DVec3, Vec3};
+use std::borrow::Cow;
 
 /// The distance from points to a mesh's triangles (faces with an index
 /// out of range are left out).
 pub struct MeshDistance<'a> {
     points: &'a [Vec3],
-    faces: Vec<[u32; 3]>,
+    /// the faces, those in range (a copy only where some are not)
+    faces: Cow<'a, [[u32; 3]]>,
     /// the triangles' boxes, with cells 1.5 times the median box side
     grid: BoxGrid,
     /// the triangles the grid leaves out
@@ -35,23 +37,20 @@ pub struct MeshDistance<'a> {
 
 impl<'a> MeshDistance<'a> {
     /// Indexes `faces` over `points`.
-    pub fn new(points: &'a [Vec3], faces: &[[u32; 3]]) -> Self {
-        let faces: Vec<[u32; 3]> = faces
-            .iter()
-            .copied()
-            .filter(|f| f.iter().all(|&i| (i as usize) < points.len()))
-            .collect();
-        let tri = |f: &[u32; 3]| f.map(|i| points[i as usize].as_dvec3());
-        let boxes: Vec<(DVec3, DVec3)> = faces
-            .iter()
-            .map(|f| {
-                let [a, b, c] = tri(f);
-                (a.min(b).min(c), a.max(b).max(c))
-            })
-            .collect();
-        let grid = BoxGrid::new(&boxes, 1.5);
+    pub fn new(points: &'a [Vec3], faces: &'a [[u32; 3]]) -> Self {
+        let valid = |f: &[u32; 3]| f.iter().all(|&i| (i as usize) < points.len());
+        let faces: Cow<'a, [[u32; 3]]> = if faces.iter().all(valid) {
+            Cow::Borrowed(faces)
+        } else {
+            Cow::Owned(faces.iter().copied().filter(valid).collect())
+        };
+        let box_of = |t: usize| {
+            let [a, b, c] = faces[t].map(|i| points[i as usize].as_dvec3());
+            (a.min(b).min(c), a.max(b).max(c))
+        };
+        let grid = BoxGrid::new(faces.len(), box_of, 1.5);
         let large: Vec<u32> = (0..faces.len() as u32)
-            .filter(|&t| !grid.holds(&boxes[t as usize]))
+            .filter(|&t| !grid.holds(&box_of(t as usize)))
             .collect();
         let large = TriangleClasses::new(points, &faces, large.into_iter());
         Self {

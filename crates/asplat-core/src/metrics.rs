@@ -95,17 +95,14 @@ struct DiscIndex<'a> {
 
 impl<'a> DiscIndex<'a> {
     fn new(set: &'a SplatSet) -> Self {
-        let boxes: Vec<(DVec3, DVec3)> = set
-            .splats
-            .iter()
-            .map(|s| {
-                let o = s.origin.as_dvec3();
-                let r = s.radius as f64 * std::f64::consts::SQRT_2 * 1.0001;
-                (o - r, o + r)
-            })
-            .collect();
-        let grid = BoxGrid::new(&boxes, 1.0);
-        let large = (0..set.len() as u32).filter(|&j| !grid.holds(&boxes[j as usize]));
+        let box_of = |j: usize| {
+            let s = &set.splats[j];
+            let o = s.origin.as_dvec3();
+            let r = s.radius as f64 * std::f64::consts::SQRT_2 * 1.0001;
+            (o - r, o + r)
+        };
+        let grid = BoxGrid::new(set.len(), box_of, 1.0);
+        let large = (0..set.len() as u32).filter(|&j| !grid.holds(&box_of(j as usize)));
         let large = RadiusClasses::new(set, large);
         Self { set, grid, large }
     }

@@ -20,8 +20,9 @@ use std::collections::HashSet;
 /// corners' scale.
 pub const EDGE_FACTOR: f32 = 3.0;
 
-/// The cloud with the extra samples of its large faces, or None where it
-/// has no faces or no face needs them.
+/// The cloud's points (positions, normals, colours) with the extra samples
+/// of its large faces, and without the faces; None where it has no faces
+/// or no face needs them.
 pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
     if cloud.faces.is_empty() {
         return None;
@@ -89,14 +90,40 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
     if extra.positions.is_empty() {
         return None;
     }
-    let mut out = cloud.clone();
-    let mut add = PointCloud::from_positions(extra.positions);
-    add.offset = cloud.offset;
-    add.sensors = cloud.sensors.clone();
-    add.up = cloud.up;
-    add.normals = out.normals.as_ref().map(|_| extra.normals);
-    add.colors = cloud.colors.as_ref().map(|_| extra.colors);
-    out.append(add);
+    // each attribute made at its final length (appended, they would grow
+    // by doubling), and the faces not copied: the fit is told the cloud
+    // is a mesh's (on igea a 3.2 MB copy, and as much again of spare room,
+    // held through the fit)
+    fn joined<T: Copy>(a: &[T], b: impl ExactSizeIterator<Item = T>) -> Vec<T> {
+        let mut v = Vec::with_capacity(a.len() + b.len());
+        v.extend_from_slice(a);
+        v.extend(b);
+        v
+    }
+    let added = extra.positions.len();
+    let out = PointCloud {
+        normals: cloud
+            .normals
+            .as_ref()
+            .map(|n| joined(n, extra.normals.into_iter())),
+        colors: cloud
+            .colors
+            .as_ref()
+            .map(|c| joined(c, extra.colors.into_iter())),
+        positions: joined(&cloud.positions, extra.positions.into_iter()),
+        faces: Vec::new(),
+        offset: cloud.offset,
+        // what the fit reads no more of than what `append` gave the
+        // samples: no intensity or class; the first scan's sensor
+        intensity: None,
+        classification: None,
+        sensors: cloud.sensors.clone(),
+        scan: cloud
+            .scan
+            .as_ref()
+            .map(|s| joined(s, std::iter::repeat_n(0, added))),
+        up: cloud.up,
+    };
     Some(out)
 }
 
@@ -188,7 +215,7 @@ mod tests {
                 assert!(d < 0.8, "{q} is {d} from every sample");
             }
         }
-        assert!(out.normals.is_none() && out.faces == cloud.faces);
+        assert!(out.normals.is_none() && out.faces.is_empty());
         // the same grid with its square made of unit cells gets nothing
         let mut even = PointCloud::from_positions(pos);
         even.faces = faces[..faces.len() - 2].to_vec();

@@ -490,22 +490,23 @@ pub fn fit_cloud(
 ) -> Result<FitOutput, CoreError> {
     cfg.validate()?;
     validate_cloud(&cloud.positions, cfg.k.min(cfg.k_normal).max(3))?;
-    // a mesh: its large faces sampled (`densify`)
-    let meshed;
-    let cloud = match cfg.densify.then(|| densify::densify_faces(cloud)).flatten() {
-        Some(c) => {
-            meshed = c;
-            &meshed
-        }
-        None => cloud,
+    // a mesh: its large faces sampled (`densify`), the fit told it is a
+    // mesh's (the densified points have no faces)
+    let meshed = !cloud.faces.is_empty();
+    let dense = cfg.densify.then(|| densify::densify_faces(cloud)).flatten();
+    let fitted = dense.as_ref().unwrap_or(cloud);
+    let (source_bbox, sensors) = (fitted.bbox(), fitted.sensors.clone());
+    let input = match dense {
+        Some(d) => Cow::Owned(d),
+        None => Cow::Borrowed(cloud),
     };
-    let mut fit = Fit::neighbors(Cow::Borrowed(cloud), cfg, progress);
+    let mut fit = Fit::neighbors(input, meshed, cfg, progress);
     let (mut outliers, mut kept, mut outlier_seconds) = (0, None, 0.0);
     // a mesh's vertices are the surface by construction (reconstructed,
     // resampled): only point clouds are filtered; on the clean shared
     // meshes the filter would take the tips of thin parts (the horse's
     // ears) for strays
-    let filter = cfg.outliers.filter(|_| cloud.faces.is_empty());
+    let filter = cfg.outliers.filter(|_| !meshed);
     if let Some(f) = &filter {
         // the strays, from the neighbour table the fit made anyway; only
         // when there are some is the neighbour stage run again without them
@@ -519,14 +520,14 @@ pub fn fit_cloud(
             std::mem::drop(fit);
             validate_cloud(&c.positions, cfg.k.min(cfg.k_normal).max(3))?;
             kept = Some(input);
-            fit = Fit::neighbors(Cow::Owned(c), cfg, progress);
+            fit = Fit::neighbors(Cow::Owned(c), meshed, cfg, progress);
         }
         outlier_seconds = t.elapsed().as_secs_f64();
     }
     fit.planes(progress)?;
     let mut out = fit.select(progress)?;
-    out.splats.source_bbox = Some(cloud.bbox());
-    out.splats.sensors = cloud.sensors.clone();
+    out.splats.source_bbox = Some(source_bbox);
+    out.splats.sensors = sensors;
     out.outliers = outliers;
     out.kept = kept;
     out.times.outliers = outlier_seconds;

@@ -138,15 +138,16 @@ pub(super) fn make_splat(
 
 impl<'a> Fit<'a> {
     /// Stage 1: the cloud in Morton order and every point's neighbours. A
-    /// cloud handed over (the filtered one) goes once it is sorted: only
-    /// the fit's copy stays.
+    /// cloud handed over (a mesh's densified points, a filtered scan) goes
+    /// once it is sorted: only the fit's copy stays. `meshed`: the points
+    /// are a mesh's.
     pub fn neighbors(
         cloud: std::borrow::Cow<'_, PointCloud>,
+        meshed: bool,
         cfg: &'a FitConfig,
         progress: &dyn Progress,
     ) -> Self {
         let t0 = Instant::now();
-        let meshed = !cloud.faces.is_empty();
         let (sorted, perm) = spatial_sort(&cloud);
         drop(cloud);
         let cloud = sorted;

@@ -90,6 +90,12 @@ impl PointCloud {
 
     /// The points `idx` (in that order) with their attributes; no faces.
     pub fn subset(&self, idx: &[u32]) -> PointCloud {
+        self.subset_with(idx, true)
+    }
+
+    /// [`PointCloud::subset`], with the scanner's intensity and
+    /// classification only when `scanner` (a fit reads neither).
+    pub fn subset_with(&self, idx: &[u32], scanner: bool) -> PointCloud {
         fn pick<T: Copy>(v: &Option<Vec<T>>, idx: &[u32]) -> Option<Vec<T>> {
             v.as_ref()
                 .map(|v| idx.iter().map(|&i| v[i as usize]).collect())
@@ -100,8 +106,8 @@ impl PointCloud {
             colors: pick(&self.colors, idx),
             faces: Vec::new(),
             offset: self.offset,
-            intensity: pick(&self.intensity, idx),
-            classification: pick(&self.classification, idx),
+            intensity: scanner.then(|| pick(&self.intensity, idx)).flatten(),
+            classification: scanner.then(|| pick(&self.classification, idx)).flatten(),
             sensors: self.sensors.clone(),
             scan: pick(&self.scan, idx),
             up: self.up,

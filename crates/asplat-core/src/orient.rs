@@ -36,32 +36,42 @@ pub fn orient_normals(
     stride: usize,
     reference: Option<&[Vec3]>,
 ) -> Vec<bool> {
-    orient_normals_with(positions, normals, graph, stride, reference, true)
+    match reference {
+        Some(r) => orient_normals_with(positions, normals, graph, stride, Some(&|i, _| r[i]), true),
+        None => orient_normals_with(positions, normals, graph, stride, None, true),
+    }
 }
 
-/// [`orient_normals`], with the inside-out check only when `outward_check`:
-/// hints from a sensor or an up direction are trusted as they are (a room
-/// scanned from inside faces inward on purpose). Without file normals (no
-/// `reference`, or hints: `outward_check` false) a lone normal left facing
-/// against its neighbours is turned last ([`flip_lone_normals`]); file
-/// normals are the user's word and stay.
+/// A point's orientation hint: from its index and its unoriented normal,
+/// the direction its normal should face (zero: no hint there).
+pub type Hint<'a> = &'a (dyn Fn(usize, Vec3) -> Vec3 + Sync);
+
+/// [`orient_normals`], the reference asked point by point (`hint`; a
+/// sensor's or an up direction's is not held as a vector of normals), with
+/// the inside-out check only when `outward_check`: hints from a sensor or
+/// an up direction are trusted as they are (a room scanned from inside
+/// faces inward on purpose). Without file normals (no `hint`, or hints:
+/// `outward_check` false) a lone normal left facing against its neighbours
+/// is turned last ([`flip_lone_normals`]); file normals are the user's word
+/// and stay.
 pub fn orient_normals_with(
     positions: &[Vec3],
     normals: &mut [Vec3],
     graph: &[u32],
     stride: usize,
-    reference: Option<&[Vec3]>,
+    hint: Option<Hint<'_>>,
     outward_check: bool,
 ) -> Vec<bool> {
     let n = positions.len();
-    let file = reference.is_some() && outward_check;
+    let file = hint.is_some() && outward_check;
     let mut flipped = vec![false; n];
     let mut fixed = vec![false; n];
-    if let Some(r) = reference {
+    if let Some(h) = hint {
         for i in 0..n {
-            if r[i].length_squared() > 0.0 {
+            let r = h(i, normals[i]);
+            if r.length_squared() > 0.0 {
                 fixed[i] = true;
-                if normals[i].dot(r[i]) < 0.0 {
+                if normals[i].dot(r) < 0.0 {
                     normals[i] = -normals[i];
                     flipped[i] = true;
                 }

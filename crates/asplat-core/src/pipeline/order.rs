@@ -3,8 +3,9 @@
 use crate::cloud::PointCloud;
 use rayon::prelude::*;
 
-/// A copy of `cloud` (without faces) in Morton order of a 2¹⁰ grid over its
-/// bounding box, and for each sorted point its index in `cloud`.
+/// A copy of `cloud` (without faces, intensity or classification: the fit
+/// reads none of them) in Morton order of a 2¹⁰ grid over its bounding
+/// box, and for each sorted point its index in `cloud`.
 pub(super) fn spatial_sort(cloud: &PointCloud) -> (PointCloud, Vec<u32>) {
     let (lo, hi) = cloud.bbox();
     let scale = 1023.0 / (hi - lo).max_element().max(f32::MIN_POSITIVE);
@@ -26,6 +27,6 @@ pub(super) fn spatial_sort(cloud: &PointCloud) -> (PointCloud, Vec<u32>) {
         .collect();
     keyed.par_sort_unstable();
     let perm: Vec<u32> = keyed.into_iter().map(|k| k.1).collect();
-    let sorted = cloud.subset(&perm);
+    let sorted = cloud.subset_with(&perm, false);
     (sorted, perm)
 }

@@ -4,7 +4,6 @@
 //! scan); else the cloud's up direction (aerial LiDAR: +z); else none.
 use crate::cloud::PointCloud;
 use glam::Vec3;
-use rayon::prelude::*;
 
 /// How normals are oriented.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -31,36 +30,31 @@ pub enum Orientation {
 /// as the spanning tree alone does.
 const MIN_COS: f32 = 0.5;
 
-/// The reference normals for `orient_normals` (zero where a point has no
-/// hint), and whether they are the file's own (then the inside-out check
+/// A hint function, boxed (see [`hints`]).
+pub type Hints<'c> = Box<dyn Fn(usize, Vec3) -> Vec3 + Sync + 'c>;
+
+/// The hint of each point for [`crate::orient::orient_normals_with`],
+/// asked point by point with its estimated normal (zero where it has
+/// none), and whether it is the file's normals (then the inside-out check
 /// applies); None when there is no hint at all.
-pub fn reference(
-    cloud: &PointCloud,
-    normals: &[Vec3],
-    how: Orientation,
-) -> Option<(Vec<Vec3>, bool)> {
+pub fn hints<'c>(cloud: &'c PointCloud, how: Orientation) -> Option<(Hints<'c>, bool)> {
     if let Some(file) = cloud.normals.as_ref() {
-        return Some((file.clone(), true));
+        return Some((Box::new(move |i, _| file[i]), true));
     }
     let pos = &cloud.positions;
-    let toward = |target: &(dyn Fn(usize) -> Option<Vec3> + Sync)| -> Vec<Vec3> {
-        (0..pos.len())
-            .into_par_iter()
-            .map(|i| match target(i) {
-                Some(t) => hint(normals[i], t - pos[i]),
-                None => Vec3::ZERO,
-            })
-            .collect()
-    };
-    let along = |up: Vec3| -> Vec<Vec3> { normals.par_iter().map(|n| hint(*n, up)).collect() };
-    let r = match how {
+    let along = |up: Vec3| -> Hints<'c> { Box::new(move |_, n| hint(n, up)) };
+    let h: Hints<'c> = match how {
         Orientation::Mst => return None,
-        Orientation::Toward(p) => toward(&|_| Some(p)),
+        Orientation::Toward(p) => Box::new(move |i, n| hint(n, p - pos[i])),
         Orientation::Up => along(cloud.up.unwrap_or(Vec3::Z)),
-        Orientation::Auto if !cloud.sensors.is_empty() => toward(&|i| cloud.sensor_of(i)),
+        Orientation::Auto if !cloud.sensors.is_empty() => Box::new(move |i, n| {
+            cloud
+                .sensor_of(i)
+                .map_or(Vec3::ZERO, |t| hint(n, t - pos[i]))
+        }),
         Orientation::Auto => along(cloud.up?),
     };
-    Some((r, false))
+    Some((h, false))
 }
 
 /// `dir` (normalised) where the normal `n` is not near perpendicular to it.

@@ -271,15 +271,16 @@ impl<'a> Fit<'a> {
         if self.degenerate == n {
             return Err(CoreError::Collinear(n));
         }
-        let hint = super::orient_hint::reference(&self.cloud, &normals, self.cfg.orientation);
+        let hint = super::orient_hint::hints(&self.cloud, self.cfg.orientation);
         let flipped = orient_normals_with(
             pos,
             &mut normals,
             &self.knn,
             self.stride,
-            hint.as_ref().map(|h| h.0.as_slice()),
+            hint.as_ref().map(|h| &*h.0 as crate::orient::Hint<'_>),
             hint.as_ref().is_some_and(|h| h.1),
         );
+        drop(hint);
         for (o, f) in offsets.iter_mut().zip(flipped) {
             if f {
                 *o = -*o;

@@ -572,8 +572,11 @@ impl<'a> Fit<'a> {
     /// Frees the neighbour table before the selection, which needs of it
     /// only what is taken here: the radius guard's median neighbour h and
     /// the discard normals; a support of k_normal asks the kd-tree instead
-    /// (the same rows). The table was a quarter of an aerial scan's peak
-    /// memory, held through the selection for nothing else.
+    /// (the same neighbours but at exact distance ties, which it may order
+    /// or cut otherwise: the stereo mug's quantised depth kept 11,003
+    /// splats, not 11,004).
+    /// The table was a quarter of an aerial scan's peak memory, held
+    /// through the selection for nothing else.
     fn drop_neighbor_table(&mut self) {
         if self.cfg.radius_guard.is_some() {
             self.neighbor_h = (0..self.cloud.len())

@@ -104,6 +104,16 @@ pub fn load_clouds(specs: &[String]) -> Result<(PointCloud, Vec<Part>, u64)> {
             dropped,
         });
         bytes += b;
+        if let Some(l) = all.placement_loss(&c) {
+            bail!(
+                "{spec}: lies {:.0} units from {}'s centre, where f32 coordinates step by {:.2e}, \
+                 over a tenth of its point spacing ({:.2e}); fit the files separately",
+                l.distance,
+                specs[0],
+                l.step,
+                l.spacing
+            );
+        }
         all.append(c);
     }
     Ok((all, parts, bytes))

@@ -432,6 +432,30 @@ fn inputs_merge_and_the_outlier_filter_reports_its_strays() {
     assert_eq!(kept["outlier_points"], 0);
 }
 
+/// Issue 10's "say clearly when coordinates are outside what f32 splat
+/// files can hold": an aerial scan and a desk-top capture merged lie
+/// hundreds of kilometres apart in the scan's frame, where f32 cannot hold
+/// the capture's millimetre spacing; refused up front, naming the file.
+#[test]
+fn inputs_too_far_apart_for_f32_are_refused() {
+    let (Some(las), Some(pcd)) = (
+        asplat_core::testing::shared_file("autzen_trim.las"),
+        asplat_core::testing::shared_file("table_scene_mug_stereo_textured.pcd"),
+    ) else {
+        return;
+    };
+    let out = tmp("far-apart.splat");
+    fails_cleanly(
+        &["fit", s(&las), s(&pcd), "-o", s(&out)],
+        &out,
+        &[
+            "table_scene_mug_stereo_textured.pcd",
+            "f32",
+            "fit the files separately",
+        ],
+    );
+}
+
 #[test]
 fn aerial_lidar_is_read_directly_and_seen_from_above() {
     let Some(las) = asplat_core::testing::shared_file("autzen_trim.las") else {

@@ -3,6 +3,18 @@
 //! sensors stood, and the offset that places re-centred coordinates back.
 use glam::{DVec3, Vec3};
 
+/// See [`PointCloud::placement_loss`]: how far a cloud would be placed
+/// from another's centre, f32's step there and the cloud's own spacing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlacementLoss {
+    /// The distance between the two clouds' offsets.
+    pub distance: f64,
+    /// f32's step at the farthest placed point.
+    pub step: f64,
+    /// The placed cloud's point spacing (estimated).
+    pub spacing: f64,
+}
+
 /// A point cloud: positions, optional normals and colours, optional faces.
 ///
 /// Normals, when present, are unit length or zero (zero means "unknown at
@@ -145,6 +157,35 @@ impl PointCloud {
         self.sensors.get(s).copied()
     }
 
+    /// What placing `other` into this cloud's frame would cost it, where
+    /// f32 cannot hold its points apart there: its positions move by the
+    /// offsets' difference, and at the farthest of them f32 steps by more
+    /// than a tenth of `other`'s point spacing (taken as its box diagonal
+    /// over √n, a surface's). An aerial scan and a desk-top capture merged
+    /// are hundreds of kilometres apart in the aerial scan's frame, where
+    /// f32 steps by centimetres: the capture's millimetre spacing collapses
+    /// and its splats degenerate. None where the placement is harmless
+    /// (always, for clouds of one frame: the step is then about 10⁻⁷ of
+    /// the extent).
+    pub fn placement_loss(&self, other: &PointCloud) -> Option<PlacementLoss> {
+        if self.is_empty() || other.is_empty() {
+            return None;
+        }
+        let shift = other.offset - self.offset;
+        let (lo, hi) = other.bbox();
+        let far = (shift + lo.as_dvec3())
+            .abs()
+            .max((shift + hi.as_dvec3()).abs())
+            .max_element();
+        let step = far * f32::EPSILON as f64;
+        let spacing = (hi - lo).length() as f64 / (other.len() as f64).sqrt();
+        (step > 0.1 * spacing).then_some(PlacementLoss {
+            distance: shift.length(),
+            step,
+            spacing,
+        })
+    }
+
     /// Appends `other` (placed by its own offset into this cloud's frame);
     /// attributes only one side has are filled (zero normals, grey,
     /// intensity 0, class 0), faces re-indexed, scans renumbered.
@@ -221,4 +262,38 @@ pub fn bbox(points: &[Vec3]) -> (Vec3, Vec3) {
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 1 m square of 100 × 100 points (spacing 1 cm) at `offset`.
+    fn square(offset: DVec3) -> PointCloud {
+        let mut c = PointCloud::from_positions(
+            (0..10_000)
+                .map(|i| Vec3::new((i % 100) as f32 * 0.01, (i / 100) as f32 * 0.01, 0.0))
+                .collect(),
+        );
+        c.offset = offset;
+        c
+    }
+
+    /// Placed 5,000 km away, where f32 steps by about 0.6 m, the square's
+    /// 1 cm spacing is lost; 10 m away (a step of about 1 µm) it is not.
+    #[test]
+    fn a_cloud_placed_where_f32_cannot_hold_its_spacing_is_reported() {
+        let home = square(DVec3::ZERO);
+        let far = home.placement_loss(&square(DVec3::new(6e5, 5e6, 0.0)));
+        let l = far.expect("5,000 km away the spacing is lost");
+        assert!((l.distance - 5.036e6).abs() < 1e3, "{l:?}");
+        assert!(l.step > 0.1 && l.step > 10.0 * l.spacing, "{l:?}");
+        assert!((l.spacing - 0.014).abs() < 1e-3, "{l:?}");
+        assert_eq!(
+            home.placement_loss(&square(DVec3::new(10.0, 0.0, 0.0))),
+            None
+        );
+        assert_eq!(home.placement_loss(&home), None);
+        assert_eq!(PointCloud::default().placement_loss(&home), None);
+    }
 }

@@ -44,7 +44,7 @@ pub fn orient_normals(
 
 /// A point's orientation hint: from its index and its unoriented normal,
 /// the direction its normal should face (zero: no hint there).
-pub type Hint<'a> = &'a (dyn Fn(usize, Vec3) -> Vec3 + Sync);
+pub type Hint<'a> = dyn Fn(usize, Vec3) -> Vec3 + Sync + 'a;
 
 /// [`orient_normals`], the reference asked point by point (`hint`; a
 /// sensor's or an up direction's is not held as a vector of normals), with
@@ -59,7 +59,7 @@ pub fn orient_normals_with(
     normals: &mut [Vec3],
     graph: &[u32],
     stride: usize,
-    hint: Option<Hint<'_>>,
+    hint: Option<&Hint<'_>>,
     outward_check: bool,
 ) -> Vec<bool> {
     let n = positions.len();

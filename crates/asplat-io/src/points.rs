@@ -194,8 +194,6 @@ pub fn read_ply_cloud_body<R: BufRead>(
         }
     }
     body.expect_end()?;
-    // grown by doubling: up to twice its size, held through the fit
-    faces.shrink_to_fit();
     cloud.faces = faces;
     if has_n {
         cloud.normals = clean_normals(normals);
@@ -364,8 +362,6 @@ pub fn read_obj<R: BufRead>(r: &mut R, path: &Path) -> Result<PointCloud> {
         ));
     }
     let mut cloud = PointCloud::from_positions(pos);
-    // grown by doubling: up to twice its size, held through the fit
-    faces.shrink_to_fit();
     cloud.faces = faces;
     if nrm.len() == cloud.len() {
         cloud.normals = clean_normals(nrm);
@@ -438,8 +434,6 @@ pub fn read_ifs<R: Read>(r: &mut R, path: &Path) -> Result<PointCloud> {
         return Err(IoError::format(path, "IFS file has no vertices"));
     }
     let mut cloud = PointCloud::from_positions(pos);
-    // grown by doubling: up to twice its size, held through the fit
-    faces.shrink_to_fit();
     cloud.faces = faces;
     Ok(cloud)
 }

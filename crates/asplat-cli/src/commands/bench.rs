@@ -515,7 +515,7 @@ fn bench_scaling(b: &Bench) -> Result<Value> {
             big * 1e6,
             small * 1e6,
             big / small,
-            rss / 1048576.0,
+            rss / MIB,
             rss / b.a.scale_points as f64,
             wall
         ));

@@ -90,10 +90,8 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
     if extra.positions.is_empty() {
         return None;
     }
-    // each attribute made at its final length (appended, they would grow
-    // by doubling), and the faces not copied: the fit is told the cloud
-    // is a mesh's (on igea a 3.2 MB copy, and as much again of spare room,
-    // held through the fit)
+    // the points without the faces: the fit is told the cloud is a mesh's
+    // (on igea the faces' copy was 3.2 MB, held through the fit)
     fn joined<T: Copy>(a: &[T], b: impl ExactSizeIterator<Item = T>) -> Vec<T> {
         let mut v = Vec::with_capacity(a.len() + b.len());
         v.extend_from_slice(a);

@@ -3,6 +3,7 @@
 //! else the sensor that saw each point (PCD `VIEWPOINT`, E57 poses, one per
 //! scan); else the cloud's up direction (aerial LiDAR: +z); else none.
 use crate::cloud::PointCloud;
+use crate::orient::Hint;
 use glam::Vec3;
 
 /// How normals are oriented.
@@ -30,8 +31,8 @@ pub enum Orientation {
 /// as the spanning tree alone does.
 const MIN_COS: f32 = 0.5;
 
-/// A hint function, boxed (see [`hints`]).
-pub type Hints<'c> = Box<dyn Fn(usize, Vec3) -> Vec3 + Sync + 'c>;
+/// A point's hint (see [`hints`]).
+type Hints<'c> = Box<Hint<'c>>;
 
 /// The hint of each point for [`crate::orient::orient_normals_with`],
 /// asked point by point with its estimated normal (zero where it has

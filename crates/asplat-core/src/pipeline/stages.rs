@@ -51,7 +51,8 @@ pub struct Fit<'a> {
     /// range)
     local_noise: Vec<f32>,
     /// each point's median neighbour h, for the radius guard, taken from
-    /// the neighbour table before it goes (empty until then)
+    /// the neighbour table before it goes (empty until then, and without
+    /// the guard)
     neighbor_h: Vec<f32>,
     degenerate: usize,
     times: StageTimes,
@@ -277,7 +278,7 @@ impl<'a> Fit<'a> {
             &mut normals,
             &self.knn,
             self.stride,
-            hint.as_ref().map(|h| &*h.0 as crate::orient::Hint<'_>),
+            hint.as_ref().map(|h| &*h.0),
             hint.as_ref().is_some_and(|h| h.1),
         );
         drop(hint);
@@ -533,10 +534,8 @@ impl<'a> Fit<'a> {
         if hi <= 0.0 {
             return 1.0;
         }
-        let med = match self.neighbor_h.get(i) {
-            Some(&m) => m,
-            None => self.median_neighbor_h(i),
-        };
+        // taken for every point before the selection (`drop_neighbor_table`)
+        let med = self.neighbor_h[i];
         if med.is_nan() {
             return 1.0;
         }

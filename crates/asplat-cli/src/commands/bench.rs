@@ -550,6 +550,10 @@ fn bench_render_scaling(b: &Bench) -> Result<Value> {
     Ok(Value::Array(rows))
 }
 
+/// How far `synth-truth`'s floor row moves the true mesh's rims, in
+/// sample spacings: the noise σ of the target case.
+const RIM_SHIFT: f64 = 0.5;
+
 /// `synth-truth`: simulated overlapping range scans of a sphere and of the
 /// blob (noise σ = 0.5 spacing, 1 % strays up to 10 spacings away, 3 scans
 /// misregistered by 0.3 spacing) fitted with the defaults, measured against
@@ -558,7 +562,9 @@ fn bench_render_scaling(b: &Bench) -> Result<Value> {
 /// PSNR against the true surface's mesh (the part the scans saw) from the
 /// three views, with the share of each view's squared error that lies on
 /// the silhouette and the holes (pixels one image covers and the other
-/// does not) and the splats' excess cover there.
+/// does not) and the splats' excess cover there; and, as the floor of
+/// those PSNR figures, the true mesh against itself with its rims moved
+/// [`RIM_SHIFT`] spacings out.
 fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
     use asplat_core::synth::{scanned, ScanSim, Star};
     let sim = ScanSim::default();
@@ -573,23 +579,39 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
         let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
         let max = d.iter().cloned().fold(0.0, f64::max);
         // the truth the scans saw: the mesh's faces some sensor faces
-        let mut mesh = star.mesh(256);
-        let seen = |f: &[u32; 3]| {
-            let c = f
-                .iter()
-                .map(|&i| mesh.positions[i as usize])
-                .sum::<glam::Vec3>()
-                / 3.0;
-            let n = star.normal(c.as_dvec3());
-            cloud.sensors.iter().any(|s| {
-                (s.as_dvec3() - c.as_dvec3()).normalize_or_zero().dot(n)
-                    >= asplat_core::synth::SEEN_COS
-            })
+        let whole = star.mesh(256);
+        let seen = |cos_min: f64| {
+            let mut mesh = whole.clone();
+            mesh.faces.retain(|f| {
+                let c = f
+                    .iter()
+                    .map(|&i| whole.positions[i as usize])
+                    .sum::<glam::Vec3>()
+                    / 3.0;
+                let n = star.normal(c.as_dvec3());
+                cloud
+                    .sensors
+                    .iter()
+                    .any(|s| (s.as_dvec3() - c.as_dvec3()).normalize_or_zero().dot(n) >= cos_min)
+            });
+            mesh
         };
-        let faces: Vec<[u32; 3]> = mesh.faces.iter().copied().filter(|f| seen(f)).collect();
-        mesh.faces = faces;
+        let mesh = seen(asplat_core::synth::SEEN_COS);
         let bb = mesh.bbox();
         let refs = mesh_pictures(&mesh, bb, &VIEWS);
+        // the floor of these figures: the truth against itself with its
+        // rims half a spacing out (the cosine bound lowered by that
+        // distance over the radius, about 1), what a rim placed half a
+        // spacing off would cost, splats or not
+        let shifted = mesh_pictures(
+            &seen(asplat_core::synth::SEEN_COS - RIM_SHIFT * spacing),
+            bb,
+            &VIEWS,
+        );
+        let mut floor = Vec::new();
+        for (a, b) in refs.iter().zip(&shifted) {
+            floor.push(compare(&a.rgb, &b.rgb, 512, 512)?.psnr);
+        }
         let mut r = SplatRenderer::new(&out.splats);
         let mut img = Image::default();
         let (mut psnr, mut edge, mut excess) = (Vec::new(), Vec::new(), Vec::new());
@@ -624,7 +646,11 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
             excess[1],
             excess[2]
         ));
-        rows.push(json!({"surface": name, "points": cloud.len(), "splats": out.splats.len(), "percent": pct,
+        say(format!(
+            "synth-truth  {name} floor: the true mesh with its rims {RIM_SHIFT} spacing out: {:.1} / {:.1} / {:.1} dB",
+            floor[0], floor[1], floor[2]
+        ));
+        rows.push(json!({"surface": name, "points": cloud.len(), "splats": out.splats.len(), "percent": pct, "rim_shift_floor_psnr": floor,
             "outliers": out.outliers, "sigma": sigma, "rms_over_sigma": rms / sigma, "max_over_sigma": max / sigma, "psnr": psnr,
             "silhouette_share_percent": edge, "excess_percent": excess}));
     }

@@ -179,7 +179,9 @@ impl PointCloud {
             .max_element();
         let step = far * f32::EPSILON as f64;
         let spacing = (hi - lo).length() as f64 / (other.len() as f64).sqrt();
-        (step > 0.1 * spacing).then_some(PlacementLoss {
+        // a cloud at one spot has no spacing to lose (the fit refuses it
+        // on its own terms)
+        (spacing > 0.0 && step > 0.1 * spacing).then_some(PlacementLoss {
             distance: shift.length(),
             step,
             spacing,
@@ -294,6 +296,10 @@ mod tests {
             None
         );
         assert_eq!(home.placement_loss(&home), None);
+        // one point, however far: no spacing to lose
+        let mut spot = PointCloud::from_positions(vec![Vec3::ONE]);
+        spot.offset = DVec3::new(6e5, 5e6, 0.0);
+        assert_eq!(home.placement_loss(&spot), None);
         assert_eq!(PointCloud::default().placement_loss(&home), None);
     }
 }

@@ -36,10 +36,9 @@ pub fn orient_normals(
     stride: usize,
     reference: Option<&[Vec3]>,
 ) -> Vec<bool> {
-    match reference {
-        Some(r) => orient_normals_with(positions, normals, graph, stride, Some(&|i, _| r[i]), true),
-        None => orient_normals_with(positions, normals, graph, stride, None, true),
-    }
+    let file = reference.map(|r| move |i: usize, _: Vec3| r[i]);
+    let hint = file.as_ref().map(|f| f as &Hint<'_>);
+    orient_normals_with(positions, normals, graph, stride, hint, true)
 }
 
 /// A point's orientation hint: from its index and its unoriented normal,

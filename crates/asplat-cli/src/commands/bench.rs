@@ -580,7 +580,7 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
         let max = d.iter().cloned().fold(0.0, f64::max);
         // the truth the scans saw: the mesh's faces some sensor faces
         let whole = star.mesh(256);
-        let seen = |cos_min: f64| {
+        let seen_part = |cos_min: f64| {
             let mut mesh = whole.clone();
             mesh.faces.retain(|f| {
                 let c = f
@@ -596,7 +596,7 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
             });
             mesh
         };
-        let mesh = seen(asplat_core::synth::SEEN_COS);
+        let mesh = seen_part(asplat_core::synth::SEEN_COS);
         let bb = mesh.bbox();
         let refs = mesh_pictures(&mesh, bb, &VIEWS);
         // the floor of these figures: the truth against itself with its
@@ -604,7 +604,7 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
         // distance over the radius, about 1), what a rim placed half a
         // spacing off would cost, splats or not
         let shifted = mesh_pictures(
-            &seen(asplat_core::synth::SEEN_COS - RIM_SHIFT * spacing),
+            &seen_part(asplat_core::synth::SEEN_COS - RIM_SHIFT * spacing),
             bb,
             &VIEWS,
         );

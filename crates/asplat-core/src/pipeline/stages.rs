@@ -272,16 +272,18 @@ impl<'a> Fit<'a> {
         if self.degenerate == n {
             return Err(CoreError::Collinear(n));
         }
-        let hint = super::orient_hint::hints(&self.cloud, self.cfg.orientation);
-        let flipped = orient_normals_with(
-            pos,
-            &mut normals,
-            &self.knn,
-            self.stride,
-            hint.as_ref().map(|h| &*h.0),
-            hint.as_ref().is_some_and(|h| h.1),
-        );
-        drop(hint);
+        // the hints borrow the cloud: scoped, so that `self` is free after
+        let flipped = {
+            let hint = super::orient_hint::hints(&self.cloud, self.cfg.orientation);
+            orient_normals_with(
+                pos,
+                &mut normals,
+                &self.knn,
+                self.stride,
+                hint.as_ref().map(|h| &*h.0),
+                hint.as_ref().is_some_and(|h| h.1),
+            )
+        };
         for (o, f) in offsets.iter_mut().zip(flipped) {
             if f {
                 *o = -*o;

@@ -113,12 +113,19 @@ pub struct FitConfig {
 pub const OVERHANG_SPACINGS: f64 = 1.5;
 
 /// At an open boundary (the disc's data off centre by more than
-/// [`INTERIOR_CENTROID`] of its radius) a disc's edge stands at most this
+/// [`INSET_CENTROID`] of its radius) a disc's edge stands at most this
 /// many local spacings past the farthest of its data in that direction
 /// (about half the gap to the next sample row, which no sample of the
 /// data would have there). The disc is moved inward and narrowed to reach
 /// it, its inner edge kept (see `Fit::inset`).
 pub const INSET_MARGIN: f64 = 0.5;
+
+/// A disc's data whose tangential centroid lies off its centre by more
+/// than this fraction of its radius mark an open boundary to inset at
+/// (`Fit::inset`; a half disc's centroid: 0.42). Lower than
+/// [`INTERIOR_CENTROID`] (0.15), the support's test: at 0.15 only a disc
+/// reaching 0.45 R past a straight rim is seen, at 0.05 one reaching 0.2 R.
+pub const INSET_CENTROID: f64 = 0.05;
 
 /// The hole-free selection insets its discs at open boundaries (and the
 /// global pass may then drop the discs that touched) only at s at least

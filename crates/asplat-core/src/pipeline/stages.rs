@@ -78,6 +78,21 @@ type Memo = HashMap<(usize, usize), Option<SplatFit>>;
 /// index of those on its patch.
 type InsetScratch = (Vec<Neighbor>, Vec<(f64, f64, usize)>);
 
+/// The gap between sample rows across direction (wu, wv) in a disc's data
+/// ((u, v, index) in its frame): the largest step between consecutive
+/// projections onto the direction. Isotropic samples project densely
+/// (steps well under a spacing); the scan lines of an aerial or
+/// terrestrial scan running across the direction project in clusters a
+/// line spacing apart, which the nearest-neighbour spacing (along the
+/// line) does not see. Sorts `data`.
+fn row_gap(data: &mut [(f64, f64, usize)], wu: f64, wv: f64) -> f64 {
+    let along = |&(u, v, _): &(f64, f64, usize)| u * wu + v * wv;
+    data.sort_unstable_by(|a, b| along(a).total_cmp(&along(b)));
+    data.windows(2)
+        .map(|w| along(&w[1]) - along(&w[0]))
+        .fold(0.0, f64::max)
+}
+
 /// What [`Fit::clamp_and_repair`] did: discs clamped, trimmed (or inset)
 /// and removed as redundant.
 type Cleanup = (usize, usize, usize);
@@ -1122,10 +1137,11 @@ impl<'a> Fit<'a> {
     /// Open boundaries (issue 10's scan rims, issue 11's "no overhang"):
     /// the input points on a disc's patch (within its radius, and a quarter
     /// of it plus 3σ of the patch) whose tangential centroid lies off
-    /// centre by more than [`super::INTERIOR_CENTROID`] of the radius have
+    /// centre by more than [`super::INSET_CENTROID`] of the radius have
     /// an edge in the opposite direction w. When the disc reaches farther
     /// along w than the farthest of them plus [`super::INSET_MARGIN`]
-    /// spacings, it is moved inward along −w and narrowed so that it ends
+    /// spacings (the larger of the local spacing and the data's gap
+    /// between rows across w, [`row_gap`]), it is moved inward along −w and narrowed so that it ends
     /// there, its inner edge where it was: R' = (R + b + margin)/2, the
     /// origin moved by R − R' in the tangent plane and the patch re-expressed
     /// about it ([`poly::translate`]; the same surface). A ring trim can
@@ -1159,7 +1175,7 @@ impl<'a> Fit<'a> {
             .iter()
             .fold((0.0, 0.0), |(a, b), (u, v, _)| (a + u, b + v));
         let off = cu.hypot(cv) / n.max(1) as f64;
-        if n < 4 || off <= super::INTERIOR_CENTROID * r {
+        if n < 4 || off <= super::INSET_CENTROID * r {
             return false;
         }
         let (wu, wv) = (-cu / (off * n as f64), -cv / (off * n as f64));
@@ -1168,7 +1184,7 @@ impl<'a> Fit<'a> {
             .iter()
             .map(|&(u, v, i)| (u * wu + v * wv, i))
             .fold((f64::MIN, 0), |a, x| if x.0 > a.0 { x } else { a });
-        let reach = b + super::INSET_MARGIN * self.local_spacing(at);
+        let reach = b + super::INSET_MARGIN * self.local_spacing(at).max(row_gap(data, wu, wv));
         if reach >= r {
             return false;
         }
@@ -1464,7 +1480,7 @@ fn interior(frame: &Frame, p: DVec3, buf: &[DVec3]) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::search_budget;
+    use super::{row_gap, search_budget};
 
     /// Runs the search on a count law, returning the chosen x, its count
     /// and the number of trials.
@@ -1523,5 +1539,29 @@ mod tests {
         .expect("x ≥ 3.3 fits");
         assert!(tried.len() > 1);
         assert_eq!(Some(n), tried.iter().copied().filter(|&c| c <= 950).max());
+    }
+
+    #[test]
+    fn row_gap_sees_scan_lines_across_the_direction_and_not_along_it() {
+        // lines x = 0.9 j, samples 0.2 apart along y, each jittered
+        let mut lines: Vec<(f64, f64, usize)> = (0..5)
+            .flat_map(|j| {
+                (0..20).map(move |i| (0.9 * j as f64 + 0.01 * (i % 3) as f64, 0.2 * i as f64, 0))
+            })
+            .collect();
+        // across the lines (along x): the line spacing less the jitter
+        let g = row_gap(&mut lines, 1.0, 0.0);
+        assert!((g - 0.88).abs() < 1e-9, "{g}");
+        // along the lines: the sample spacing
+        let g = row_gap(&mut lines, 0.0, 1.0);
+        assert!((g - 0.2).abs() < 1e-9, "{g}");
+        // a square grid of spacing 0.2 seen along its diagonal projects
+        // densely: steps of 0.2 / √2
+        let mut grid: Vec<(f64, f64, usize)> = (0..100)
+            .map(|i| (0.2 * (i % 10) as f64, 0.2 * (i / 10) as f64, i))
+            .collect();
+        let d = std::f64::consts::FRAC_1_SQRT_2;
+        let g = row_gap(&mut grid, d, d);
+        assert!((g - 0.2 * d).abs() < 1e-9, "{g}");
     }
 }

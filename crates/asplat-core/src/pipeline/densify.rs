@@ -5,11 +5,16 @@
 //! then covers the vertices but not the face between them, and the
 //! overhang trim takes the face's interior for empty space. A face whose
 //! longest edge exceeds [`EDGE_FACTOR`] times the scale of its corners
-//! (a corner's scale: the median length of its edges) gets the points of a
-//! barycentric grid of about that scale, its long edges split likewise
-//! (once, shared by both faces). A mesh whose faces grow gradually (one
-//! made finer where it curves) is left as it is: its vertex density is
-//! the adaptivity the hole-free selection should follow.
+//! (a corner's scale: the median length of its edges, bounded to grow at
+//! most [`GRADATION`] times the distance over the mesh from a finer
+//! vertex) gets the points of a barycentric grid of about that scale, its
+//! long edges split likewise (once, shared by both faces). A mesh whose
+//! faces grow gradually (one made finer where it curves) is left as it
+//! is: its vertex density is the adaptivity the hole-free selection
+//! should follow. A patch of large faces beside fine ones is not: the
+//! fine side's small discs cover its vertices and leave its faces open
+//! (the horse's inner thigh, faces 4–5 times the median edge, a hole in
+//! every view of it at every s).
 //! Normals (where the mesh has them) and colours are interpolated from
 //! the corners.
 use crate::cloud::PointCloud;
@@ -19,6 +24,11 @@ use std::collections::HashSet;
 /// A face is sampled when an edge is longer than this many times its
 /// corners' scale.
 pub const EDGE_FACTOR: f32 = 3.0;
+
+/// How fast a vertex's scale may grow with the distance over the mesh
+/// from a finer vertex (see `graded`): half the distance, a ratio of
+/// 1.5 from one face to the next.
+pub const GRADATION: f32 = 0.25;
 
 /// The cloud's points (positions, normals, colours) with the extra samples
 /// of its large faces, and without the faces; None where it has no faces
@@ -45,6 +55,7 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
         scale[run[0].0 as usize] = run[run.len() / 2].1;
     }
     drop(at);
+    graded(&mut scale, &cloud.faces, len);
     let step_of = |v: &[u32]| {
         v.iter()
             .map(|&i| scale[i as usize])
@@ -123,6 +134,76 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
         up: cloud.up,
     };
     Some(out)
+}
+
+/// Limits the growth of the vertices' scale over the mesh:
+/// scale(v) ≤ scale(u) + [`GRADATION`] · |uv| along every path of edges
+/// (a sizing field's gradation, as mesh generators bound it), by a
+/// multi-source Dijkstra from the vertices' own scales. A patch of
+/// uniformly large faces beside a fine region (a scan's filled hole: the
+/// horse's inner thigh, faces 4–5 times the median edge) then has the
+/// fine region's scale at its border and a little more inside it, so its
+/// faces are sampled though each corner's own median edge is large; a
+/// mesh made coarser gradually (a decimated mesh's flat parts) keeps its
+/// own scale.
+fn graded(scale: &mut [f32], faces: &[[u32; 3]], len: impl Fn(u32, u32) -> f32) {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    // the edges at each vertex (CSR: both directions of every face edge)
+    let n = scale.len();
+    let mut start = vec![0u32; n + 1];
+    for f in faces {
+        for v in f {
+            start[*v as usize + 1] += 2;
+        }
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut to = vec![0u32; start[n] as usize];
+    for f in faces {
+        for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
+            for (x, y) in [(a, b), (b, a)] {
+                to[fill[x as usize] as usize] = y;
+                fill[x as usize] += 1;
+            }
+        }
+    }
+    drop(fill);
+    // (scale, vertex) keys: non-negative finite f32 order as their bits.
+    // The vertices' own scales, sorted, are taken in order beside a heap
+    // of only the lowered ones (most are never lowered): the same order as
+    // one heap of all of them, without its sifting (on igea, 134 k
+    // vertices, 0.17 s → 0.02 s)
+    let key = |h: f32, v: u32| (u64::from(h.to_bits()) << 32) | u64::from(v);
+    let mut own: Vec<u64> = (0..n as u32)
+        .filter(|&i| scale[i as usize].is_finite())
+        .map(|i| key(scale[i as usize], i))
+        .collect();
+    own.sort_unstable();
+    let mut own = own.into_iter().peekable();
+    let mut lowered: BinaryHeap<Reverse<u64>> = BinaryHeap::new();
+    loop {
+        let next = match (own.peek(), lowered.peek()) {
+            (Some(&a), Some(&Reverse(b))) if b < a => lowered.pop().map(|r| r.0),
+            (Some(_), _) => own.next(),
+            (None, _) => lowered.pop().map(|r| r.0),
+        };
+        let Some(k) = next else { break };
+        let (hv, v) = (f32::from_bits((k >> 32) as u32), k as u32);
+        if hv > scale[v as usize] {
+            continue;
+        }
+        let (a, b) = (start[v as usize] as usize, start[v as usize + 1] as usize);
+        for &u in &to[a..b] {
+            let c = hv + GRADATION * len(u, v);
+            if c < scale[u as usize] {
+                scale[u as usize] = c;
+                lowered.push(Reverse(key(c, u)));
+            }
+        }
+    }
 }
 
 /// The new samples, attribute by attribute.
@@ -218,5 +299,36 @@ mod tests {
         let mut even = PointCloud::from_positions(pos);
         even.faces = faces[..faces.len() - 2].to_vec();
         assert!(densify_faces(&even).is_none());
+    }
+
+    /// A strip of triangles along x (rows y = 0 and 1, x = 0..9, one
+    /// diagonal a cell): every vertex coarse but the two at x = 0 and the
+    /// two at x = 8. Along a row the path is straight (a diagonal adds
+    /// length), so the graded scale is exactly the bound from the nearer
+    /// fine pair.
+    #[test]
+    fn the_scale_grows_at_most_gradation_times_the_distance() {
+        let mut pos = Vec::new();
+        for x in 0..10 {
+            pos.push(Vec3::new(x as f32, 0.0, 0.0));
+            pos.push(Vec3::new(x as f32, 1.0, 0.0));
+        }
+        let faces: Vec<[u32; 3]> = (0..9u32)
+            .flat_map(|i| [[2 * i, 2 * i + 2, 2 * i + 3], [2 * i, 2 * i + 3, 2 * i + 1]])
+            .collect();
+        let len = |a: u32, b: u32| (pos[a as usize] - pos[b as usize]).length();
+        let mut scale = vec![10.0f32; pos.len()];
+        for (v, h) in [(0, 0.5), (1, 0.5), (16, 1.0), (17, 1.0)] {
+            scale[v] = h;
+        }
+        graded(&mut scale, &faces, len);
+        for (v, &h) in scale.iter().enumerate() {
+            let x = (v / 2) as f32;
+            let bound = (0.5 + GRADATION * x).min(1.0 + GRADATION * (x - 8.0).abs());
+            assert!(
+                (h - bound).abs() < 1e-5,
+                "vertex {v}: {h}, the bound {bound}"
+            );
+        }
     }
 }

@@ -1400,7 +1400,8 @@ struct LopRun {
 /// [`super::BUDGET_TRIALS`] trials, or when the count has stopped falling:
 /// two infeasible trials in a row whose secant exponent is below
 /// [`PLATEAU_EXPONENT`] (the discs cannot grow further: the supports and
-/// the radius clamp bound them). None when no trial fits.
+/// the radius clamp bound them), confirmed once by a trial at twice the
+/// largest x tried. None when no trial fits.
 fn search_budget<T>(
     m: usize,
     first: f64,
@@ -1411,6 +1412,7 @@ fn search_budget<T>(
     type Trial = Option<(f64, usize)>;
     let (mut lo, mut hi, mut last): (Trial, Trial, Trial) = (None, None, None);
     let mut best: Option<(f64, usize, T)> = None;
+    let mut stall_checked = false;
     let mut q = first;
     let target = 0.985 * m as f64;
     let ln_n = |n: usize| (n.max(1) as f64).ln();
@@ -1436,7 +1438,18 @@ fn search_budget<T>(
             _ => law,
         };
         if !feasible && last.is_some_and(|(_, n0)| n0 > m) && e < PLATEAU_EXPONENT {
-            break;
+            // a stall is confirmed by one trial at twice the largest x:
+            // a count that falls slowly near the budget (the dragon_res3's
+            // 1240 splats at s = 1.5, 1154 at s = 2, a budget of 1174)
+            // still reaches it there
+            let top = hi.map_or(q, |(hq, _)| hq.max(q));
+            if stall_checked || lo.is_some_and(|(lq, _)| lq <= 2.0 * top) {
+                break;
+            }
+            stall_checked = true;
+            last = Some((q, n));
+            q = 2.0 * top;
+            continue;
         }
         last = Some((q, n));
         let mut next = q * ((ln_n(n) - target.ln()) / e.clamp(0.25 * law, 4.0 * law)).exp();
@@ -1524,6 +1537,16 @@ mod tests {
         });
         assert!(r.is_none());
         assert!(trials < super::super::BUDGET_TRIALS, "{trials} trials");
+    }
+
+    #[test]
+    fn a_slow_fall_near_the_budget_is_followed_past_the_stall() {
+        // the count falls 0.3 % from x = 1 to 1.02 (a secant exponent of
+        // 0.05, a stall), yet meets the budget at twice that x
+        let count = |x: f64| (1100.0 + 60.0 / x).round() as usize;
+        let (x, n, trials) = run(1135, 1.0, 2.0, count).expect("x = 2 fits");
+        assert!(n <= 1135 && count(x) == n, "{x}: {n}");
+        assert!(trials <= 4, "{trials} trials");
     }
 
     #[test]

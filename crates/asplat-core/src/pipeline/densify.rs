@@ -26,8 +26,10 @@ use std::collections::HashSet;
 pub const EDGE_FACTOR: f32 = 3.0;
 
 /// How fast a vertex's scale may grow with the distance over the mesh
-/// from a finer vertex (see `graded`): half the distance, a ratio of
-/// 1.5 from one face to the next.
+/// from a finer vertex (see `graded`): a quarter of the distance, a ratio
+/// of 1.25 from one face to the next. Measured with `asplat eval` (576
+/// cells): ¼ gave +0.26 dB on average and 15 of 18 per-byte cells, ½
+/// +0.12 dB and 13.
 pub const GRADATION: f32 = 0.25;
 
 /// The cloud's points (positions, normals, colours) with the extra samples
@@ -140,8 +142,8 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
 /// scale(v) ≤ scale(u) + [`GRADATION`] · |uv| along every path of edges
 /// (a sizing field's gradation, as mesh generators bound it), by a
 /// multi-source Dijkstra from the vertices' own scales. A patch of
-/// uniformly large faces beside a fine region (a scan's filled hole: the
-/// horse's inner thigh, faces 4–5 times the median edge) then has the
+/// uniformly large faces beside a fine region (the horse's inner thigh,
+/// faces 4–5 times the median edge) then has the
 /// fine region's scale at its border and a little more inside it, so its
 /// faces are sampled though each corner's own median edge is large; a
 /// mesh made coarser gradually (a decimated mesh's flat parts) keeps its
@@ -175,7 +177,8 @@ fn graded(scale: &mut [f32], faces: &[[u32; 3]], len: impl Fn(u32, u32) -> f32) 
     // The vertices' own scales, sorted, are taken in order beside a heap
     // of only the lowered ones (most are never lowered): the same order as
     // one heap of all of them, without its sifting (on igea, 134 k
-    // vertices, 0.17 s → 0.02 s)
+    // vertices, the gradation took 0.17 s so; now the whole densify adds
+    // about 0.035 s to the fit)
     let key = |h: f32, v: u32| (u64::from(h.to_bits()) << 32) | u64::from(v);
     let mut own: Vec<u64> = (0..n as u32)
         .filter(|&i| scale[i as usize].is_finite())

@@ -26,7 +26,7 @@ use std::collections::HashSet;
 pub const EDGE_FACTOR: f32 = 3.0;
 
 /// How fast a vertex's scale may grow with the distance over the mesh
-/// from a finer vertex (see `graded`): a quarter of the distance, a ratio
+/// from a finer vertex (see `EdgeTable::grade`): a quarter of the distance, a ratio
 /// of 1.25 from one face to the next. Measured with `asplat eval` (576
 /// cells): ¼ gave +0.26 dB on average and 15 of 18 per-byte cells, ½
 /// +0.12 dB and 13.
@@ -41,23 +41,11 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
     }
     let p = &cloud.positions;
     let len = |a: u32, b: u32| (p[a as usize] - p[b as usize]).length();
-    // each vertex's scale: the median length of the edges at it
-    let mut at: Vec<(u32, f32)> = Vec::with_capacity(cloud.faces.len() * 6);
-    for f in &cloud.faces {
-        for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
-            let l = len(a, b);
-            if l.is_finite() && l > 0.0 {
-                at.extend([(a, l), (b, l)]);
-            }
-        }
-    }
-    at.sort_unstable_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
-    let mut scale = vec![f32::INFINITY; p.len()];
-    for run in at.chunk_by(|x, y| x.0 == y.0) {
-        scale[run[0].0 as usize] = run[run.len() / 2].1;
-    }
-    drop(at);
-    graded(&mut scale, &cloud.faces, len);
+    // each vertex's scale: the median length of the edges at it, graded
+    let edges = EdgeTable::new(p, &cloud.faces);
+    let mut scale: Vec<f32> = (0..p.len()).map(|v| edges.median(v)).collect();
+    edges.grade(&mut scale);
+    drop(edges);
     let step_of = |v: &[u32]| {
         v.iter()
             .map(|&i| scale[i as usize])
@@ -138,72 +126,92 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
     Some(out)
 }
 
-/// Limits the growth of the vertices' scale over the mesh:
-/// scale(v) ≤ scale(u) + [`GRADATION`] · |uv| along every path of edges
-/// (a sizing field's gradation, as mesh generators bound it), by a
-/// multi-source Dijkstra from the vertices' own scales. A patch of
-/// uniformly large faces beside a fine region (the horse's inner thigh,
-/// faces 4–5 times the median edge) then has the
-/// fine region's scale at its border and a little more inside it, so its
-/// faces are sampled though each corner's own median edge is large; a
-/// mesh made coarser gradually (a decimated mesh's flat parts) keeps its
-/// own scale.
-fn graded(scale: &mut [f32], faces: &[[u32; 3]], len: impl Fn(u32, u32) -> f32) {
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
-    // the edges at each vertex (CSR: both directions of every face edge)
-    let n = scale.len();
-    let mut start = vec![0u32; n + 1];
-    for f in faces {
-        for v in f {
-            start[*v as usize + 1] += 2;
-        }
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut to = vec![0u32; start[n] as usize];
-    for f in faces {
-        for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
-            for (x, y) in [(a, b), (b, a)] {
-                to[fill[x as usize] as usize] = y;
-                fill[x as usize] += 1;
+/// Every face edge at both of its ends, (vertex, length, other end),
+/// sorted by vertex and then length: the edges at v are
+/// `at[start[v]..start[v + 1]]`, their median length v's scale.
+/// Zero-length and non-finite edges are left out.
+struct EdgeTable {
+    at: Vec<(u32, f32, u32)>,
+    start: Vec<u32>,
+}
+
+impl EdgeTable {
+    fn new(p: &[Vec3], faces: &[[u32; 3]]) -> Self {
+        let mut at: Vec<(u32, f32, u32)> = Vec::with_capacity(faces.len() * 6);
+        for f in faces {
+            for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
+                let l = (p[a as usize] - p[b as usize]).length();
+                if l.is_finite() && l > 0.0 {
+                    at.extend([(a, l, b), (b, l, a)]);
+                }
             }
         }
-    }
-    drop(fill);
-    // (scale, vertex) keys: non-negative finite f32 order as their bits.
-    // The vertices' own scales, sorted, are taken in order beside a heap
-    // of only the lowered ones (most are never lowered): the same order as
-    // one heap of all of them, without its sifting (on igea, 134 k
-    // vertices, the gradation took 0.17 s so; now the whole densify adds
-    // about 0.035 s to the fit)
-    let key = |h: f32, v: u32| (u64::from(h.to_bits()) << 32) | u64::from(v);
-    let mut own: Vec<u64> = (0..n as u32)
-        .filter(|&i| scale[i as usize].is_finite())
-        .map(|i| key(scale[i as usize], i))
-        .collect();
-    own.sort_unstable();
-    let mut own = own.into_iter().peekable();
-    let mut lowered: BinaryHeap<Reverse<u64>> = BinaryHeap::new();
-    loop {
-        let next = match (own.peek(), lowered.peek()) {
-            (Some(&a), Some(&Reverse(b))) if b < a => lowered.pop().map(|r| r.0),
-            (Some(_), _) => own.next(),
-            (None, _) => lowered.pop().map(|r| r.0),
-        };
-        let Some(k) = next else { break };
-        let (hv, v) = (f32::from_bits((k >> 32) as u32), k as u32);
-        if hv > scale[v as usize] {
-            continue;
+        at.sort_unstable_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
+        let mut start = vec![0u32; p.len() + 1];
+        for e in &at {
+            start[e.0 as usize + 1] += 1;
         }
-        let (a, b) = (start[v as usize] as usize, start[v as usize + 1] as usize);
-        for &u in &to[a..b] {
-            let c = hv + GRADATION * len(u, v);
-            if c < scale[u as usize] {
-                scale[u as usize] = c;
-                lowered.push(Reverse(key(c, u)));
+        for i in 0..p.len() {
+            start[i + 1] += start[i];
+        }
+        EdgeTable { at, start }
+    }
+
+    /// The edges at vertex v.
+    fn of(&self, v: usize) -> &[(u32, f32, u32)] {
+        &self.at[self.start[v] as usize..self.start[v + 1] as usize]
+    }
+
+    /// The median length of the edges at v; infinite where it has none.
+    fn median(&self, v: usize) -> f32 {
+        let e = self.of(v);
+        e.get(e.len() / 2).map_or(f32::INFINITY, |x| x.1)
+    }
+
+    /// Limits the growth of the vertices' scale over the mesh:
+    /// scale(v) ≤ scale(u) + [`GRADATION`] · |uv| along every path of
+    /// edges (a sizing field's gradation, as mesh generators bound it), by
+    /// a multi-source Dijkstra from the vertices' own scales. A patch of
+    /// uniformly large faces beside a fine region (the horse's inner
+    /// thigh, faces 4–5 times the median edge) then has the fine region's
+    /// scale at its border and a little more inside it, so its faces are
+    /// sampled though each corner's own median edge is large; a mesh made
+    /// coarser gradually (a decimated mesh's flat parts) keeps its own
+    /// scale.
+    fn grade(&self, scale: &mut [f32]) {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        // (scale, vertex) keys: non-negative finite f32 order as their
+        // bits. The vertices' own scales, sorted, are taken in order beside
+        // a heap of only the lowered ones (most are never lowered): the
+        // same order as one heap of all of them, without its sifting (on
+        // igea, 134 k vertices, the gradation took 0.17 s so; now the whole
+        // densify adds about 0.035 s to the fit)
+        let key = |h: f32, v: u32| (u64::from(h.to_bits()) << 32) | u64::from(v);
+        let mut own: Vec<u64> = (0..scale.len() as u32)
+            .filter(|&i| scale[i as usize].is_finite())
+            .map(|i| key(scale[i as usize], i))
+            .collect();
+        own.sort_unstable();
+        let mut own = own.into_iter().peekable();
+        let mut lowered: BinaryHeap<Reverse<u64>> = BinaryHeap::new();
+        loop {
+            let next = match (own.peek(), lowered.peek()) {
+                (Some(&a), Some(&Reverse(b))) if b < a => lowered.pop().map(|r| r.0),
+                (Some(_), _) => own.next(),
+                (None, _) => lowered.pop().map(|r| r.0),
+            };
+            let Some(k) = next else { break };
+            let (hv, v) = (f32::from_bits((k >> 32) as u32), k as u32);
+            if hv > scale[v as usize] {
+                continue;
+            }
+            for &(_, l, u) in self.of(v as usize) {
+                let c = hv + GRADATION * l;
+                if c < scale[u as usize] {
+                    scale[u as usize] = c;
+                    lowered.push(Reverse(key(c, u)));
+                }
             }
         }
     }
@@ -319,12 +327,11 @@ mod tests {
         let faces: Vec<[u32; 3]> = (0..9u32)
             .flat_map(|i| [[2 * i, 2 * i + 2, 2 * i + 3], [2 * i, 2 * i + 3, 2 * i + 1]])
             .collect();
-        let len = |a: u32, b: u32| (pos[a as usize] - pos[b as usize]).length();
         let mut scale = vec![10.0f32; pos.len()];
         for (v, h) in [(0, 0.5), (1, 0.5), (16, 1.0), (17, 1.0)] {
             scale[v] = h;
         }
-        graded(&mut scale, &faces, len);
+        EdgeTable::new(&pos, &faces).grade(&mut scale);
         for (v, &h) in scale.iter().enumerate() {
             let x = (v / 2) as f32;
             let bound = (0.5 + GRADATION * x).min(1.0 + GRADATION * (x - 8.0).abs());

@@ -1184,6 +1184,10 @@ impl<'a> Fit<'a> {
             .iter()
             .map(|&(u, v, i)| (u * wu + v * wv, i))
             .fold((f64::MIN, 0), |a, x| if x.0 > a.0 { x } else { a });
+        // the row gap (a sort) only where the spacing alone would inset
+        if b + super::INSET_MARGIN * self.local_spacing(at) >= r {
+            return false;
+        }
         let reach = b + super::INSET_MARGIN * self.local_spacing(at).max(row_gap(data, wu, wv));
         if reach >= r {
             return false;
@@ -1442,13 +1446,13 @@ fn search_budget<T>(
             // a count that falls slowly near the budget (the dragon_res3's
             // 1240 splats at s = 1.5, 1154 at s = 2, a budget of 1174)
             // still reaches it there
-            let top = hi.map_or(q, |(hq, _)| hq.max(q));
-            if stall_checked || lo.is_some_and(|(lq, _)| lq <= 2.0 * top) {
+            // (with a feasible trial known, the best of them is returned)
+            if stall_checked || lo.is_some() {
                 break;
             }
             stall_checked = true;
             last = Some((q, n));
-            q = 2.0 * top;
+            q = 2.0 * hi.map_or(q, |(hq, _)| hq.max(q));
             continue;
         }
         last = Some((q, n));

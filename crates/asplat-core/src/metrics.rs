@@ -303,6 +303,9 @@ pub struct SurfaceError {
     pub chamfer_rel: f64,
     /// Hausdorff distance, relative: the larger of the two sides' maxima.
     pub hausdorff_rel: f64,
+    /// The splat whose patch holds the farthest sample (its index in the
+    /// set), and that sample: where to look first.
+    pub max_at: Option<(usize, [f64; 3])>,
 }
 
 /// Measures the patches against the data: `points`, and `faces` over them
@@ -334,23 +337,31 @@ pub fn surface_error(
             None => mesh.distance(q, buf) as f32,
         }
     };
-    // each thread's distances in one vector (the figures below do not
-    // depend on the order)
-    let mut dist: Vec<f32> = set
+    // per splat, its samples' distances (as f32: a sample is 24 bytes, and
+    // 65 of them a splat were the fit's peak memory) and its farthest sample
+    let per_splat: Vec<(Vec<f32>, DVec3)> = set
         .splats
         .par_iter()
-        .fold(
-            || (Vec::<Neighbor>::new(), Vec::<f32>::new()),
-            |(mut buf, mut out), s| {
-                out.extend(
-                    splat_samples(s, set.degree, rings, spokes).map(|q| to_data(&mut buf, q)),
-                );
-                (buf, out)
-            },
-        )
-        .map(|(_, out)| out)
-        .flatten_iter()
+        .map_init(Vec::<Neighbor>::new, |buf, s| {
+            let (mut far, mut at) = (-1.0f32, DVec3::ZERO);
+            let d = splat_samples(s, set.degree, rings, spokes)
+                .map(|q| {
+                    let d = to_data(buf, q);
+                    if d > far {
+                        (far, at) = (d, q);
+                    }
+                    d
+                })
+                .collect();
+            (d, at)
+        })
         .collect();
+    let worst = per_splat
+        .iter()
+        .enumerate()
+        .map(|(i, (d, at))| (i, d.iter().cloned().fold(0.0, f32::max), *at))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    let mut dist: Vec<f32> = per_splat.into_iter().flat_map(|(d, _)| d).collect();
     let n = dist.len();
     let mean = dist.iter().map(|d| *d as f64).sum::<f64>() / n as f64;
     let rms = (dist.iter().map(|d| (*d as f64).powi(2)).sum::<f64>() / n as f64).sqrt();
@@ -366,6 +377,7 @@ pub fn surface_error(
         max_rel: max / diag,
         chamfer_rel: 0.5 * (data_side.mean / diag + mean / diag),
         hausdorff_rel: data_side.max.max(max) / diag,
+        max_at: worst.map(|(i, _, at)| (i, at.to_array())),
     }
 }
 

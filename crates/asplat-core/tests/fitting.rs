@@ -262,7 +262,9 @@ fn inside_out_file_normals_are_turned_outward_but_an_open_cap_keeps_its_own() {
 /// The two-sided error's oracle: a flat disc of radius 0.5 centred on the
 /// right edge of the unit square mesh (z = 0) stands 0.5 past it; its
 /// samples inside the square lie on it. So the surface side's maximum is
-/// exactly 0.5 / diagonal, and every sample is within it.
+/// exactly 0.5 / diagonal, every sample is within it, and the report
+/// names that disc and its farthest sample (a disc inside the square
+/// comes first).
 #[test]
 fn surface_error_measures_a_disc_past_a_mesh_edge() {
     use asplat_core::metrics::{surface_error, ErrorReport};
@@ -276,15 +278,27 @@ fn surface_error_measures_a_disc_past_a_mesh_edge() {
     let faces = vec![[0, 1, 2], [0, 2, 3]];
     let set = SplatSet {
         degree: 1,
-        splats: vec![Splat {
-            origin: Vec3::new(1.0, 0.5, 0.0),
-            normal: Vec3::Z,
-            u: Vec3::X,
-            radius: 0.5,
-            h: 0.5,
-            coeffs: [0.0; 15],
-            color: [0; 3],
-        }],
+        splats: vec![
+            // a disc inside the square first: the maximum is the second's
+            Splat {
+                origin: Vec3::new(0.4, 0.5, 0.0),
+                normal: Vec3::Z,
+                u: Vec3::X,
+                radius: 0.3,
+                h: 0.3,
+                coeffs: [0.0; 15],
+                color: [0; 3],
+            },
+            Splat {
+                origin: Vec3::new(1.0, 0.5, 0.0),
+                normal: Vec3::Z,
+                u: Vec3::X,
+                radius: 0.5,
+                h: 0.5,
+                coeffs: [0.0; 15],
+                color: [0; 3],
+            },
+        ],
         ..Default::default()
     };
     let data = ErrorReport {
@@ -293,11 +307,18 @@ fn surface_error_measures_a_disc_past_a_mesh_edge() {
     };
     let e = surface_error(&points, &faces, &set, &data);
     assert!(e.to_mesh);
-    assert_eq!(e.samples, 65);
+    assert_eq!(e.samples, 2 * 65);
     let want = 0.5 / 2f64.sqrt();
     assert!((e.max_rel - want).abs() < 1e-6, "{} vs {want}", e.max_rel);
     assert!((e.hausdorff_rel - want).abs() < 1e-6);
-    // half the samples (x ≤ 1) are on the square: the mean is below half the max
+    // the farthest sample: the second disc's rim point (1.5, 0.5, 0)
+    let (at, p) = e.max_at.expect("samples were measured");
+    assert_eq!(at, 1);
+    assert!(
+        (p[0] - 1.5).abs() < 1e-6 && (p[1] - 0.5).abs() < 1e-6 && p[2].abs() < 1e-6,
+        "{p:?}"
+    );
+    // over half the samples are on the square: the mean is below half the max
     assert!(e.mean_rel < 0.5 * want && e.mean_rel > 0.0);
 }
 

@@ -98,7 +98,8 @@ pub fn summary_json(
     };
     let lop = s.out.lop_iterations.is_some();
     let e = s.error;
-    json!({
+    let max_at = s.surface.and_then(|x| x.max_at);
+    let mut v = json!({
         "input": input,
         "input_points": n,
         "dropped_points": dropped,
@@ -148,7 +149,11 @@ pub fn summary_json(
         "hausdorff_rel": s.surface.map(|x| x.hausdorff_rel),
         "trimmed_splats": s.out.trimmed,
         "peak_rss_bytes": peak_rss_bytes(),
-    })
+    });
+    // (a second object: one json! of every key passes the macro's recursion limit)
+    v["surface_max_error_splat"] = json!(max_at.map(|(i, _)| i));
+    v["surface_max_error_at"] = json!(max_at.map(|(_, p)| p));
+    v
 }
 
 /// The largest ratio of a splat's radius to the median radius of its 8

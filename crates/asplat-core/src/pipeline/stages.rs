@@ -1132,15 +1132,21 @@ impl<'a> Fit<'a> {
                     continue;
                 };
                 let spacing = self.local_spacing(nb.index as usize);
+                let near = (nb.dist2 as f64).sqrt();
                 let (d, tol) = match &self.surface {
-                    Some(mesh) => (
-                        mesh.distance(q, &mut buf),
-                        super::MESH_OVERHANG_SPACINGS * spacing + slack,
-                    ),
-                    None => (
-                        (nb.dist2 as f64).sqrt(),
-                        (mult * spacing).max(floor_tol) + slack,
-                    ),
+                    // the surface is no farther than the nearest vertex: the
+                    // exact distance only where that is over (most samples
+                    // of a dense mesh's patches are not)
+                    Some(mesh) => {
+                        let tol = super::MESH_OVERHANG_SPACINGS * spacing + slack;
+                        let d = if near <= tol {
+                            near
+                        } else {
+                            mesh.distance(q, &mut buf)
+                        };
+                        (d, tol)
+                    }
+                    None => (near, (mult * spacing).max(floor_tol) + slack),
                 };
                 if d > tol {
                     keep = k - 1;

@@ -776,6 +776,47 @@ fn fit_to_a_byte_budget() {
     );
 }
 
+/// `fit --bytes B` below every hole-free set of the asked degree: unless
+/// `--degree` is given, a lower degree's hole-free set fits the budget
+/// before LOP is taken (dragon_res3 at a quarter of its default file:
+/// the quartics' count stays near 1,200 at every s, over the budget's).
+#[test]
+fn a_byte_budget_lowers_the_degree_before_lop() {
+    let Some(dragon) = asplat_core::testing::shared_file("dragon_res3.ply") else {
+        return;
+    };
+    let budget = 41_357u64;
+    let fit = |degree: Option<&str>| {
+        let out = tmp(&format!("budget-dragon-{}.asz", degree.unwrap_or("any")));
+        let b = budget.to_string();
+        let mut args = vec![
+            "fit",
+            s(&dragon),
+            "-o",
+            s(&out),
+            "--bytes",
+            &b,
+            "--json",
+            "--no-error",
+        ];
+        if let Some(d) = degree {
+            args.extend(["--degree", d]);
+        }
+        let v = json_of(&asplat(&args));
+        let bytes = std::fs::metadata(&out).unwrap().len();
+        assert!(bytes <= budget, "{bytes} bytes over {budget}");
+        v
+    };
+    let quartic = fit(Some("4"));
+    let any = fit(None);
+    assert_eq!(any["selection"], "hole-free", "{any}");
+    if quartic["selection"] == "lop" {
+        assert!(any["degree"].as_u64().unwrap() < 4, "{any}");
+    } else {
+        assert_eq!(any["degree"].as_u64(), Some(4));
+    }
+}
+
 /// `fit --error E`: the JSON names the selection and its tolerance, the
 /// data side stays under E (the input points to their patches), every
 /// point is covered, and a tenfold looser E gives fewer splats; `--bytes

@@ -194,12 +194,48 @@ pub fn run(a: FitArgs) -> Result<()> {
 }
 
 /// `--bytes B`: the finest hole-free set whose output file fits in B
-/// bytes. The splat budget comes from the output's layout: its bytes with
-/// no splats, and each record's (the compact file's record, or the splat
-/// file's); should the written file still come out over (the splat file's
-/// header grows with the count's digits), the budget shrinks by the excess
-/// and the fit runs again.
+/// bytes ([`fit_to_bytes_at`]). Where no hole-free set of the default
+/// degree is that small (LOP placed the count) and `--degree` was not
+/// given, the next lower degree is tried, down to quadrics: its records
+/// are smaller and its discs grow as far, so a hole-free set may fit
+/// (dragon_res3 at a quarter of its default file, 41,357 B compact: the
+/// quartics' count stays near 1,200 at every s, over the budget of 1,215
+/// at most s, and LOP gave 17.98 dB with points uncovered; the eval's
+/// cubic s = 2 gives 26.60). Where none does, the default degree's LOP
+/// set is kept.
 fn fit_to_bytes(
+    cloud: &asplat_core::PointCloud,
+    cfg: &mut asplat_core::FitConfig,
+    a: &FitArgs,
+    budget: u64,
+    bars: &Bars,
+) -> Result<crate::experiment::fitting::Summary> {
+    let asked = cfg.degree;
+    let lowest = if a.degree.is_some() {
+        asked
+    } else {
+        2.min(asked)
+    };
+    let mut first = None;
+    for degree in (lowest..=asked).rev() {
+        cfg.degree = degree;
+        let s = fit_to_bytes_at(cloud, cfg, a, budget, bars)?;
+        if s.out.lop_iterations.is_none() {
+            return Ok(s);
+        }
+        first.get_or_insert((degree, cfg.selection, s));
+    }
+    let (degree, selection, s) = first.expect("the asked degree was tried");
+    (cfg.degree, cfg.selection) = (degree, selection);
+    Ok(s)
+}
+
+/// [`fit_to_bytes`] at the configured degree. The splat budget comes from
+/// the output's layout: its bytes with no splats, and each record's (the
+/// compact file's record, or the splat file's); should the written file
+/// still come out over (the splat file's header grows with the count's
+/// digits), the budget shrinks by the excess and the fit runs again.
+fn fit_to_bytes_at(
     cloud: &asplat_core::PointCloud,
     cfg: &mut asplat_core::FitConfig,
     a: &FitArgs,

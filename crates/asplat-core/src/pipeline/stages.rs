@@ -870,7 +870,10 @@ impl<'a> Fit<'a> {
         // repair then fills what the inset and the clamp leave); see
         // `Fit::trim_kept` for where it does not
         let keep = inset && !self.meshed;
-        let mut trimmed = self.trim_overhang(splats, inset, keep);
+        // the surface test on a mesh only where the repair fills what it
+        // cuts back, and for curved patches ([`Fit::trimmed_radius`])
+        let exact = repair.is_some() && self.cfg.degree >= 2;
+        let mut trimmed = self.trim_overhang(splats, inset, keep, exact);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
             return (clamped, trimmed, 0);
@@ -1004,11 +1007,11 @@ impl<'a> Fit<'a> {
     /// spacing (with `keep`, grown back where that uncovers a point:
     /// [`Fit::trim_kept`]); then, with `inset`, every disc is inset at an
     /// open boundary ([`Fit::inset`]). Returns how many were shrunk or inset.
-    fn trim_overhang(&self, splats: &mut [Splat], inset: bool, keep: bool) -> usize {
+    fn trim_overhang(&self, splats: &mut [Splat], inset: bool, keep: bool, exact: bool) -> usize {
         if self.cfg.overhang.is_none() {
             return 0;
         }
-        let mut moved = self.trim_kept(splats, keep);
+        let mut moved = self.trim_kept(splats, keep, exact);
         if inset {
             splats.par_iter_mut().zip(&mut moved).for_each_init(
                 InsetScratch::default,
@@ -1036,11 +1039,11 @@ impl<'a> Fit<'a> {
     /// 0.9 dB down), nor for the error-bound discs or LOP (LOP gained 2 dB
     /// on the bunny and lost 2.5 on the dragon).
     /// Per disc, whether it ended smaller.
-    fn trim_kept(&self, splats: &mut [Splat], keep: bool) -> Vec<bool> {
+    fn trim_kept(&self, splats: &mut [Splat], keep: bool, exact: bool) -> Vec<bool> {
         let before: Vec<f32> = splats.iter().map(|s| s.radius).collect();
         let trimmed: Vec<f32> = splats
             .par_iter()
-            .map(|s| self.trimmed_radius(s) as f32)
+            .map(|s| self.trimmed_radius(s, exact) as f32)
             .collect();
         if trimmed.iter().zip(&before).all(|(t, r)| t >= r) {
             return vec![false; before.len()];
@@ -1107,9 +1110,15 @@ impl<'a> Fit<'a> {
     /// the data, never below one spacing (the radius itself when the trim
     /// is off or nothing stands past the data). On a point cloud a sample's
     /// distance is to the nearest point, within the overhang multiple of
-    /// the local spacing or a quarter of the radius; on a mesh it is to the
-    /// surface, within [`super::MESH_OVERHANG_SPACINGS`].
-    fn trimmed_radius(&self, s: &Splat) -> f64 {
+    /// the local spacing or a quarter of the radius; on a mesh, with
+    /// `exact`, it is to the surface, within [`super::MESH_OVERHANG_SPACINGS`]:
+    /// for curved patches (degree 2 and up) of a selection with a repair.
+    /// Not for LOP, which has no repair (its trimmed discs leave holes:
+    /// `asplat eval`'s LOP rows lost 1.0–2.9 dB on average), nor for planes,
+    /// which leave a curved surface by their sagitta (the linear rows at
+    /// s ≥ 0.75 lost 0.35–0.9 dB) while every hole-free and error-bound row
+    /// of degree 2–4 gained 0.5–1.3 dB.
+    fn trimmed_radius(&self, s: &Splat, exact: bool) -> f64 {
         use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
         let r = s.radius as f64;
         let Some(mult) = self.cfg.overhang else {
@@ -1133,7 +1142,7 @@ impl<'a> Fit<'a> {
                 };
                 let spacing = self.local_spacing(nb.index as usize);
                 let near = (nb.dist2 as f64).sqrt();
-                let (d, tol) = match &self.surface {
+                let (d, tol) = match self.surface.as_ref().filter(|_| exact) {
                     // the surface is no farther than the nearest vertex: the
                     // exact distance only where that is over (most samples
                     // of a dense mesh's patches are not)
@@ -1675,7 +1684,7 @@ mod tests {
             }
             fit.planes(&NoProgress).unwrap();
             assert!((fit.spacing - 0.1).abs() < 1e-3, "spacing {}", fit.spacing);
-            (fit.trimmed_radius(&disc), fit.spacing)
+            (fit.trimmed_radius(&disc, true), fit.spacing)
         };
         let (to_surface, spacing) = radius(true);
         assert!(

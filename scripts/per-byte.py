@@ -5,6 +5,9 @@ asplat representation (full or compact file) within the budget against the
 input mesh decimated by meshoptimizer to that budget (its PSNR interpolated
 in log-bytes between the decimations eval measured). Worst of three views.
 
+Then the plain fit (quartic s=1), full and compact, against the best
+representation within its bytes.
+
 usage: per-byte.py REPORT_DIR
 """
 import json, glob, math, sys
@@ -37,3 +40,14 @@ for f in sorted(glob.glob(sys.argv[1] + '/models/*.json')):
         mb = mesh_at(b)
         if best:
             print(f"  {tag:4s} {b:9.0f} B: best asplat {best[2]:28s} {best[0]:8d} B {best[1]:6.2f} dB | mesh {mb:6.2f} dB | {'WIN' if best[1] > mb else 'lose'} ({best[1]-mb:+.2f})")
+    # the plain fit (quartic s = 1) against the best representation within
+    # its bytes, for a full and for a compact output
+    d = [r for r in reps if r['kind']=='holefree' and r['degree']==4 and abs(r['param']-1)<1e-9]
+    if d:
+        d = d[0]
+        for tag, b, p in (('full', d['file_bytes'], worst(d['psnr_views'])),
+                          ('compact', d.get('compact_bytes'), worst(d.get('compact_psnr_views') or []))):
+            ok = [c for c in cands if b and c[0] <= b]
+            if ok:
+                best = max(ok, key=lambda c: c[1])
+                print(f"  plain fit, {tag:7s} {b:8d} B {p:6.2f} dB | best within it {best[2]:28s} {best[1]:6.2f} dB | gap {best[1]-p:+.2f}")

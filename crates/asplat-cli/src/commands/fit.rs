@@ -198,11 +198,11 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// degree is that small (LOP placed the count) and `--degree` was not
 /// given, the next lower degree is tried, down to quadrics: its records
 /// are smaller and its discs grow as far, so a hole-free set may fit
-/// (dragon_res3 at a quarter of its default file, 41,357 B compact: the
-/// quartics' count stays near 1,200 at every s, over the budget of 1,215
-/// at most s, and LOP gave 17.98 dB with points uncovered; the eval's
-/// cubic s = 2 gives 26.60). Where none does, the default degree's LOP
-/// set is kept.
+/// (measured with an overhang trim tried in session 21 and not kept, at
+/// a quarter of dragon_res3's default file, 41,357 B compact: the
+/// quartics' count stayed near 1,200 at every s, over the budget of
+/// 1,215, and LOP gave 17.98 dB; the cubic's hole-free set 26.90). Where
+/// none does, the default degree's LOP set is kept.
 fn fit_to_bytes(
     cloud: &asplat_core::PointCloud,
     cfg: &mut asplat_core::FitConfig,

@@ -112,19 +112,6 @@ pub struct FitConfig {
 /// samples and still catches a disc reaching past the last sample row.
 pub const OVERHANG_SPACINGS: f64 = 1.5;
 
-/// On a mesh the ring trim measures a patch point's distance to the
-/// surface itself (exact, [`crate::mesh_distance::MeshDistance`]), and a
-/// point farther than this many local spacings (plus 3σ) stands past it:
-/// past an open edge, beyond a thin tip, or bulging off a coarse mesh's
-/// facets. The nearest-vertex test of [`OVERHANG_SPACINGS`] lets a patch
-/// stand a spacing or more off a coarse mesh (its vertices are that far
-/// apart). Chosen on the default fit's worst of three views over the six
-/// shared meshes (session 21, one seed; bunny, horse, igea, dragon_res3,
-/// armadillo, angel): 0.25 spacing +0.68 dB on average, 0.5 +0.87, 0.75
-/// +0.98 (+0.94, +1.41, +0.45, +1.73, +0.70, +0.63; splats −4 to +2.4 %),
-/// 1.0 +0.78.
-pub const MESH_OVERHANG_SPACINGS: f64 = 0.75;
-
 /// At an open boundary (the disc's data off centre by more than
 /// [`INSET_CENTROID`] of its radius) a disc's edge stands at most this
 /// many local spacings past the farthest of its data in that direction
@@ -520,8 +507,7 @@ pub fn fit_cloud(
         Some(d) => Cow::Owned(d),
         None => Cow::Borrowed(cloud),
     };
-    let mut fit =
-        Fit::neighbors(input, meshed, cfg, progress).with_surface(&cloud.positions, &cloud.faces);
+    let mut fit = Fit::neighbors(input, meshed, cfg, progress);
     let (mut outliers, mut kept, mut outlier_seconds) = (0, None, 0.0);
     // a mesh's vertices are the surface by construction (reconstructed,
     // resampled): only point clouds are filtered; on the clean shared
@@ -541,8 +527,7 @@ pub fn fit_cloud(
             std::mem::drop(fit);
             validate_cloud(&c.positions, cfg.k.min(cfg.k_normal).max(3))?;
             kept = Some(input);
-            fit = Fit::neighbors(Cow::Owned(c), meshed, cfg, progress)
-                .with_surface(&cloud.positions, &cloud.faces);
+            fit = Fit::neighbors(Cow::Owned(c), meshed, cfg, progress);
         }
         outlier_seconds = t.elapsed().as_secs_f64();
     }

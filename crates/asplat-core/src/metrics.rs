@@ -337,31 +337,35 @@ pub fn surface_error(
             None => mesh.distance(q, buf) as f32,
         }
     };
-    // per splat, its samples' distances (as f32: a sample is 24 bytes, and
-    // 65 of them a splat were the fit's peak memory) and its farthest sample
-    let per_splat: Vec<(Vec<f32>, DVec3)> = set
+    // each thread's distances in one vector (as f32: a sample is 24 bytes,
+    // and 65 of them a splat were the fit's peak memory; the figures below
+    // do not depend on the order), and its farthest sample: (distance,
+    // splat, sample), the lowest splat index among equals
+    type Far = Option<(f32, usize, DVec3)>;
+    let farther = |a: Far, b: Far| match (a, b) {
+        (Some(x), Some(y)) if y.0 > x.0 || (y.0 == x.0 && y.1 < x.1) => b,
+        (Some(_), _) => a,
+        _ => b,
+    };
+    let chunks: Vec<(Vec<f32>, Far)> = set
         .splats
         .par_iter()
-        .map_init(Vec::<Neighbor>::new, |buf, s| {
-            let (mut far, mut at) = (-1.0f32, DVec3::ZERO);
-            let d = splat_samples(s, set.degree, rings, spokes)
-                .map(|q| {
-                    let d = to_data(buf, q);
-                    if d > far {
-                        (far, at) = (d, q);
-                    }
-                    d
-                })
-                .collect();
-            (d, at)
-        })
-        .collect();
-    let worst = per_splat
-        .iter()
         .enumerate()
-        .map(|(i, (d, at))| (i, d.iter().cloned().fold(0.0, f32::max), *at))
-        .max_by(|a, b| a.1.total_cmp(&b.1));
-    let mut dist: Vec<f32> = per_splat.into_iter().flat_map(|(d, _)| d).collect();
+        .fold(
+            || (Vec::<Neighbor>::new(), Vec::<f32>::new(), None),
+            |(mut buf, mut out, mut far), (i, s)| {
+                for q in splat_samples(s, set.degree, rings, spokes) {
+                    let d = to_data(&mut buf, q);
+                    far = farther(far, Some((d, i, q)));
+                    out.push(d);
+                }
+                (buf, out, far)
+            },
+        )
+        .map(|(_, out, far)| (out, far))
+        .collect();
+    let worst = chunks.iter().fold(None, |w, c| farther(w, c.1));
+    let mut dist: Vec<f32> = chunks.into_iter().flat_map(|(d, _)| d).collect();
     let n = dist.len();
     let mean = dist.iter().map(|d| *d as f64).sum::<f64>() / n as f64;
     let rms = (dist.iter().map(|d| (*d as f64).powi(2)).sum::<f64>() / n as f64).sqrt();
@@ -377,7 +381,7 @@ pub fn surface_error(
         max_rel: max / diag,
         chamfer_rel: 0.5 * (data_side.mean / diag + mean / diag),
         hausdorff_rel: data_side.max.max(max) / diag,
-        max_at: worst.map(|(i, _, at)| (i, at.to_array())),
+        max_at: worst.map(|(_, i, at)| (i, at.to_array())),
     }
 }
 

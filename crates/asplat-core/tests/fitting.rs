@@ -276,29 +276,19 @@ fn surface_error_measures_a_disc_past_a_mesh_edge() {
         Vec3::new(0.0, 1.0, 0.0),
     ];
     let faces = vec![[0, 1, 2], [0, 2, 3]];
+    let flat = |x: f32, radius: f32| Splat {
+        origin: Vec3::new(x, 0.5, 0.0),
+        normal: Vec3::Z,
+        u: Vec3::X,
+        radius,
+        h: radius,
+        coeffs: [0.0; 15],
+        color: [0; 3],
+    };
     let set = SplatSet {
         degree: 1,
-        splats: vec![
-            // a disc inside the square first: the maximum is the second's
-            Splat {
-                origin: Vec3::new(0.4, 0.5, 0.0),
-                normal: Vec3::Z,
-                u: Vec3::X,
-                radius: 0.3,
-                h: 0.3,
-                coeffs: [0.0; 15],
-                color: [0; 3],
-            },
-            Splat {
-                origin: Vec3::new(1.0, 0.5, 0.0),
-                normal: Vec3::Z,
-                u: Vec3::X,
-                radius: 0.5,
-                h: 0.5,
-                coeffs: [0.0; 15],
-                color: [0; 3],
-            },
-        ],
+        // a disc inside the square first: the maximum is the second's
+        splats: vec![flat(0.4, 0.3), flat(1.0, 0.5)],
         ..Default::default()
     };
     let data = ErrorReport {

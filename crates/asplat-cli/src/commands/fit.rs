@@ -197,12 +197,10 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// bytes ([`fit_to_bytes_at`]). Where no hole-free set of the default
 /// degree is that small (LOP placed the count) and `--degree` was not
 /// given, the next lower degree is tried, down to quadrics: its records
-/// are smaller and its discs grow as far, so a hole-free set may fit
-/// (measured with an overhang trim tried in session 21 and not kept, at
-/// a quarter of dragon_res3's default file, 41,357 B compact: the
-/// quartics' count stayed near 1,200 at every s, over the budget of
-/// 1,215, and LOP gave 17.98 dB; the cubic's hole-free set 26.90). Where
-/// none does, the default degree's LOP set is kept.
+/// are smaller and its discs grow as far, so a hole-free set may fit.
+/// Where none does, the default degree's LOP set is kept. Each degree is
+/// a whole fit (neighbours and planes again): this runs only where the
+/// first came to LOP.
 fn fit_to_bytes(
     cloud: &asplat_core::PointCloud,
     cfg: &mut asplat_core::FitConfig,
@@ -214,19 +212,19 @@ fn fit_to_bytes(
     let lowest = if a.degree.is_some() {
         asked
     } else {
-        2.min(asked)
+        asked.min(2)
     };
-    let mut first = None;
+    let mut lop = None;
     for degree in (lowest..=asked).rev() {
         cfg.degree = degree;
         let s = fit_to_bytes_at(cloud, cfg, a, budget, bars)?;
         if s.out.lop_iterations.is_none() {
             return Ok(s);
         }
-        first.get_or_insert((degree, cfg.selection, s));
+        lop.get_or_insert((cfg.selection, s));
     }
-    let (degree, selection, s) = first.expect("the asked degree was tried");
-    (cfg.degree, cfg.selection) = (degree, selection);
+    let (selection, s) = lop.expect("the asked degree was tried");
+    (cfg.degree, cfg.selection) = (asked, selection);
     Ok(s)
 }
 

@@ -778,9 +778,8 @@ fn fit_to_a_byte_budget() {
 
 /// `fit --bytes B` below every hole-free set of the asked degree: unless
 /// `--degree` is given, a lower degree's hole-free set fits the budget
-/// before LOP is taken (dragon_res3 at a quarter of its default file,
-/// where the quartics' count falls slowly with s; where the quartics
-/// reach the budget, they are kept).
+/// before LOP is taken (dragon_res3 at a quarter of its default file:
+/// the quartics' count stays near 1,200 at every s, over the budget's).
 #[test]
 fn a_byte_budget_lowers_the_degree_before_lop() {
     let Some(dragon) = asplat_core::testing::shared_file("dragon_res3.ply") else {

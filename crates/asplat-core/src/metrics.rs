@@ -147,6 +147,36 @@ pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
         .collect()
 }
 
+/// Which of `points` lie on some splat's patch: in its bounding cylinder
+/// (as [`covered_points`]) and within `tol(i)` of the patch there (the
+/// distance [`evaluate`] takes). A disc's cylinder can hold a point its
+/// patch passes far from (a larger disc's, beside a thin part): counted
+/// covered, such a point is a hole the repair never fills.
+pub fn points_on_patches(
+    points: &[Vec3],
+    set: &SplatSet,
+    tol: impl Fn(usize) -> f64 + Sync,
+) -> Vec<bool> {
+    if set.is_empty() {
+        return vec![false; points.len()];
+    }
+    let discs = DiscIndex::new(set);
+    let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
+    let coeffs: Vec<[f64; 15]> = set.splats.iter().map(|s| s.coeffs_f64()).collect();
+    points
+        .par_iter()
+        .enumerate()
+        .map_init(Vec::<Neighbor>::new, |buf, (i, p)| {
+            let (pd, t) = (p.as_dvec3(), tol(i));
+            discs.any_near(*p, buf, |j, _| {
+                set.splats[j]
+                    .in_cylinder(&frames[j], pd)
+                    .is_some_and(|l| patch_distance(set.degree, &coeffs[j], l) <= t)
+            })
+        })
+        .collect()
+}
+
 /// Radii between `trimmed` and each disc's own in `set` that keep covered
 /// every one of `points` that `set` covers: a point the trimmed discs leave
 /// outside every cylinder goes back to the disc of `set` that holds it with
@@ -500,6 +530,42 @@ mod tests {
         }
         assert!(got.iter().filter(|c| **c).count() > 1000);
         assert!(got.iter().any(|c| !*c));
+    }
+
+    /// On a patch is stricter than in a cylinder: a point a large disc's
+    /// cylinder holds 0.3 above its plane is covered but on no patch at a
+    /// tolerance of 0.1, until a small disc whose plane passes 0.05 from it
+    /// joins; one 0.05 off the large plane is on it; one outside every
+    /// cylinder is on none.
+    #[test]
+    fn points_on_patches_asks_for_a_patch_near_the_point() {
+        let large = flat_disc(Vec3::ZERO, glam::DVec3::Z, 1.0);
+        let small = flat_disc(Vec3::new(0.5, 0.0, 0.25), glam::DVec3::Z, 0.2);
+        let points = [
+            Vec3::new(0.5, 0.0, 0.3),
+            Vec3::new(-0.5, 0.2, 0.05),
+            Vec3::new(3.0, 0.0, 0.0),
+        ];
+        let set = |splats: Vec<Splat>| SplatSet {
+            degree: 1,
+            splats,
+            ..Default::default()
+        };
+        let alone = set(vec![large]);
+        assert_eq!(covered_points(&points, &alone), [true, true, false]);
+        assert_eq!(
+            points_on_patches(&points, &alone, |_| 0.1),
+            [false, true, false]
+        );
+        assert_eq!(
+            points_on_patches(&points, &alone, |_| 0.35),
+            [true, true, false],
+            "a looser tolerance takes it"
+        );
+        assert_eq!(
+            points_on_patches(&points, &set(vec![large, small]), |_| 0.1),
+            [true, true, false]
+        );
     }
 
     /// Trimmed discs get back only what keeps every point covered that they

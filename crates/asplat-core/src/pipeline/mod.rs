@@ -112,6 +112,34 @@ pub struct FitConfig {
 /// samples and still catches a disc reaching past the last sample row.
 pub const OVERHANG_SPACINGS: f64 = 1.5;
 
+/// On a mesh the ring trim measures a patch point's distance to the
+/// surface itself (exact, [`crate::mesh_distance::MeshDistance`]), and a
+/// point farther than this many local spacings (plus 3σ) stands past it:
+/// past an open edge, beyond a thin tip, or bulging off a coarse mesh's
+/// facets. The nearest-vertex test of [`OVERHANG_SPACINGS`] lets a patch
+/// stand a spacing or more off a coarse mesh (its vertices are that far
+/// apart). Chosen on the default fit's worst of three views over the six
+/// shared meshes (session 21, one seed; bunny, horse, igea, dragon_res3,
+/// armadillo, angel): 0.25 spacing +0.68 dB on average, 0.5 +0.87, 0.75
+/// +0.98 (+0.94, +1.41, +0.45, +1.73, +0.70, +0.63; splats −4 to +2.4 %),
+/// 1.0 +0.78.
+pub const MESH_OVERHANG_SPACINGS: f64 = 0.75;
+
+/// After the surface trim ([`MESH_OVERHANG_SPACINGS`]) the repair counts
+/// a point covered only where a patch whose cylinder holds it passes
+/// within this many local spacings (plus 3σ) of it
+/// ([`crate::metrics::points_on_patches`]); the cylinder alone let a
+/// trimmed thin part's points stay "covered" by a larger disc whose patch
+/// passes far off (the angel's data side: max 0.31 → 3.81 % of the
+/// diagonal with the trim). Twice the ring trim's vertex test
+/// ([`OVERHANG_SPACINGS`]). Measured on the default fit (session 22; the
+/// six shared meshes' worst of three views, summed, and the largest of the
+/// two-sided maxima): 0.75 spacing 212.9 dB, 1.5 213.9, 2.5 214.8, 3
+/// 214.1, 6 214.2 (where the angel is already fixed) and ∞ (the cylinder)
+/// 214.2 with the angel's data side at 3.81 %; armadillo's patch side max
+/// 0.96, 0.81, 0.40 % at 1.5, 2.5 and 3.
+pub const ON_PATCH_SPACINGS: f64 = 3.0;
+
 /// At an open boundary (the disc's data off centre by more than
 /// [`INSET_CENTROID`] of its radius) a disc's edge stands at most this
 /// many local spacings past the farthest of its data in that direction
@@ -507,7 +535,8 @@ pub fn fit_cloud(
         Some(d) => Cow::Owned(d),
         None => Cow::Borrowed(cloud),
     };
-    let mut fit = Fit::neighbors(input, meshed, cfg, progress);
+    let mut fit =
+        Fit::neighbors(input, meshed, cfg, progress).with_surface(&cloud.positions, &cloud.faces);
     let (mut outliers, mut kept, mut outlier_seconds) = (0, None, 0.0);
     // a mesh's vertices are the surface by construction (reconstructed,
     // resampled): only point clouds are filtered; on the clean shared
@@ -527,7 +556,8 @@ pub fn fit_cloud(
             std::mem::drop(fit);
             validate_cloud(&c.positions, cfg.k.min(cfg.k_normal).max(3))?;
             kept = Some(input);
-            fit = Fit::neighbors(Cow::Owned(c), meshed, cfg, progress);
+            fit = Fit::neighbors(Cow::Owned(c), meshed, cfg, progress)
+                .with_surface(&cloud.positions, &cloud.faces);
         }
         outlier_seconds = t.elapsed().as_secs_f64();
     }

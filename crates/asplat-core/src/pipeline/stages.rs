@@ -66,6 +66,10 @@ pub struct Fit<'a> {
     error_floor: bool,
     /// the input is a mesh's vertices (its faces are not kept here)
     meshed: bool,
+    /// the input mesh itself (its vertices and faces as given, before the
+    /// densification and the Morton order), for the overhang trim's exact
+    /// distance to the surface ([`Fit::with_surface`])
+    surface: Option<crate::mesh_distance::MeshDistance<'a>>,
     /// the normals the hole-free discard test reads: zero at scatter
     /// ([`super::SCATTER_NOISE`]), taken once at the first selection
     discard_normals: std::sync::OnceLock<Vec<Vec3>>,
@@ -204,8 +208,20 @@ impl<'a> Fit<'a> {
                 Selection::ErrorBound { .. } | Selection::ErrorBoundAtMost(_)
             ),
             meshed,
+            surface: None,
             discard_normals: std::sync::OnceLock::new(),
         }
+    }
+
+    /// The input's mesh, for the overhang trim: a patch point's distance to
+    /// the surface, not to the nearest vertex (a coarse mesh's vertices lie
+    /// a spacing or more apart, so a point half a spacing past an open
+    /// edge stood within the vertex test's 1.5 spacings).
+    pub fn with_surface(mut self, points: &'a [Vec3], faces: &'a [[u32; 3]]) -> Self {
+        if !faces.is_empty() {
+            self.surface = Some(crate::mesh_distance::MeshDistance::new(points, faces));
+        }
+        self
     }
 
     /// The points the outlier filter finds strays (indices into this fit's
@@ -854,7 +870,10 @@ impl<'a> Fit<'a> {
         // repair then fills what the inset and the clamp leave); see
         // `Fit::trim_kept` for where it does not
         let keep = inset && !self.meshed;
-        let mut trimmed = self.trim_overhang(splats, inset, keep);
+        // the surface test on a mesh only where the repair fills what it
+        // cuts back, and for curved patches ([`Fit::trimmed_radius`])
+        let exact = repair.is_some() && self.cfg.degree >= 2;
+        let mut trimmed = self.trim_overhang(splats, inset, keep, exact);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
             return (clamped, trimmed, 0);
@@ -864,7 +883,19 @@ impl<'a> Fit<'a> {
                 break;
             }
             let set = self.bare_set(std::mem::take(splats));
-            let cov = crate::metrics::covered_points(&self.cloud.positions, &set);
+            // after the surface trim, a point counts as covered only on a
+            // patch ([`super::ON_PATCH_SPACINGS`]): a trimmed thin part's
+            // points can stay inside a larger disc's cylinder, its patch far
+            // off (the angel: one left 0.094, 3.8 % of the diagonal, from
+            // every patch, and the repair added nothing)
+            let cov = if exact && self.surface.is_some() {
+                let slack = 3.0 * self.noise;
+                crate::metrics::points_on_patches(&self.cloud.positions, &set, |j| {
+                    super::ON_PATCH_SPACINGS * self.local_spacing(j) + slack
+                })
+            } else {
+                crate::metrics::covered_points(&self.cloud.positions, &set)
+            };
             *splats = set.splats;
             if cov.iter().all(|c| *c) {
                 break;
@@ -988,11 +1019,11 @@ impl<'a> Fit<'a> {
     /// spacing (with `keep`, grown back where that uncovers a point:
     /// [`Fit::trim_kept`]); then, with `inset`, every disc is inset at an
     /// open boundary ([`Fit::inset`]). Returns how many were shrunk or inset.
-    fn trim_overhang(&self, splats: &mut [Splat], inset: bool, keep: bool) -> usize {
+    fn trim_overhang(&self, splats: &mut [Splat], inset: bool, keep: bool, exact: bool) -> usize {
         if self.cfg.overhang.is_none() {
             return 0;
         }
-        let mut moved = self.trim_kept(splats, keep);
+        let mut moved = self.trim_kept(splats, keep, exact);
         if inset {
             splats.par_iter_mut().zip(&mut moved).for_each_init(
                 InsetScratch::default,
@@ -1020,11 +1051,11 @@ impl<'a> Fit<'a> {
     /// 0.9 dB down), nor for the error-bound discs or LOP (LOP gained 2 dB
     /// on the bunny and lost 2.5 on the dragon).
     /// Per disc, whether it ended smaller.
-    fn trim_kept(&self, splats: &mut [Splat], keep: bool) -> Vec<bool> {
+    fn trim_kept(&self, splats: &mut [Splat], keep: bool, exact: bool) -> Vec<bool> {
         let before: Vec<f32> = splats.iter().map(|s| s.radius).collect();
         let trimmed: Vec<f32> = splats
             .par_iter()
-            .map(|s| self.trimmed_radius(s) as f32)
+            .map(|s| self.trimmed_radius(s, exact) as f32)
             .collect();
         if trimmed.iter().zip(&before).all(|(t, r)| t >= r) {
             return vec![false; before.len()];
@@ -1089,8 +1120,17 @@ impl<'a> Fit<'a> {
     /// The radius of [`Fit::trim_overhang`]'s ring trim: the last ring of
     /// samples whose every sample stays within the overhang tolerance of
     /// the data, never below one spacing (the radius itself when the trim
-    /// is off or nothing stands past the data).
-    fn trimmed_radius(&self, s: &Splat) -> f64 {
+    /// is off or nothing stands past the data). On a point cloud a sample's
+    /// distance is to the nearest point, within the overhang multiple of
+    /// the local spacing or a quarter of the radius; on a mesh, with
+    /// `exact`, it is to the surface, within [`super::MESH_OVERHANG_SPACINGS`]:
+    /// for curved patches (degree 2 and up) of a selection with a repair.
+    /// Not for LOP, which has no repair (its trimmed discs leave holes:
+    /// `asplat eval`'s LOP rows lost 1.0–2.9 dB on average), nor for planes,
+    /// which leave a curved surface by their sagitta (the linear rows at
+    /// s ≥ 0.75 lost 0.35–0.9 dB) while every hole-free and error-bound row
+    /// of degree 2–4 gained 0.5–1.3 dB.
+    fn trimmed_radius(&self, s: &Splat, exact: bool) -> f64 {
         use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
         let r = s.radius as f64;
         let Some(mult) = self.cfg.overhang else {
@@ -1102,17 +1142,34 @@ impl<'a> Fit<'a> {
         // across scan lines than along them (aerial LiDAR) leaves
         // gaps wider than the mean spacing inside the data
         let floor_tol = 0.25 * r;
+        let mut buf = Vec::new();
         let mut keep = RINGS;
         'rings: for k in 1..=RINGS {
             let rr = r * k as f64 / RINGS as f64;
             for a in 0..SPOKES {
                 let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / SPOKES as f64;
-                let p = s.surface_point(m, rr * t.cos(), rr * t.sin()).as_vec3();
-                let Some(nb) = self.index.nearest(p) else {
+                let q = s.surface_point(m, rr * t.cos(), rr * t.sin());
+                let Some(nb) = self.index.nearest(q.as_vec3()) else {
                     continue;
                 };
-                let tol = (mult * self.local_spacing(nb.index as usize)).max(floor_tol) + slack;
-                if (nb.dist2 as f64).sqrt() > tol {
+                let spacing = self.local_spacing(nb.index as usize);
+                let near = (nb.dist2 as f64).sqrt();
+                let (d, tol) = match self.surface.as_ref().filter(|_| exact) {
+                    // the surface is no farther than the nearest vertex: the
+                    // exact distance only where that is over (most samples
+                    // of a dense mesh's patches are not)
+                    Some(mesh) => {
+                        let tol = super::MESH_OVERHANG_SPACINGS * spacing + slack;
+                        let d = if near <= tol {
+                            near
+                        } else {
+                            mesh.distance(q, &mut buf)
+                        };
+                        (d, tol)
+                    }
+                    None => (near, (mult * spacing).max(floor_tol) + slack),
+                };
+                if d > tol {
                     keep = k - 1;
                     break 'rings;
                 }
@@ -1497,7 +1554,7 @@ fn interior(frame: &Frame, p: DVec3, buf: &[DVec3]) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::{row_gap, search_budget};
+    use super::{row_gap, search_budget, MAX_COEFFS};
 
     /// Runs the search on a count law, returning the chosen x, its count
     /// and the number of trials.
@@ -1590,5 +1647,66 @@ mod tests {
         let d = std::f64::consts::FRAC_1_SQRT_2;
         let g = row_gap(&mut grid, d, d);
         assert!((g - 0.2 * d).abs() < 1e-9, "{g}");
+    }
+
+    /// The ring trim on a mesh measures to the surface: a flat disc lifted
+    /// 0.1 (one spacing) off a flat grid mesh of spacing 0.1 stands past it
+    /// by more than [`super::super::MESH_OVERHANG_SPACINGS`] spacings and
+    /// shrinks to the one-spacing floor, while the nearest-vertex test (the
+    /// same points without faces) finds every sample within 1.5 spacings
+    /// of a vertex (at most √(0.1² + 0.0707²) = 0.122) and keeps it whole.
+    #[test]
+    fn a_disc_off_a_coarse_mesh_is_trimmed_by_its_distance_to_the_surface() {
+        use crate::cloud::PointCloud;
+        use crate::pipeline::{FitConfig, NoProgress};
+        use crate::splat::Splat;
+        use glam::Vec3;
+        let n = 21;
+        let positions: Vec<Vec3> = (0..n * n)
+            .map(|i| Vec3::new((i % n) as f32 * 0.1, (i / n) as f32 * 0.1, 0.0))
+            .collect();
+        let mut faces = Vec::new();
+        for y in 0..n - 1 {
+            for x in 0..n - 1 {
+                let a = (y * n + x) as u32;
+                let (b, c, d) = (a + 1, a + n as u32, a + n as u32 + 1);
+                faces.extend([[a, b, d], [a, d, c]]);
+            }
+        }
+        let mesh = PointCloud {
+            positions,
+            faces,
+            ..Default::default()
+        };
+        let cfg = FitConfig::default();
+        let disc = Splat {
+            origin: Vec3::new(1.0, 1.0, 0.1),
+            normal: Vec3::Z,
+            u: Vec3::X,
+            radius: 0.6,
+            h: 0.6,
+            coeffs: [0.0; MAX_COEFFS],
+            color: [0; 3],
+        };
+        let radius = |faces: bool| {
+            let mut fit =
+                super::Fit::neighbors(std::borrow::Cow::Borrowed(&mesh), true, &cfg, &NoProgress);
+            if faces {
+                fit = fit.with_surface(&mesh.positions, &mesh.faces);
+            }
+            fit.planes(&NoProgress).unwrap();
+            assert!((fit.spacing - 0.1).abs() < 1e-3, "spacing {}", fit.spacing);
+            (fit.trimmed_radius(&disc, true), fit.spacing)
+        };
+        let (to_surface, spacing) = radius(true);
+        assert!(
+            (to_surface - spacing).abs() < 1e-9,
+            "trimmed to the floor: {to_surface}"
+        );
+        let (to_vertices, _) = radius(false);
+        assert!(
+            (to_vertices - 0.6).abs() < 1e-6,
+            "kept whole: {to_vertices}"
+        );
     }
 }

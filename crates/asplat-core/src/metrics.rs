@@ -131,24 +131,14 @@ impl<'a> DiscIndex<'a> {
 }
 
 /// Which of `points` lie in some splat's bounding cylinder (u² + v² ≤ R²,
-/// |w| ≤ R: the coverage [`evaluate`] counts).
+/// |w| ≤ R: the coverage [`evaluate`] counts): [`points_on_patches`] at
+/// any distance from the patch.
 pub fn covered_points(points: &[Vec3], set: &SplatSet) -> Vec<bool> {
-    if set.is_empty() {
-        return vec![false; points.len()];
-    }
-    let discs = DiscIndex::new(set);
-    let frames: Vec<_> = set.splats.iter().map(|s| s.frame()).collect();
-    points
-        .par_iter()
-        .map_init(Vec::<Neighbor>::new, |buf, p| {
-            let pd = p.as_dvec3();
-            discs.any_near(*p, buf, |j, _| set.splats[j].cylinder_holds(&frames[j], pd))
-        })
-        .collect()
+    points_on_patches(points, set, |_| f64::INFINITY)
 }
 
 /// Which of `points` lie on some splat's patch: in its bounding cylinder
-/// (as [`covered_points`]) and within `tol(i)` of the patch there (the
+/// (u² + v² ≤ R², |w| ≤ R) and within `tol(i)` of the patch there (the
 /// distance [`evaluate`] takes). A disc's cylinder can hold a point its
 /// patch passes far from (a larger disc's, beside a thin part): counted
 /// covered, such a point is a hole the repair never fills.

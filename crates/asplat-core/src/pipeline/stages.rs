@@ -872,7 +872,7 @@ impl<'a> Fit<'a> {
         let keep = inset && !self.meshed;
         // the surface test on a mesh only where the repair fills what it
         // cuts back, and for curved patches ([`Fit::trimmed_radius`])
-        let exact = repair.is_some() && self.cfg.degree >= 2;
+        let exact = repair.is_some() && self.cfg.degree >= 2 && self.surface.is_some();
         let mut trimmed = self.trim_overhang(splats, inset, keep, exact);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
@@ -888,14 +888,12 @@ impl<'a> Fit<'a> {
             // points can stay inside a larger disc's cylinder, its patch far
             // off (the angel: one left 0.094, 3.8 % of the diagonal, from
             // every patch, and the repair added nothing)
-            let cov = if exact && self.surface.is_some() {
-                let slack = 3.0 * self.noise;
-                crate::metrics::points_on_patches(&self.cloud.positions, &set, |j| {
-                    super::ON_PATCH_SPACINGS * self.local_spacing(j) + slack
-                })
-            } else {
-                crate::metrics::covered_points(&self.cloud.positions, &set)
-            };
+            let slack = 3.0 * self.noise;
+            let cov =
+                crate::metrics::points_on_patches(&self.cloud.positions, &set, |j| match exact {
+                    true => super::ON_PATCH_SPACINGS * self.local_spacing(j) + slack,
+                    false => f64::INFINITY,
+                });
             *splats = set.splats;
             if cov.iter().all(|c| *c) {
                 break;
@@ -1055,7 +1053,7 @@ impl<'a> Fit<'a> {
         let before: Vec<f32> = splats.iter().map(|s| s.radius).collect();
         let trimmed: Vec<f32> = splats
             .par_iter()
-            .map(|s| self.trimmed_radius(s, exact) as f32)
+            .map_init(Vec::new, |buf, s| self.trimmed_radius(s, exact, buf) as f32)
             .collect();
         if trimmed.iter().zip(&before).all(|(t, r)| t >= r) {
             return vec![false; before.len()];
@@ -1129,8 +1127,9 @@ impl<'a> Fit<'a> {
     /// `asplat eval`'s LOP rows lost 1.0–2.9 dB on average), nor for planes,
     /// which leave a curved surface by their sagitta (the linear rows at
     /// s ≥ 0.75 lost 0.35–0.9 dB) while every hole-free and error-bound row
-    /// of degree 2–4 gained 0.5–1.3 dB.
-    fn trimmed_radius(&self, s: &Splat, exact: bool) -> f64 {
+    /// of degree 2–4 gained 0.5–1.3 dB. `buf` is scratch for the mesh's
+    /// index queries.
+    fn trimmed_radius(&self, s: &Splat, exact: bool, buf: &mut Vec<Neighbor>) -> f64 {
         use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
         let r = s.radius as f64;
         let Some(mult) = self.cfg.overhang else {
@@ -1142,7 +1141,6 @@ impl<'a> Fit<'a> {
         // across scan lines than along them (aerial LiDAR) leaves
         // gaps wider than the mean spacing inside the data
         let floor_tol = 0.25 * r;
-        let mut buf = Vec::new();
         let mut keep = RINGS;
         'rings: for k in 1..=RINGS {
             let rr = r * k as f64 / RINGS as f64;
@@ -1163,7 +1161,7 @@ impl<'a> Fit<'a> {
                         let d = if near <= tol {
                             near
                         } else {
-                            mesh.distance(q, &mut buf)
+                            mesh.distance(q, buf)
                         };
                         (d, tol)
                     }
@@ -1696,7 +1694,10 @@ mod tests {
             }
             fit.planes(&NoProgress).unwrap();
             assert!((fit.spacing - 0.1).abs() < 1e-3, "spacing {}", fit.spacing);
-            (fit.trimmed_radius(&disc, true), fit.spacing)
+            (
+                fit.trimmed_radius(&disc, true, &mut Vec::new()),
+                fit.spacing,
+            )
         };
         let (to_surface, spacing) = radius(true);
         assert!(

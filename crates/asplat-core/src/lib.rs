@@ -44,4 +44,4 @@ pub use cloud::PointCloud;
 pub use error::CoreError;
 pub use frame::Frame;
 pub use pipeline::{fit_cloud, FitConfig, FitOutput, Selection};
-pub use splat::{Splat, SplatSet};
+pub use splat::{Clip, Splat, SplatSet};

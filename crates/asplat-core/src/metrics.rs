@@ -406,8 +406,9 @@ pub fn surface_error(
 }
 
 /// Points on every patch inside its disc: the centre, then `rings` rings
-/// of `spokes` points at radii R·k/rings (the other side of the error:
-/// surface → data, where [`evaluate`] measures data → surface).
+/// of `spokes` points at radii R·k/rings, those beyond a clip line left out
+/// (the other side of the error: surface → data, where [`evaluate`]
+/// measures data → surface).
 pub fn surface_samples(set: &SplatSet, rings: usize, spokes: usize) -> Vec<glam::DVec3> {
     let mut out = Vec::with_capacity(set.len() * (1 + rings * spokes));
     for s in &set.splats {
@@ -426,9 +427,12 @@ fn splat_samples(
     let r = s.radius as f64;
     let ring = (1..=rings).flat_map(move |k| {
         let rr = r * k as f64 / rings as f64;
-        (0..spokes).map(move |a| {
+        (0..spokes).filter_map(move |a| {
             let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / spokes as f64;
-            s.surface_point(degree, rr * t.cos(), rr * t.sin())
+            let (u, v) = (rr * t.cos(), rr * t.sin());
+            s.clip
+                .keeps_unit(u / r, v / r)
+                .then(|| s.surface_point(degree, u, v))
         })
     });
     std::iter::once(s.surface_point(degree, 0.0, 0.0)).chain(ring)
@@ -472,6 +476,7 @@ mod tests {
             h: radius,
             coeffs: [0.0; 15],
             color: [0; 3],
+            clip: crate::Clip::NONE,
         }
     }
 

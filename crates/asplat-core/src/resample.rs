@@ -28,7 +28,7 @@ pub fn resample(set: &SplatSet, spacing: f64) -> PointCloud {
             for a in -n..=n {
                 for b in -n..=n {
                     let (u, v) = (a as f64 * spacing, b as f64 * spacing);
-                    if u * u + v * v > r * r {
+                    if !s.keeps(u, v) {
                         continue;
                     }
                     let q = f.patch_at(m, &c, u, v);

@@ -1,8 +1,8 @@
 //! Algebraic splats (paper §2.2, eq. 1–2) and sets of them.
 //!
 //! A splat is the patch g(u, v) − n = 0 in the frame (o, u, v, n), cut by
-//! the disc u² + v² ≤ R². Stored in f32 as the file stores it; all
-//! geometry on it is done in f64.
+//! the disc u² + v² ≤ R², and by a clip line where one is set ([`Clip`]).
+//! Stored in f32 as the file stores it; all geometry on it is done in f64.
 use crate::frame::Frame;
 use crate::poly::{self, num_coeffs, MAX_COEFFS};
 use glam::{DVec3, Vec3};
@@ -24,6 +24,41 @@ pub struct Splat {
     pub coeffs: [f32; MAX_COEFFS],
     /// Colour (meaningful when the set has colours).
     pub color: [u8; 3],
+    /// The clip line ([`Clip::NONE`] for the whole disc).
+    pub clip: Clip,
+}
+
+/// A clip line (issue 11's "no overhang"; the clipped splats of
+/// Pointshop 3D, Zwicker et al. 2002, there for sharp features): the disc
+/// keeps the (u, v) with a·u + b·v ≤ d·R, (a, b) a unit vector in the
+/// tangent plane (u, v) and d relative to the radius R. A disc at an open
+/// boundary or a thin tip is cut where its data ends instead of shrunk about
+/// its own point, so it keeps covering the data on its other side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clip {
+    /// The line's unit normal (a, b), pointing out of the kept part.
+    pub dir: [f32; 2],
+    /// d: the line's distance from the origin along `dir`, over R.
+    pub offset: f32,
+}
+
+impl Clip {
+    /// No clip: the whole disc (every point of it has a·u + b·v ≤ R).
+    pub const NONE: Clip = Clip {
+        dir: [1.0, 0.0],
+        offset: 1.0,
+    };
+
+    /// Whether the line cuts the disc at all (d < 1).
+    pub fn cuts(&self) -> bool {
+        self.offset < 1.0
+    }
+
+    /// Whether (x, y), in units of the radius (the unit disc), is on the
+    /// kept side.
+    pub fn keeps_unit(&self, x: f64, y: f64) -> bool {
+        !self.cuts() || self.dir[0] as f64 * x + self.dir[1] as f64 * y <= self.offset as f64
+    }
 }
 
 impl Splat {
@@ -49,9 +84,17 @@ impl Splat {
         self.coeffs.map(f64::from)
     }
 
-    /// Whether p lies in the disc's bounding cylinder, u² + v² ≤ R² and
-    /// |w| ≤ R in its frame `frame` ([`Splat::frame`]): the coverage the
-    /// error figures count ([`crate::metrics::covered_points`]).
+    /// Whether (u, v) in the splat's frame lies in its disc and on the kept
+    /// side of its clip line.
+    pub fn keeps(&self, u: f64, v: f64) -> bool {
+        let r = self.radius as f64;
+        u * u + v * v <= r * r && self.clip.keeps_unit(u / r, v / r)
+    }
+
+    /// Whether p lies in the disc's bounding cylinder, u² + v² ≤ R² (on the
+    /// kept side of the clip line) and |w| ≤ R in its frame `frame`
+    /// ([`Splat::frame`]): the coverage the error figures count
+    /// ([`crate::metrics::covered_points`]).
     pub fn cylinder_holds(&self, frame: &Frame, p: DVec3) -> bool {
         self.in_cylinder(frame, p).is_some()
     }
@@ -60,7 +103,7 @@ impl Splat {
     pub fn in_cylinder(&self, frame: &Frame, p: DVec3) -> Option<DVec3> {
         let r = self.radius as f64;
         let l = frame.to_local(p);
-        (l.x * l.x + l.y * l.y <= r * r && l.z.abs() <= r).then_some(l)
+        (l.z.abs() <= r && self.keeps(l.x, l.y)).then_some(l)
     }
 
     /// World position of the patch point above (u, v).
@@ -115,9 +158,46 @@ impl SplatSet {
         self.splats.iter().map(|s| s.radius as f64).sum::<f64>() / self.len().max(1) as f64
     }
 
+    /// How many splats have a clip line that cuts their disc.
+    pub fn clipped(&self) -> usize {
+        self.splats.iter().filter(|s| s.clip.cuts()).count()
+    }
+
     /// Bounding box of the splat origins.
     pub fn bbox(&self) -> (Vec3, Vec3) {
         let o: Vec<Vec3> = self.splats.iter().map(|s| s.origin).collect();
         crate::cloud::bbox(&o)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_clip_line_keeps_one_side_of_the_disc() {
+        let mut s = Splat {
+            origin: Vec3::new(1.0, 0.0, 0.0),
+            normal: Vec3::Z,
+            u: Vec3::X,
+            radius: 2.0,
+            h: 1.0,
+            coeffs: [0.0; MAX_COEFFS],
+            color: [0; 3],
+            clip: Clip::NONE,
+        };
+        assert!(s.keeps(1.9, 0.0) && s.keeps(-1.9, 0.0) && !s.keeps(1.5, 1.5));
+        // keep v ≤ 0.5·R = 1 (the line's normal along +v)
+        s.clip = Clip {
+            dir: [0.0, 1.0],
+            offset: 0.5,
+        };
+        assert!(s.clip.cuts());
+        assert!(s.keeps(0.0, 0.9) && s.keeps(1.0, -1.5) && !s.keeps(0.0, 1.1));
+        let f = s.frame();
+        // the same in the cylinder test, in world space (v = n × u = +y)
+        assert!(s.cylinder_holds(&f, DVec3::new(1.0, 0.9, 0.5)));
+        assert!(!s.cylinder_holds(&f, DVec3::new(1.0, 1.1, 0.5)));
+        assert!(!Clip::NONE.cuts() && Clip::NONE.keeps_unit(1.0, 0.0));
     }
 }

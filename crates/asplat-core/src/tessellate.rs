@@ -112,8 +112,26 @@ pub fn tessellate(set: &SplatSet, rings: usize, trim: Trim) -> PointCloud {
                 let rho = r * i as f64 / rings as f64;
                 verts.extend(dirs.iter().map(|&(cu, su)| point(rho * cu, rho * su)));
             }
+            // a clip line keeps the triangles whose centroid it keeps
+            let unit = |i: u32| match i as usize {
+                0 => (0.0, 0.0),
+                i => {
+                    let (cu, su) = dirs[(i - 1) % dirs.len()];
+                    let rho = ((i - 1) / dirs.len() + 1) as f64 / rings as f64;
+                    (rho * cu, rho * su)
+                }
+            };
+            let clipped = |t: &[u32; 3]| {
+                let (a, b, c) = (unit(t[0]), unit(t[1]), unit(t[2]));
+                !s.clip
+                    .keeps_unit((a.0 + b.0 + c.0) / 3.0, (a.1 + b.1 + c.1) / 3.0)
+            };
+            let pattern: Vec<[u32; 3]> = match s.clip.cuts() {
+                true => pattern.iter().copied().filter(|t| !clipped(t)).collect(),
+                false => pattern.clone(),
+            };
             let tris = match trim {
-                Trim::Whole => pattern.clone(),
+                Trim::Whole => pattern,
                 Trim::Owned => {
                     // a triangle stays where its splat owns some point of
                     // it: with c its centroid and e its farthest corner
@@ -217,7 +235,7 @@ impl<'a> Blend<'a> {
             let l = f.to_local(pd);
             let r = s.radius as f64;
             let rho2 = (l.x * l.x + l.y * l.y) / (r * r);
-            if rho2 > 1.0 {
+            if rho2 > 1.0 || !s.clip.keeps_unit(l.x / r, l.y / r) {
                 continue;
             }
             let q = f.patch_at(m, &s.coeffs_f64(), l.x, l.y);
@@ -259,6 +277,7 @@ mod tests {
             h: 0.5,
             coeffs: [0.0; crate::poly::MAX_COEFFS],
             color: [10, 20, 30],
+            clip: crate::Clip::NONE,
         };
         s.coeffs[..coeffs.len()].copy_from_slice(coeffs);
         SplatSet {

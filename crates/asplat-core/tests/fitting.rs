@@ -284,6 +284,7 @@ fn surface_error_measures_a_disc_past_a_mesh_edge() {
         h: radius,
         coeffs: [0.0; 15],
         color: [0; 3],
+        clip: asplat_core::Clip::NONE,
     };
     let set = SplatSet {
         degree: 1,
@@ -336,6 +337,7 @@ fn surface_error_is_exact_over_unequal_triangles() {
             h: 0.3,
             coeffs: [0.0; 15],
             color: [0; 3],
+            clip: asplat_core::Clip::NONE,
         }],
         ..Default::default()
     };

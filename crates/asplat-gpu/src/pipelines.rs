@@ -24,8 +24,9 @@ pub(crate) const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 pub(crate) const NORMAL: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// Floats per splat before its coefficients in the storage layout of
-/// `shaders/common.wgsl`: o, R, u, H, n and the packed colour.
-pub(crate) const HEADER: usize = 12;
+/// `shaders/common.wgsl`: o, R, u, H, n, the packed colour and the clip
+/// line (a, b, d).
+pub(crate) const HEADER: usize = 15;
 
 /// The bits of `Uniforms.flags`; `shaders/common.wgsl` declares the same
 /// constants by the same names (checked by a test).
@@ -61,6 +62,7 @@ pub(crate) fn storage_data(scene: &PackedScene, ncoef: usize) -> Vec<f32> {
         data.extend_from_slice(&[p.origin.x, p.origin.y, p.origin.z, p.r]);
         data.extend_from_slice(&[p.u.x, p.u.y, p.u.z, p.hb]);
         data.extend_from_slice(&[p.n.x, p.n.y, p.n.z, f32::from_bits(bits)]);
+        data.extend_from_slice(&p.clip);
         data.extend_from_slice(&p.c[..ncoef]);
     }
     if data.is_empty() {

@@ -142,6 +142,34 @@ fn sphere_without_blending_or_culling_renders_alike() {
     agree(&ctx, "sphere (nearest hit)", &set, &cfg, None);
 }
 
+/// Clip lines ([`asplat_core::Clip`]) cut the same part of every disc on
+/// both back ends: every disc of the sphere's quadrics clipped to the part
+/// a·u + b·v ≤ 0.5·R, in directions that turn from disc to disc, so the
+/// sphere shows holes; the two pictures agree on them, and cover less than
+/// the whole discs do.
+#[test]
+fn clipped_discs_render_alike() {
+    let Some(ctx) = context() else { return };
+    let whole = fit(&synth::sphere(20_000, 1.0, 5), 2);
+    let mut set = whole.clone();
+    for (i, s) in set.splats.iter_mut().enumerate() {
+        let t = i as f32 * 2.4;
+        s.clip = asplat_core::Clip {
+            dir: [t.cos(), t.sin()],
+            offset: 0.5,
+        };
+    }
+    agree(&ctx, "clipped sphere", &set, &RenderConfig::default(), None);
+    let cam = Camera::framing(set.bbox().0, set.bbox().1, &View::default(), 256, 256);
+    let covered = |set: &SplatSet| {
+        let mut img = Image::default();
+        SplatRenderer::new(set).render(&cam, &RenderConfig::default(), &mut img);
+        img.covered()
+    };
+    let (a, b) = (covered(&set), covered(&whole));
+    assert!(a < b, "clipped discs cover {a} pixels, whole ones {b}");
+}
+
 #[test]
 fn bunny_and_igea_render_alike_on_gpu_and_cpu() {
     let Some(ctx) = context() else { return };

@@ -283,6 +283,7 @@ fn splat_set() -> SplatSet {
             h: 0.05,
             coeffs,
             color: c,
+            clip: asplat_core::Clip::NONE,
         });
     }
     set

@@ -1,12 +1,12 @@
 //! The compact splat file (`.asz`): every splat quantised into a fixed bit
 //! record, 24 bytes for a coloured quadric (the full file takes 71).
 //!
-//! # Layout, version 1 (all numbers little endian)
+//! # Layout, version 2 (all numbers little endian)
 //!
 //! | bytes | what |
 //! |---|---|
 //! | 8 | magic `ASPLATZ\n` |
-//! | 2 | version (1) |
+//! | 2 | version (2; version 1, the same without the clip lines, is read too) |
 //! | 1 | degree m (1–4) |
 //! | 1 | flags: bit 0 colour, bit 1 body compressed with zstd |
 //! | 4 | count N |
@@ -18,6 +18,7 @@
 //! | 2 + 12 S | sensor count S (u16), then S positions (3 f32) |
 //! | 4 | body length in bytes, as stored |
 //! | … | body: N records (zstd-compressed when flag bit 1 is set) |
+//! | 4 + 6 C | clip lines: count C (u32), then per clipped splat its index (u32), the line's angle θ (u8, θ = 2π q/256) and offset d (u8, d = q/256) |
 //!
 //! A record is `ceil(bits / 8)` bytes, its fields packed from the lowest
 //! bit up, in this order:
@@ -31,6 +32,11 @@
 //!   (square-law companding: fine steps near zero, where most are), and
 //!   `c_ab = d / R^(a+b−1)`, the inverse of the scaling the renderer uses;
 //! * colour: 3 × 8 bits, when flag bit 0 is set.
+//!
+//! A clipped splat ([`asplat_core::Clip`]) keeps a·u + b·v ≤ d·R in the
+//! decoded frame, (a, b) = (cos θ, sin θ): the encoder re-expresses the line
+//! in that frame about the decoded origin and rounds d up (the clipped edge
+//! may stand out by R/256, never into the data).
 //!
 //! The tangent u is not stored: it is [`Frame::from_normal`]'s for the
 //! decoded normal, and the coefficients are refitted (least squares on 37 samples
@@ -48,7 +54,7 @@ use std::path::Path;
 /// The magic bytes.
 pub const MAGIC: &[u8; 8] = b"ASPLATZ\n";
 /// The layout version this module writes and reads.
-pub const VERSION: u16 = 1;
+pub const VERSION: u16 = 2;
 const FLAG_COLOR: u8 = 1;
 const FLAG_ZSTD: u8 = 2;
 const COEFF_BITS: u32 = 12;
@@ -314,6 +320,17 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     } else {
         body
     };
+    let clips: Vec<(u32, u8, u8)> = pre
+        .iter()
+        .zip(&set.splats)
+        .enumerate()
+        .filter_map(|(i, (p, s))| {
+            let o = Vec3::new(grid[0].at(p.q[0]), grid[1].at(p.q[1]), grid[2].at(p.q[2]));
+            let nq = oct_decode(Vec2::new(oct_unq(p.oct.0), oct_unq(p.oct.1)));
+            quantise_clip(s, &frame_of(o, nq), rad.at(p.qr).exp() as f64)
+                .map(|(a, d)| (i as u32, a, d))
+        })
+        .collect();
     let mut out = Vec::with_capacity(body.len() + 200);
     out.extend_from_slice(MAGIC);
     out.extend(VERSION.to_le_bytes());
@@ -346,7 +363,30 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     }
     out.extend((body.len() as u32).to_le_bytes());
     out.extend(body);
+    out.extend((clips.len() as u32).to_le_bytes());
+    for (i, a, d) in clips {
+        out.extend(i.to_le_bytes());
+        out.extend([a, d]);
+    }
     Ok(out)
+}
+
+/// The clip line of `s` in the decoded `frame` (origin and radius `r` as
+/// decoded): its angle and offset codes, d rounded up; None for no clip
+/// (or one the rounding takes to the rim).
+fn quantise_clip(s: &Splat, frame: &Frame, r: f64) -> Option<(u8, u8)> {
+    if !s.clip.cuts() {
+        return None;
+    }
+    let f = s.frame();
+    let dir = f.u * s.clip.dir[0] as f64 + f.v * s.clip.dir[1] as f64;
+    let (a, b) = (dir.dot(frame.u), dir.dot(frame.v));
+    let theta = b.atan2(a).rem_euclid(std::f64::consts::TAU);
+    let qa = (theta / std::f64::consts::TAU * 256.0).round() as u32 % 256;
+    // the line through the same points, about the decoded origin
+    let d = (s.clip.offset as f64 * s.radius as f64 + (f.origin - frame.origin).dot(dir)) / r;
+    let qd = (d.max(0.0) * 256.0).ceil();
+    (qd < 256.0).then_some((qa as u8, qd as u8))
 }
 
 /// Reads fields of the header in order, bounds-checked.
@@ -392,9 +432,9 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
         return Err("not a compact splat file (no ASPLATZ magic)".into());
     }
     let version = c.u16()?;
-    if version != VERSION {
+    if !(1..=VERSION).contains(&version) {
         return Err(format!(
-            "compact splat file version {version}; this asplat reads {VERSION}"
+            "compact splat file version {version}; this asplat reads 1 to {VERSION}"
         ));
     }
     let m = c.u8()? as usize;
@@ -434,6 +474,21 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
         .collect::<std::result::Result<Vec<_>, _>>()?;
     let stored = c.u32()? as usize;
     let body = c.take(stored)?;
+    let mut clips = Vec::new();
+    if version >= 2 {
+        let nc = c.u32()? as usize;
+        if nc > n {
+            return Err(format!("{nc} clip lines for {n} splats"));
+        }
+        for _ in 0..nc {
+            let i = c.u32()?;
+            let q = c.take(2)?;
+            if i as usize >= n || clips.last().is_some_and(|&(j, _, _)| j >= i) {
+                return Err(format!("clip line for splat {i}: out of range or order"));
+            }
+            clips.push((i, q[0], q[1]));
+        }
+    }
     if c.at != bytes.len() {
         return Err(format!("{} bytes after the body", bytes.len() - c.at));
     }
@@ -457,6 +512,7 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
         ));
     }
     let mut splats = Vec::with_capacity(n);
+    let mut next_clip = 0;
     for (i, rec) in body.chunks_exact(rb).enumerate() {
         let mut r = BitReader { data: rec, bit: 0 };
         let q = [r.get(16), r.get(16), r.get(16)];
@@ -491,6 +547,21 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
             h,
             coeffs,
             color: col,
+            clip: asplat_core::Clip::NONE,
+        };
+        let s = match clips.get(next_clip) {
+            Some(&(j, qa, qd)) if j as usize == i => {
+                next_clip += 1;
+                let t = std::f32::consts::TAU * qa as f32 / 256.0;
+                Splat {
+                    clip: asplat_core::Clip {
+                        dir: [t.cos(), t.sin()],
+                        offset: qd as f32 / 256.0,
+                    },
+                    ..s
+                }
+            }
+            _ => s,
         };
         if let Some(m) = crate::splatfile::validate(&s, k) {
             return Err(format!("splat {i} decodes to a bad splat: {m}"));

@@ -23,7 +23,8 @@
 //!   of σ = R/2 does, and a flat piece of that width departs from a quadric
 //!   of curvature κ by about κ(0.6σ)², a ninth of what one flat Gaussian
 //!   over the whole disc would, so the curvature shows in a viewer that
-//!   only knows Gaussians.
+//!   only knows Gaussians. A piece whose centre lies beyond the splat's
+//!   clip line ([`asplat_core::Clip`]) is left out.
 use crate::error::{IoError, Result};
 use asplat_core::SplatSet;
 use glam::{DVec3, Mat3, Quat, Vec3};
@@ -79,6 +80,11 @@ pub fn gaussians(set: &SplatSet) -> Vec<Gaussian> {
             let rgb = Vec3::new(col[0] as f32, col[1] as f32, col[2] as f32) / 255.0;
             let mut next = 0;
             let mut piece = |u: f64, v: f64, sigma: f64| {
+                if curved && !s.keeps(u, v) {
+                    // left out below (an opacity of 0 marks it)
+                    next += 1;
+                    return;
+                }
                 let q = f.patch_at(m, &c, u, v);
                 // tangents and normal of the patch at (u, v), in world space
                 let tu = f.to_world_dir(DVec3::new(1.0, 0.0, q.grad.0)).normalize();
@@ -109,6 +115,9 @@ pub fn gaussians(set: &SplatSet) -> Vec<Gaussian> {
                 piece(0.0, 0.0, 0.5 * r);
             }
         });
+    if set.splats.iter().any(|s| s.clip.cuts()) {
+        out.retain(|g| g.opacity > 0.0);
+    }
     out
 }
 

@@ -16,10 +16,16 @@
 //! property float h                  local feature size
 //! property float c0 ... c{K-1}      g(u,v) coefficients, K = 3, 6, 10, 15
 //! property uchar red | green | blue (only when the input had colours)
+//! element clip C                     (only when a disc is clipped)
+//! property uint splat                the clipped splat's index
+//! property float a | b | d           its clip line
 //! end_header
 //! ```
 //! The patch is n = g(u, v) in the frame (o, u, v, n), for u² + v² ≤ R², in
-//! model units; coefficient order as in [`asplat_core::poly`].
+//! model units; coefficient order as in [`asplat_core::poly`]. A splat
+//! named by a `clip` record keeps only a·u + b·v ≤ d·R of its disc
+//! ([`asplat_core::Clip`]: (a, b) a unit vector, d < 1); a reader that does
+//! not know the element draws the whole discs.
 use crate::atomic::write_atomic;
 use crate::error::{IoError, Result};
 use crate::ply::{self, BodyReader, Header};
@@ -88,6 +94,12 @@ pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
             }
             w.write_all(&rec)?;
         }
+        for (i, s) in set.splats.iter().enumerate().filter(|(_, s)| s.clip.cuts()) {
+            w.write_all(&(i as u32).to_le_bytes())?;
+            for v in [s.clip.dir[0], s.clip.dir[1], s.clip.offset] {
+                w.write_all(&v.to_le_bytes())?;
+            }
+        }
         Ok(())
     })
 }
@@ -129,6 +141,11 @@ fn header(set: &SplatSet) -> String {
     if set.has_color {
         hdr.push_str("property uchar red\nproperty uchar green\nproperty uchar blue\n");
     }
+    let clipped = set.clipped();
+    if clipped > 0 {
+        hdr.push_str(&format!("element clip {clipped}\nproperty uint splat\n"));
+        hdr.push_str("property float a\nproperty float b\nproperty float d\n");
+    }
     hdr.push_str("end_header\n");
     hdr
 }
@@ -138,9 +155,14 @@ pub fn record_bytes(degree: usize, color: bool) -> usize {
     4 * (11 + asplat_core::poly::num_coeffs(degree)) + if color { 3 } else { 0 }
 }
 
+/// Bytes of one clip record: the splat's index and the line's 3 floats.
+pub const CLIP_RECORD_BYTES: usize = 16;
+
 /// Bytes of `set`'s splat file, without writing it.
 pub fn encoded_len(set: &SplatSet) -> usize {
-    header(set).len() + set.len() * record_bytes(set.degree, set.has_color)
+    header(set).len()
+        + set.len() * record_bytes(set.degree, set.has_color)
+        + set.clipped() * CLIP_RECORD_BYTES
 }
 
 /// True when a PLY header describes a splat file.
@@ -228,7 +250,33 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
     let mut splats = Vec::with_capacity(el.count.min(crate::points::MAX_PREALLOC));
     let mut body = BodyReader::new(r, path, hdr.format);
     let mut err: Option<IoError> = None;
+    let mut clips: Vec<(f64, asplat_core::Clip)> = Vec::new();
     for e in &hdr.elements {
+        if e.name == "clip" {
+            let idx = ["splat", "a", "b", "d"].map(|n| e.scalar_index(n));
+            let Some([i, a, b, d]) = idx
+                .iter()
+                .all(|c| c.is_some())
+                .then(|| idx.map(|c| c.unwrap()))
+            else {
+                return Err(IoError::format(
+                    path,
+                    "clip element lacks property splat, a, b or d",
+                ));
+            };
+            body.read_element(e, |_, s, _| {
+                let dir = [s[a] as f32, s[b] as f32];
+                clips.push((
+                    s[i],
+                    asplat_core::Clip {
+                        dir,
+                        offset: s[d] as f32,
+                    },
+                ));
+                Ok(())
+            })?;
+            continue;
+        }
         if e.name != "splat" {
             body.read_element(e, |_, _, _| Ok(()))?;
             continue;
@@ -251,6 +299,7 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
                 } else {
                     [0; 3]
                 },
+                clip: asplat_core::Clip::NONE,
             };
             if err.is_none() {
                 if let Some(m) = validate(&sp, k) {
@@ -264,6 +313,21 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
     body.expect_end()?;
     if let Some(e) = err {
         return Err(e);
+    }
+    for (i, clip) in clips {
+        let Some(s) = (i >= 0.0 && i.fract() == 0.0)
+            .then(|| splats.get_mut(i as usize))
+            .flatten()
+        else {
+            return Err(IoError::format(
+                path,
+                format!("clip record for splat {i}: no such splat"),
+            ));
+        };
+        s.clip = clip;
+        if let Some(m) = validate(s, k) {
+            return Err(IoError::format(path, format!("splat {i}: {m}")));
+        }
     }
     Ok(SplatSet {
         degree,
@@ -283,7 +347,9 @@ pub(crate) fn validate(s: &Splat, k: usize) -> Option<String> {
         && s.u.is_finite()
         && s.radius.is_finite()
         && s.h.is_finite()
-        && s.coeffs[..k].iter().all(|c| c.is_finite());
+        && s.coeffs[..k].iter().all(|c| c.is_finite())
+        && s.clip.dir.iter().all(|c| c.is_finite())
+        && s.clip.offset.is_finite();
     if !finite {
         return Some("non-finite number".into());
     }
@@ -295,6 +361,9 @@ pub(crate) fn validate(s: &Splat, k: usize) -> Option<String> {
     }
     if !(s.radius > 0.0) || !(s.h > 0.0) {
         return Some("radius and h must be positive".into());
+    }
+    if s.clip.cuts() && (s.clip.dir[0].hypot(s.clip.dir[1]) - 1.0).abs() > 1e-3 {
+        return Some("its clip line's (a, b) must be unit length".into());
     }
     None
 }

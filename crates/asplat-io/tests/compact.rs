@@ -34,8 +34,55 @@ fn records_are_as_documented() {
     let set = fitted(2);
     let bytes = encode(&set, false).unwrap();
     // header: 16 + 24 (grid) + 16 (radius, h) + 4·6 (scales) + 25 (box)
-    // + 2 + 12 (one sensor) + 4 (body length) = 123 bytes
-    assert_eq!(bytes.len(), 123 + 24 * set.len(), "{} splats", set.len());
+    // + 2 + 12 (one sensor) + 4 (body length) = 123 bytes, then the clip
+    // lines: a count and 6 bytes each
+    let tail = 4 + 6 * set.clipped();
+    assert_eq!(
+        bytes.len(),
+        123 + 24 * set.len() + tail,
+        "{} splats",
+        set.len()
+    );
+}
+
+/// A clip line decodes to within its quantisation of the full one, on the
+/// kept side: every point the full disc keeps by 0.02 R (the angle's step,
+/// 1.4°, moves the line by 0.012 R at the rim) the decoded one keeps, and
+/// every point it cuts by R/256 more (d rounds up) stays cut.
+#[test]
+fn clip_lines_decode_to_the_same_cut() {
+    let mut set = fitted(2);
+    for (i, s) in set.splats.iter_mut().enumerate() {
+        let t = i as f32 * 0.7;
+        s.clip = asplat_core::Clip {
+            dir: [t.cos(), t.sin()],
+            offset: (i % 7) as f32 / 8.0,
+        };
+    }
+    let back = decode(&encode(&set, true).unwrap()).unwrap();
+    assert_eq!(back.clipped(), set.clipped());
+    for (a, b) in set.splats.iter().zip(&back.splats) {
+        let (fa, fb) = (a.frame(), b.frame());
+        let r = a.radius as f64;
+        let line = |s: &asplat_core::Splat, l: DVec3| {
+            s.clip.dir[0] as f64 * l.x + s.clip.dir[1] as f64 * l.y
+                - s.clip.offset as f64 * s.radius as f64
+        };
+        for j in 0..200 {
+            let (x, y) = (
+                ((j * 37) % 200) as f64 / 100.0 - 1.0,
+                (j % 20) as f64 / 10.0 - 1.0,
+            );
+            let p = fa.to_world(DVec3::new(0.9 * r * x, 0.9 * r * y, 0.0));
+            let (la, lb) = (fa.to_local(p), fb.to_local(p));
+            if line(a, la) < -0.02 * r {
+                assert!(line(b, lb) <= 1e-9 * r, "a kept point is cut");
+            }
+            if line(a, la) > (0.02 + 1.0 / 256.0) * r {
+                assert!(line(b, lb) > 0.0, "a cut point is kept");
+            }
+        }
+    }
 }
 
 /// Decoded origins within 1e-4 of the diagonal (the grid gives 1e-5),

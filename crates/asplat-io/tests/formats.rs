@@ -212,6 +212,14 @@ fn sample_set(degree: usize, color: bool) -> SplatSet {
                 h: 0.008 + t * 1e-3,
                 coeffs,
                 color: [i as u8, 2 * i as u8, 255 - i as u8],
+                // every third disc clipped (the file's `clip` element)
+                clip: match i % 3 {
+                    0 => asplat_core::Clip {
+                        dir: [(2.0 * t).cos(), (2.0 * t).sin()],
+                        offset: 0.1 + 0.01 * i as f32,
+                    },
+                    _ => asplat_core::Clip::NONE,
+                },
             }
         })
         .collect();

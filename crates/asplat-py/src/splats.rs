@@ -77,6 +77,17 @@ impl SplatSet {
             .into_pyarray(py)
     }
 
+    /// (N, 3) float32 clip lines (a, b, d): splat i keeps the part of its
+    /// disc with a·u + b·v ≤ d·R; d = 1 keeps the whole disc.
+    #[getter]
+    fn clips<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+        let rows = self.inner.splats.iter().map(|s| {
+            let c = s.clip;
+            [c.dir[0], c.dir[1], c.offset.min(1.0)]
+        });
+        rows_array(py, rows)
+    }
+
     /// (N, 3) uint8 colours, or None when the input had none.
     #[getter]
     fn colors<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<u8>>> {

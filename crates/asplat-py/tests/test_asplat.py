@@ -92,6 +92,10 @@ def test_arrays_describe_the_splats():
     out = (s.normals * s.centers).sum(axis=1) / r
     assert (out > 0.9).all() or (out < -0.9).all()
     assert s.colors is None
+    # clip lines (a, b, d): (a, b) unit, d at most 1 (1: the whole disc;
+    # a closed sphere has no rim to clip)
+    assert s.clips.shape == (n, 3) and (s.clips[:, 2] <= 1).all()
+    assert np.allclose(np.linalg.norm(s.clips[:, :2], axis=1), 1, atol=1e-5)
     # count gives exactly that many, degree sets K
     s3 = asplat.fit(pts, degree=3, count=50)
     assert len(s3) == 50 and s3.coeffs.shape == (50, 10)

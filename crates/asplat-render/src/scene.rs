@@ -28,6 +28,16 @@ pub struct PackedSplat {
     pub hb: f32,
     /// Colour in [0, 1].
     pub color: Vec3,
+    /// The clip line [a, b, d] in the unit disc: the disc keeps
+    /// a·u + b·v ≤ d ([`asplat_core::Clip`]; d = 1 keeps it whole).
+    pub clip: [f32; 3],
+}
+
+impl PackedSplat {
+    /// Whether its clip line cuts the disc.
+    pub fn clipped(&self) -> bool {
+        self.clip[2] < 1.0
+    }
 }
 
 /// Every splat of a set, packed, and the scene's constants.
@@ -120,6 +130,7 @@ pub fn pack_splats(set: &SplatSet) -> Vec<PackedSplat> {
                 c,
                 hb,
                 color: Vec3::new(s.color[0] as f32, s.color[1] as f32, s.color[2] as f32) / 255.0,
+                clip: [s.clip.dir[0], s.clip.dir[1], s.clip.offset.min(1.0)],
             }
         })
         .collect()

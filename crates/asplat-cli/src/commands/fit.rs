@@ -79,6 +79,10 @@ pub struct FitArgs {
     /// Keep discs that stand past the data (no overhang trim).
     #[arg(long)]
     pub no_trim: bool,
+    /// No clip lines: a disc that still stands past the data on one side
+    /// after the trim stays whole.
+    #[arg(long)]
+    pub no_clip: bool,
     /// With a mesh input: fit its vertices only (no samples on its large
     /// faces).
     #[arg(long)]
@@ -136,6 +140,7 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
         ..FitConfig::default()
     };
     cfg.lop.density_weights = a.wlop;
+    cfg.clip = !a.no_clip;
     if a.no_trim {
         cfg.overhang = None;
     }

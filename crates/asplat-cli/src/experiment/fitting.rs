@@ -148,6 +148,7 @@ pub fn summary_json(
         "chamfer_rel": s.surface.map(|x| x.chamfer_rel),
         "hausdorff_rel": s.surface.map(|x| x.hausdorff_rel),
         "trimmed_splats": s.out.trimmed,
+        "clipped_splats": s.out.splats.clipped(),
         "peak_rss_bytes": peak_rss_bytes(),
     });
     // (a second object: one json! of every key passes the macro's recursion limit)

@@ -99,6 +99,9 @@ pub struct FitConfig {
     /// local spacings (plus 3σ of noise; see [`OVERHANG_SPACINGS`]); None:
     /// no trim.
     pub overhang: Option<f64>,
+    /// With the trim, cut the discs that still stand past the data on one
+    /// side by a clip line ([`crate::Clip`]).
+    pub clip: bool,
     /// Sample a mesh's large faces before the fit ([`densify`]).
     pub densify: bool,
 }
@@ -341,6 +344,7 @@ impl Default for FitConfig {
             orientation: Orientation::Auto,
             radius_guard: Some(RADIUS_GUARD),
             overhang: Some(OVERHANG_SPACINGS),
+            clip: true,
             densify: true,
             robust: false,
         }

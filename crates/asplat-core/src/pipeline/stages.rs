@@ -153,6 +153,7 @@ pub(super) fn make_splat(
         h: h as f32,
         coeffs: c,
         color,
+        clip: crate::Clip::NONE,
     }
 }
 
@@ -862,6 +863,24 @@ impl<'a> Fit<'a> {
         repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
         trim: Trim,
     ) -> Cleanup {
+        // the surface test on a mesh only where the repair fills what it
+        // cuts back, and for curved patches ([`Fit::trimmed_radius`])
+        let exact = repair.is_some() && self.cfg.degree >= 2 && self.surface.is_some();
+        let ct = self.trim_and_repair(splats, repair, trim, exact);
+        if self.cfg.clip {
+            self.clip_overhang(splats, exact);
+        }
+        ct
+    }
+
+    /// [`Fit::clamp_and_repair`] before the clip lines.
+    fn trim_and_repair(
+        &self,
+        splats: &mut Vec<Splat>,
+        repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
+        trim: Trim,
+        exact: bool,
+    ) -> Cleanup {
         let inset = trim == Trim::RingAndInset;
         // the discs as selected: the global pass considers only those the
         // steps below changed or added
@@ -870,9 +889,6 @@ impl<'a> Fit<'a> {
         // repair then fills what the inset and the clamp leave); see
         // `Fit::trim_kept` for where it does not
         let keep = inset && !self.meshed;
-        // the surface test on a mesh only where the repair fills what it
-        // cuts back, and for curved patches ([`Fit::trimmed_radius`])
-        let exact = repair.is_some() && self.cfg.degree >= 2 && self.surface.is_some();
         let mut trimmed = self.trim_overhang(splats, inset, keep, exact);
         let mut clamped = clamp_to_neighbours(splats, super::RADIUS_CLAMP);
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
@@ -972,7 +988,7 @@ impl<'a> Fit<'a> {
                 for q in nb.iter() {
                     let j = q.index as usize;
                     let l = frame.to_local(pos[j].as_dvec3());
-                    if l.x * l.x + l.y * l.y > r * r {
+                    if !s.keeps(l.x, l.y) {
                         continue;
                     }
                     if l.z.abs() <= r {
@@ -1136,44 +1152,145 @@ impl<'a> Fit<'a> {
             return r;
         };
         let m = self.cfg.degree;
-        let slack = 3.0 * self.noise;
-        // a quarter of the radius at least: sampling that is sparser
-        // across scan lines than along them (aerial LiDAR) leaves
-        // gaps wider than the mean spacing inside the data
-        let floor_tol = 0.25 * r;
         let mut keep = RINGS;
         'rings: for k in 1..=RINGS {
             let rr = r * k as f64 / RINGS as f64;
             for a in 0..SPOKES {
                 let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / SPOKES as f64;
                 let q = s.surface_point(m, rr * t.cos(), rr * t.sin());
-                let Some(nb) = self.index.nearest(q.as_vec3()) else {
-                    continue;
-                };
-                let spacing = self.local_spacing(nb.index as usize);
-                let near = (nb.dist2 as f64).sqrt();
-                let (d, tol) = match self.surface.as_ref().filter(|_| exact) {
-                    // the surface is no farther than the nearest vertex: the
-                    // exact distance only where that is over (most samples
-                    // of a dense mesh's patches are not)
-                    Some(mesh) => {
-                        let tol = super::MESH_OVERHANG_SPACINGS * spacing + slack;
-                        let d = if near <= tol {
-                            near
-                        } else {
-                            mesh.distance(q, buf)
-                        };
-                        (d, tol)
-                    }
-                    None => (near, (mult * spacing).max(floor_tol) + slack),
-                };
-                if d > tol {
+                if self.stands_off(q, mult, r, exact, buf) {
                     keep = k - 1;
                     break 'rings;
                 }
             }
         }
         (r * keep as f64 / RINGS as f64).max(self.spacing).min(r)
+    }
+
+    /// Whether the patch sample q of a disc of radius `r` stands off the
+    /// data (the ring trim's test): on a point cloud, farther from the
+    /// nearest point than `mult` local spacings or a quarter of `r`, if
+    /// more (sampling that is sparser across scan lines than along them,
+    /// aerial LiDAR, leaves gaps wider than the mean spacing inside the
+    /// data); on a mesh, with `exact`, farther from the surface than
+    /// [`super::MESH_OVERHANG_SPACINGS`]; plus 3σ either way.
+    fn stands_off(
+        &self,
+        q: DVec3,
+        mult: f64,
+        r: f64,
+        exact: bool,
+        buf: &mut Vec<Neighbor>,
+    ) -> bool {
+        let Some(nb) = self.index.nearest(q.as_vec3()) else {
+            return false;
+        };
+        let slack = 3.0 * self.noise;
+        let spacing = self.local_spacing(nb.index as usize);
+        let near = (nb.dist2 as f64).sqrt();
+        match self.surface.as_ref().filter(|_| exact) {
+            // the surface is no farther than the nearest vertex: the exact
+            // distance only where that is over (most samples of a dense
+            // mesh's patches are not)
+            Some(mesh) => {
+                let tol = super::MESH_OVERHANG_SPACINGS * spacing + slack;
+                near > tol && mesh.distance(q, buf) > tol
+            }
+            None => near > (mult * spacing).max(0.25 * r) + slack,
+        }
+    }
+
+    /// Clip lines ([`crate::Clip`]; issue 11's "no overhang", beside the
+    /// ring trim and the inset): after the trim, the repair and the global
+    /// pass, a disc whose patch still stands off the data on one side
+    /// (the ring trim's samples and test, [`Fit::stands_off`]) is cut by a
+    /// line across that side. Its normal is the mean direction of the
+    /// samples that stand off; it lies [`super::INSET_MARGIN`] local
+    /// spacings past the farthest point the disc covers (in its cylinder
+    /// and, with `exact`, within [`super::ON_PATCH_SPACINGS`] of its patch:
+    /// the repair's coverage), so no point loses its cover. A disc stays
+    /// whole where such a line would cut off no sample that stands off
+    /// (off all round: a thin tip's disc, which the trim has shrunk).
+    /// Returns how many were clipped.
+    fn clip_overhang(&self, splats: &mut [Splat], exact: bool) -> usize {
+        let Some(mult) = self.cfg.overhang else {
+            return 0;
+        };
+        splats
+            .par_iter_mut()
+            .map_init(
+                || (Vec::new(), Vec::new(), Vec::new()),
+                |(nb, buf, off), s| {
+                    s.clip = self.clip_line(s, mult, exact, nb, buf, off);
+                    s.clip.cuts() as usize
+                },
+            )
+            .sum()
+    }
+
+    /// [`Fit::clip_overhang`]'s line for one disc (`nb`, `buf` and `off`
+    /// are scratch).
+    fn clip_line(
+        &self,
+        s: &Splat,
+        mult: f64,
+        exact: bool,
+        nb: &mut Vec<Neighbor>,
+        buf: &mut Vec<Neighbor>,
+        off: &mut Vec<(f64, f64)>,
+    ) -> crate::Clip {
+        use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
+        let m = self.cfg.degree;
+        let r = s.radius as f64;
+        off.clear();
+        for k in 1..=RINGS {
+            let rr = r * k as f64 / RINGS as f64;
+            for a in 0..SPOKES {
+                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / SPOKES as f64;
+                let (x, y) = (rr * t.cos(), rr * t.sin());
+                if self.stands_off(s.surface_point(m, x, y), mult, r, exact, buf) {
+                    off.push((x, y));
+                }
+            }
+        }
+        let (su, sv) = off.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
+            (a + x / x.hypot(*y), b + y / x.hypot(*y))
+        });
+        let len = su.hypot(sv);
+        if off.is_empty() || len < f64::EPSILON {
+            return crate::Clip::NONE;
+        }
+        let (wu, wv) = (su / len, sv / len);
+        // the farthest point along w that the disc covers
+        let frame = s.frame();
+        let c = s.coeffs_f64();
+        let slack = 3.0 * self.noise;
+        self.index
+            .within_into(s.origin, (r * std::f64::consts::SQRT_2) as f32, nb);
+        let far = nb
+            .iter()
+            .filter_map(|q| {
+                let j = q.index as usize;
+                let l = s.in_cylinder(&frame, self.cloud.positions[j].as_dvec3())?;
+                let on = super::ON_PATCH_SPACINGS * self.local_spacing(j) + slack;
+                let near = !exact || (l.z - poly::eval(m, &c, l.x, l.y)).abs() <= on;
+                near.then_some((l.x * wu + l.y * wv, j))
+            })
+            .fold(None, |a: Option<(f64, usize)>, x| match a {
+                Some(a) if a.0 >= x.0 => Some(a),
+                _ => Some(x),
+            });
+        let Some((b, at)) = far else {
+            return crate::Clip::NONE;
+        };
+        let d = b + super::INSET_MARGIN * self.local_spacing(at);
+        if d >= r || !off.iter().any(|(x, y)| x * wu + y * wv > d) {
+            return crate::Clip::NONE;
+        }
+        crate::Clip {
+            dir: [wu as f32, wv as f32],
+            offset: (d / r) as f32,
+        }
     }
 
     /// [`Fit::inset`] on every disc; returns how many moved.
@@ -1216,13 +1333,13 @@ impl<'a> Fit<'a> {
         let frame = s.frame();
         let c = s.coeffs_f64();
         let tol = 0.25 * r + 3.0 * self.noise;
+        let s0 = *s;
         self.index.within_into(s.origin, r as f32, nb);
         // the disc's data in its frame: (u, v) of each point on the patch
         data.clear();
         data.extend(nb.iter().filter_map(|q| {
             let l = frame.to_local(self.cloud.positions[q.index as usize].as_dvec3());
-            let on =
-                l.x * l.x + l.y * l.y <= r * r && (l.z - poly::eval(m, &c, l.x, l.y)).abs() <= tol;
+            let on = s0.keeps(l.x, l.y) && (l.z - poly::eval(m, &c, l.x, l.y)).abs() <= tol;
             on.then_some((l.x, l.y, q.index as usize))
         }));
         let n = data.len();
@@ -1685,6 +1802,7 @@ mod tests {
             h: 0.6,
             coeffs: [0.0; MAX_COEFFS],
             color: [0; 3],
+            clip: crate::Clip::NONE,
         };
         let radius = |faces: bool| {
             let mut fit =

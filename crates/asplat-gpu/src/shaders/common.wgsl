@@ -22,13 +22,17 @@ struct Splat {
     n: vec3<f32>,
     pad1: f32,
     color: vec4<f32>,
+    // the clip line (a, b, d) in the unit disc: the disc keeps
+    // a·u + b·v ≤ d (asplat_core::Clip; d = 1 keeps it whole)
+    clip: vec3<f32>,
     // where its coefficients of g'(u, v) = g(Ru, Rv)/R (asplat_core::poly
     // order) start in `store`
     base: u32,
 };
 
-// The splats as stored: a flat f32 array, `stride` = 12 + K floats each
-// (o, R, u, H, n, packed RGB8, then the K coefficients; v = n × u).
+// The splats as stored: a flat f32 array, `stride` = 15 + K floats each
+// (o, R, u, H, n, packed RGB8, the clip line (a, b, d), then the K
+// coefficients; v = n × u).
 struct Uniforms {
     eye: vec3<f32>,
     delta: f32,
@@ -63,7 +67,8 @@ fn load_splat(id: u32) -> Splat {
     s.n = vec3<f32>(store[b + 8u], store[b + 9u], store[b + 10u]);
     s.v = cross(s.n, s.u);
     s.color = unpack4x8unorm(bitcast<u32>(store[b + 11u]));
-    s.base = b + 12u;
+    s.clip = vec3<f32>(store[b + 12u], store[b + 13u], store[b + 14u]);
+    s.base = b + 15u;
     return s;
 }
 

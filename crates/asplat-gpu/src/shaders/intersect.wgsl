@@ -20,7 +20,13 @@ struct Span {
     dd: vec3<f32>,
     tm: f32,
     half_: f32,
+    clip: vec3<f32>,
 };
+
+// whether (u, v) in the unit disc is on the kept side of the clip line
+fn kept(clip: vec3<f32>, u: f32, v: f32) -> bool {
+    return clip.x * u + clip.y * v <= clip.z + 1e-5;
+}
 
 fn accept(span: Span, s_in: f32) -> Hit {
     var h: Hit;
@@ -33,6 +39,9 @@ fn accept(span: Span, s_in: f32) -> Hit {
     let v = span.p0.y + s * span.dd.y;
     if u * u + v * v > 1.0 + 1e-5 {
         return h; // a root outside the disc: skip to the next (fig. 4)
+    }
+    if !kept(span.clip, u, v) {
+        return h; // or beyond its clip line
     }
     let t = span.tm + span.half_ * s;
     if t < 0.0 {
@@ -109,6 +118,7 @@ fn intersect(s: Splat, o: vec3<f32>, d: vec3<f32>) -> Hit {
     span.half_ = 0.5 * (t1 - t0);
     span.p0 = o + d * span.tm;
     span.dd = d * span.half_;
+    span.clip = s.clip;
     let ux = span.p0.x;
     let uy = span.dd.x;
     let vx = span.p0.y;
@@ -222,7 +232,7 @@ fn quadric(s: Splat, o: vec3<f32>, d: vec3<f32>) -> Hit {
         let t = tc + sk;
         let u = ux + sk * d.x;
         let v = vx + sk * d.y;
-        if u * u + v * v <= 1.0 + 1e-5 && t >= 0.0 {
+        if u * u + v * v <= 1.0 + 1e-5 && kept(s.clip, u, v) && t >= 0.0 {
             var h: Hit;
             h.ok = true;
             h.t = t;

@@ -5,7 +5,7 @@
 //! lights the blended normal once per pixel. Both passes share one
 //! intersection per (pixel, splat): pass 1 records the hits, pass 2 reads
 //! them back.
-use super::scalar::{intersect_local_before, LocalHit};
+use super::scalar::{intersect_clipped_before, LocalHit};
 use super::setup::{row_span, Prep};
 use super::simd::{cubic8, cylinder_mask, quadric8};
 use crate::camera::{shade, Camera};
@@ -164,7 +164,15 @@ impl BandWork {
     ) {
         let m = f.scene.degree;
         let live = (1u32 << lanes) - 1;
-        let (fast, slow, res) = if m <= 3 {
+        // a clipped disc (a few at open rims) takes the exact path, which
+        // skips a root beyond its clip line as one outside the disc
+        let (fast, slow, res) = if s.clipped() {
+            (
+                0,
+                cylinder_mask(pr, s.hb, dy, x as f32) & live,
+                [[0.0f32; 8]; 3],
+            )
+        } else if m <= 3 {
             let mut tmax = [f32::INFINITY; 8];
             tmax[..lanes].copy_from_slice(&self.zbuf[row_pix + x..row_pix + x + lanes]);
             if m <= 2 {
@@ -204,7 +212,8 @@ impl BandWork {
                 }
             } else {
                 let d = dy + pr.dx * (x + l) as f32;
-                match intersect_local_before(m, &s.c, s.hb, pr.o, d, pr.cyl_c, self.zbuf[pix]) {
+                let tmax = self.zbuf[pix];
+                match intersect_clipped_before(m, &s.c, s.hb, pr.o, d, pr.cyl_c, tmax, &s.clip) {
                     Some(h) => h,
                     None => continue,
                 }

@@ -10,7 +10,8 @@
 //! by [`stable_quadratic`]; degrees 3–4 are bracketed at F's critical
 //! points and each piece solved by safeguarded Newton–bisection
 //! ([`roots::first_root_in`]). The hit is the nearest root in the interval
-//! whose (u, v) lies in the disc; nearer roots outside it are skipped.
+//! whose (u, v) lies in the disc (and on the kept side of its clip line,
+//! [`asplat_core::Clip`]); nearer roots outside it are skipped.
 use crate::ray_poly::{patch_grad, quadric_along_ray, stable_quadratic};
 use crate::roots;
 use asplat_core::poly::{exponents, num_coeffs, MAX_COEFFS};
@@ -59,6 +60,28 @@ pub fn intersect_local_before(
     cyl_c: f32,
     t_max: f32,
 ) -> Option<LocalHit> {
+    intersect_clipped_before(m, c, hb, o, d, cyl_c, t_max, &NO_CLIP)
+}
+
+/// No clip line: every point of the unit disc has 1·u + 0·v ≤ 1.
+pub const NO_CLIP: [f32; 3] = [1.0, 0.0, 1.0];
+
+/// [`intersect_local_before`] for a disc cut by the clip line
+/// a·u + b·v ≤ d (`clip` = [a, b, d] in the unit disc, [`NO_CLIP`] for
+/// none): a root beyond the line is skipped for the next, as one outside
+/// the disc is.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn intersect_clipped_before(
+    m: usize,
+    c: &[f32; MAX_COEFFS],
+    hb: f32,
+    o: Vec3,
+    d: Vec3,
+    cyl_c: f32,
+    t_max: f32,
+    clip: &[f32; 3],
+) -> Option<LocalHit> {
     let (t0, t1) = cylinder_interval(hb, o, d, cyl_c)?;
     if t0 > t_max {
         return None;
@@ -71,6 +94,7 @@ pub fn intersect_local_before(
         half,
         p0: o + d * tm,
         dd: d * half,
+        clip: *clip,
     };
     if m <= 2 {
         let (lo, hi) = quadric_roots(c, &seg)?;
@@ -119,6 +143,8 @@ struct Segment {
     half: f32,
     p0: Vec3,
     dd: Vec3,
+    /// the clip line [a, b, d]: the disc keeps a·u + b·v ≤ d
+    clip: [f32; 3],
 }
 
 impl Segment {
@@ -133,6 +159,10 @@ impl Segment {
         let u = self.p0.x + s * self.dd.x;
         let v = self.p0.y + s * self.dd.y;
         if u * u + v * v > 1.0 + 1e-5 {
+            return None;
+        }
+        let [a, b, d] = self.clip;
+        if a * u + b * v > d + 1e-5 {
             return None;
         }
         let t = self.tm + self.half * s;
@@ -215,4 +245,48 @@ fn along_ray_f64(m: usize, c: &[f32; MAX_COEFFS], seg: &Segment) -> [f64; 5] {
     f[0] -= p0.z as f64;
     f[1] -= dd.z as f64;
     f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ray straight down at (x, y) onto the patch, from above it.
+    fn down(m: usize, c: &[f32; MAX_COEFFS], x: f32, y: f32, clip: &[f32; 3]) -> Option<LocalHit> {
+        let o = Vec3::new(x, y, 2.0);
+        let cyl = x * x + y * y - 1.0;
+        intersect_clipped_before(m, c, 1.5, o, -Vec3::Z, cyl, f32::INFINITY, clip)
+    }
+
+    #[test]
+    fn a_clip_line_cuts_the_disc_where_it_says() {
+        let flat = [0.0f32; MAX_COEFFS];
+        // keep u·0.6 + v·0.8 ≤ 0.25
+        let clip = [0.6, 0.8, 0.25];
+        for (x, y) in [(0.0, 0.0), (-0.5, 0.2), (0.5, -0.3), (0.1, 0.2)] {
+            let kept = 0.6 * x + 0.8 * y <= 0.25;
+            assert_eq!(down(1, &flat, x, y, &clip).is_some(), kept, "at ({x}, {y})");
+            assert!(down(1, &flat, x, y, &NO_CLIP).is_some());
+        }
+    }
+
+    #[test]
+    fn a_root_beyond_the_clip_line_gives_way_to_the_next() {
+        // w = 0.8 − 2u²: a ray along u at w = 0.3 meets the patch at
+        // u = ±0.5; clipped at u ≤ 0 the nearer root (u = 0.5) is beyond
+        // the line and the hit is the farther one, at u = −0.5
+        let mut c = [0.0f32; MAX_COEFFS];
+        c[0] = 0.8;
+        c[3] = -2.0;
+        let o = Vec3::new(2.0, 0.0, 0.3);
+        let d = -Vec3::X;
+        let cyl = o.x * o.x - 1.0;
+        for m in [2, 3, 4] {
+            let whole = intersect_clipped_before(m, &c, 1.0, o, d, cyl, f32::INFINITY, &NO_CLIP);
+            assert!((whole.unwrap().u - 0.5).abs() < 1e-4, "degree {m}");
+            let cut = [1.0, 0.0, 0.0];
+            let h = intersect_clipped_before(m, &c, 1.0, o, d, cyl, f32::INFINITY, &cut);
+            assert!((h.unwrap().u + 0.5).abs() < 1e-4, "degree {m}: {h:?}");
+        }
+    }
 }

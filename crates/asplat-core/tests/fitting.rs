@@ -382,6 +382,54 @@ fn overhang_trim_keeps_discs_on_an_open_patch() {
     );
 }
 
+/// Clip lines on an open patch: the fit cuts some discs along the rim, no
+/// point loses its cover, and no patch sample reaches farther past the
+/// square than without them (the samples beyond a line are not part of
+/// the surface).
+#[test]
+fn clip_lines_cut_rim_discs_and_keep_the_cover() {
+    use asplat_core::metrics::surface_samples;
+    let side = 60;
+    let step = 2.0 / (side - 1) as f64;
+    let cloud = synth::height_field(side, |x, y| 0.1 * (x * x - y * y), 5);
+    let run = |clip: bool| {
+        let cfg = FitConfig {
+            clip,
+            ..FitConfig::default()
+        };
+        let out = fit_cloud(&cloud, &cfg, &NoProgress).unwrap();
+        let reach = surface_samples(&out.splats, 6, 32)
+            .iter()
+            .map(|p| (p.x.abs() - 1.0).max(p.y.abs() - 1.0).max(0.0) / step)
+            .fold(0.0, f64::max);
+        (out, reach)
+    };
+    let (clipped, reach) = run(true);
+    let (whole, whole_reach) = run(false);
+    assert!(clipped.splats.clipped() > 0, "rim discs are clipped");
+    assert_eq!(whole.splats.clipped(), 0);
+    assert_eq!(clipped.splats.len(), whole.splats.len());
+    assert_eq!(evaluate(&cloud.positions, &clipped.splats).uncovered, 0);
+    assert!(
+        reach <= whole_reach,
+        "reach past the square {reach} steps, {whole_reach} without clip lines"
+    );
+    // every line lies past the data it keeps: each point is on the kept
+    // side of every disc whose cylinder (without the line) holds it
+    for s in &clipped.splats.splats {
+        let f = s.frame();
+        let whole_disc = asplat_core::Splat {
+            clip: asplat_core::Clip::NONE,
+            ..*s
+        };
+        for p in &cloud.positions {
+            if whole_disc.cylinder_holds(&f, p.as_dvec3()) {
+                assert!(s.cylinder_holds(&f, p.as_dvec3()), "a line cuts a point off");
+            }
+        }
+    }
+}
+
 /// Below [`asplat_core::pipeline::OVERHANG_MIN_QUALITY`] the hole-free
 /// selection's discs get the ring trim only: no inset (every disc stays on
 /// its own point), no global pass over inset discs (none removed), and the

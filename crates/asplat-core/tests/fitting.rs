@@ -424,7 +424,10 @@ fn clip_lines_cut_rim_discs_and_keep_the_cover() {
         };
         for p in &cloud.positions {
             if whole_disc.cylinder_holds(&f, p.as_dvec3()) {
-                assert!(s.cylinder_holds(&f, p.as_dvec3()), "a line cuts a point off");
+                assert!(
+                    s.cylinder_holds(&f, p.as_dvec3()),
+                    "a line cuts a point off"
+                );
             }
         }
     }

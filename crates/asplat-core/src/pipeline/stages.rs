@@ -745,6 +745,12 @@ impl<'a> Fit<'a> {
                     (s, l, 0, Some(lop), ct)
                 }
             };
+        // the clip lines change no count: set once on the final discs, not
+        // in every trial of a budget search (`--bytes`: 3–8 selections)
+        let mut splats = splats;
+        if self.cfg.clip && !matches!(self.cfg.selection, Selection::All) {
+            self.clip_overhang(&mut splats, self.exact_surface(lop.is_none()));
+        }
         let guarded = guarded + clamped;
         let pruned = pruned + cover_pruned;
         self.times.select = t2.elapsed().as_secs_f64();
@@ -865,22 +871,7 @@ impl<'a> Fit<'a> {
     ) -> Cleanup {
         // the surface test on a mesh only where the repair fills what it
         // cuts back, and for curved patches ([`Fit::trimmed_radius`])
-        let exact = repair.is_some() && self.cfg.degree >= 2 && self.surface.is_some();
-        let ct = self.trim_and_repair(splats, repair, trim, exact);
-        if self.cfg.clip {
-            self.clip_overhang(splats, exact);
-        }
-        ct
-    }
-
-    /// [`Fit::clamp_and_repair`] before the clip lines.
-    fn trim_and_repair(
-        &self,
-        splats: &mut Vec<Splat>,
-        repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
-        trim: Trim,
-        exact: bool,
-    ) -> Cleanup {
+        let exact = self.exact_surface(repair.is_some());
         let inset = trim == Trim::RingAndInset;
         // the discs as selected: the global pass considers only those the
         // steps below changed or added
@@ -1198,6 +1189,13 @@ impl<'a> Fit<'a> {
             }
             None => near > (mult * spacing).max(0.25 * r) + slack,
         }
+    }
+
+    /// Whether the overhang tests measure to the surface of a mesh: for
+    /// curved patches (degree 2 and up) of a selection with a repair
+    /// ([`Fit::trimmed_radius`]).
+    fn exact_surface(&self, repaired: bool) -> bool {
+        repaired && self.cfg.degree >= 2 && self.surface.is_some()
     }
 
     /// Clip lines ([`crate::Clip`]; issue 11's "no overhang", beside the

@@ -133,7 +133,14 @@ def test_exports_open_in_trimesh_with_the_counts_written(tmp_path):
         assert np.abs(np.linalg.norm(m.vertices, axis=1) - 1).max() < 0.03
         assert 4 * np.pi * 0.97 < m.area < 4 * np.pi * 2.5
     w = s.export(tmp_path / "g.ply", "3dgs")
-    assert w["unit"] == "gaussians" and w["records"] == 7 * len(s)
+    # seven pieces a curved splat, at the centre and at 0.6 R on six
+    # spokes, less those beyond the splat's clip line (a·x + b·y > d in
+    # units of the radius)
+    ang = 2 * np.pi * np.arange(6) / 6
+    at = np.concatenate([[[0.0, 0.0]], 0.6 * np.stack([np.cos(ang), np.sin(ang)], axis=1)])
+    c = s.clips.astype(np.float64)
+    kept = (at @ c[:, :2].T <= c[:, 2] + 1e-6).sum()
+    assert w["unit"] == "gaussians" and w["records"] == kept
     w = s.export(tmp_path / "p.ply", "points", spacing=0.02)
     assert w["unit"] == "points" and w["records"] > 0
     w = s.export(tmp_path / "c.asz", "compact")

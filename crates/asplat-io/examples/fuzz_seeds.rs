@@ -289,10 +289,24 @@ fn splat_set() -> SplatSet {
     set
 }
 
-fn splats(dir: &Path) -> std::io::Result<Vec<u8>> {
-    let set = splat_set();
+/// [`splat_set`] with clip lines on its second and fourth splats (the
+/// splat file's `clip` element, the compact file's clip records).
+fn clipped_set() -> SplatSet {
+    let mut set = splat_set();
+    set.splats[1].clip = asplat_core::Clip {
+        dir: [0.6, 0.8],
+        offset: 0.3,
+    };
+    set.splats[3].clip = asplat_core::Clip {
+        dir: [-1.0, 0.0],
+        offset: 0.55,
+    };
+    set
+}
+
+fn splats(dir: &Path, set: &SplatSet) -> std::io::Result<Vec<u8>> {
     let tmp = dir.join("seed-splats.ply");
-    asplat_io::write_splats(&tmp, &set).map_err(std::io::Error::other)?;
+    asplat_io::write_splats(&tmp, set).map_err(std::io::Error::other)?;
     let b = std::fs::read(&tmp)?;
     std::fs::remove_file(&tmp)?;
     Ok(b)
@@ -327,9 +341,19 @@ fn main() -> std::io::Result<()> {
     )?;
     put(&dir, "zip", "obj.zip", &zip("patch.obj", &obj()))?;
     put(&dir, "conf", "scans.conf", b"camera 0 0 0 0 0 0 1\nbmesh a.ply 0 0 0 0 0 0 1\nbmesh b.ply 0.1 0 0 0 0.7071068 0 0.7071068\n")?;
-    put(&dir, "splats", "quadrics.ply", &splats(&dir)?)?;
-    for (name, zstd) in [("quadrics.asz", false), ("quadrics-zstd.asz", true)] {
-        let b = asplat_io::compact::encode(&splat_set(), zstd).map_err(std::io::Error::other)?;
+    put(&dir, "splats", "quadrics.ply", &splats(&dir, &splat_set())?)?;
+    put(
+        &dir,
+        "splats",
+        "clipped.ply",
+        &splats(&dir, &clipped_set())?,
+    )?;
+    for (name, set, zstd) in [
+        ("quadrics.asz", splat_set(), false),
+        ("quadrics-zstd.asz", splat_set(), true),
+        ("clipped.asz", clipped_set(), false),
+    ] {
+        let b = asplat_io::compact::encode(&set, zstd).map_err(std::io::Error::other)?;
         put(&dir, "compact", name, &b)?;
     }
     Ok(())

@@ -2,7 +2,8 @@
 //! through the reader its target fuzzes, on stable Rust, so what the
 //! fuzzers found stays fixed: each input gives `Ok` or a clean one-line
 //! error naming the file, never a panic. The seeds (written by
-//! `cargo run -p asplat-io --example fuzz_seeds -- fuzz/corpus`) must read.
+//! `cargo run -p asplat-io --example fuzz_seeds -- fuzz/corpus`, but for
+//! two version-1 compact files kept from before) must read.
 use asplat_io::{read_bytes, Loaded};
 use std::path::{Path, PathBuf};
 
@@ -36,8 +37,14 @@ fn seed_count(target: &str, file: &str) -> Option<usize> {
         ("zip", "ply.zip", 30),
         ("zip", "obj.zip", 30),
         ("splats", "quadrics.ply", 5),
+        ("splats", "clipped.ply", 5),
         ("compact", "quadrics.asz", 5),
         ("compact", "quadrics-zstd.asz", 5),
+        ("compact", "clipped.asz", 5),
+        // written by the example at layout version 1, before the clip
+        // lines, and kept: the reader's version-1 path stays replayed
+        ("compact", "quadrics-v1.asz", 5),
+        ("compact", "quadrics-zstd-v1.asz", 5),
     ];
     seeds
         .iter()
@@ -77,6 +84,10 @@ fn every_corpus_file_reads_or_fails_cleanly() {
                         Loaded::Splats(s) => s.splats.len(),
                     };
                     assert_eq!(count, n, "seed {target}/{file}");
+                    // the clipped seeds keep their two clip lines
+                    if let (true, Loaded::Splats(s)) = (file.starts_with("clipped."), loaded) {
+                        assert_eq!(s.clipped(), 2, "seed {target}/{file}");
+                    }
                     seeds += 1;
                 }
                 (Err(e), Some(_)) => panic!("seed {target}/{file} must read: {e}"),
@@ -94,7 +105,7 @@ fn every_corpus_file_reads_or_fails_cleanly() {
             }
         }
     }
-    assert_eq!(seeds, 20, "every seed is in the corpus");
+    assert_eq!(seeds, 24, "every seed is in the corpus");
     eprintln!("replayed {files} corpus files ({seeds} seeds)");
 }
 

@@ -425,16 +425,9 @@ fn splat_samples(
     spokes: usize,
 ) -> impl Iterator<Item = glam::DVec3> + '_ {
     let r = s.radius as f64;
-    let ring = (1..=rings).flat_map(move |k| {
-        let rr = r * k as f64 / rings as f64;
-        (0..spokes).filter_map(move |a| {
-            let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / spokes as f64;
-            let (u, v) = (rr * t.cos(), rr * t.sin());
-            s.clip
-                .keeps_unit(u / r, v / r)
-                .then(|| s.surface_point(degree, u, v))
-        })
-    });
+    let ring = crate::splat::ring_points(r, rings, spokes)
+        .filter(move |&(_, u, v)| s.clip.keeps_unit(u / r, v / r))
+        .map(move |(_, u, v)| s.surface_point(degree, u, v));
     std::iter::once(s.surface_point(degree, 0.0, 0.0)).chain(ring)
 }
 

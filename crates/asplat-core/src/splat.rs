@@ -61,6 +61,20 @@ impl Clip {
     }
 }
 
+/// The (ring, u, v) of `rings` rings of `spokes` points inside a disc of
+/// radius `r`, ring k (1 to `rings`) at radius r·k/rings, odd rings turned
+/// half a spoke: the samples of the overhang trim, the clip lines and the
+/// two-sided error's surface side.
+pub fn ring_points(r: f64, rings: usize, spokes: usize) -> impl Iterator<Item = (usize, f64, f64)> {
+    (1..=rings).flat_map(move |k| {
+        let rr = r * k as f64 / rings as f64;
+        (0..spokes).map(move |a| {
+            let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / spokes as f64;
+            (k, rr * t.cos(), rr * t.sin())
+        })
+    })
+}
+
 impl Splat {
     /// The tangent v = n × u.
     pub fn v(&self) -> Vec3 {

@@ -121,17 +121,13 @@ pub fn tessellate(set: &SplatSet, rings: usize, trim: Trim) -> PointCloud {
                     (rho * cu, rho * su)
                 }
             };
-            let clipped = |t: &[u32; 3]| {
+            let kept = |t: &[u32; 3]| {
                 let (a, b, c) = (unit(t[0]), unit(t[1]), unit(t[2]));
-                !s.clip
+                s.clip
                     .keeps_unit((a.0 + b.0 + c.0) / 3.0, (a.1 + b.1 + c.1) / 3.0)
             };
-            let pattern: Vec<[u32; 3]> = match s.clip.cuts() {
-                true => pattern.iter().copied().filter(|t| !clipped(t)).collect(),
-                false => pattern.clone(),
-            };
-            let tris = match trim {
-                Trim::Whole => pattern,
+            let tris: Vec<[u32; 3]> = match trim {
+                Trim::Whole => pattern.iter().copied().filter(kept).collect(),
                 Trim::Owned => {
                     // a triangle stays where its splat owns some point of
                     // it: with c its centroid and e its farthest corner
@@ -143,6 +139,7 @@ pub fn tessellate(set: &SplatSet, rings: usize, trim: Trim) -> PointCloud {
                     pattern
                         .iter()
                         .copied()
+                        .filter(kept)
                         .filter(|t| {
                             let [a, b, c] = t.map(|i| verts[i as usize]);
                             let p = (a.0 + b.0 + c.0) / 3.0;
@@ -234,10 +231,10 @@ impl<'a> Blend<'a> {
             let f = s.frame();
             let l = f.to_local(pd);
             let r = s.radius as f64;
-            let rho2 = (l.x * l.x + l.y * l.y) / (r * r);
-            if rho2 > 1.0 || !s.clip.keeps_unit(l.x / r, l.y / r) {
+            if !s.keeps(l.x, l.y) {
                 continue;
             }
+            let rho2 = (l.x * l.x + l.y * l.y) / (r * r);
             let q = f.patch_at(m, &s.coeffs_f64(), l.x, l.y);
             // a patch that passes far above or below the point is another
             // sheet, not an overlap (the renderer's depth offset δ)

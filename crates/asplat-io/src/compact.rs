@@ -255,11 +255,13 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     let rad = Range::over(r_lo, r_hi, 12);
     let hr = Range::over(h_lo, h_hi, 8);
     // first pass: decoded position, normal, radius; coefficients refitted
+    // and the clip line re-expressed in the decoded frame
     struct Pre {
         q: [u32; 3],
         oct: (u32, u32),
         qr: u32,
         d: [f64; MAX_COEFFS],
+        clip: Option<(u8, u8)>,
     }
     let pre: Vec<Pre> = set
         .splats
@@ -277,6 +279,7 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
                 oct,
                 qr,
                 d: refit(s, m, &frame, r),
+                clip: quantise_clip(s, &frame, r),
             }
         })
         .collect();
@@ -322,14 +325,8 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     };
     let clips: Vec<(u32, u8, u8)> = pre
         .iter()
-        .zip(&set.splats)
         .enumerate()
-        .filter_map(|(i, (p, s))| {
-            let o = Vec3::new(grid[0].at(p.q[0]), grid[1].at(p.q[1]), grid[2].at(p.q[2]));
-            let nq = oct_decode(Vec2::new(oct_unq(p.oct.0), oct_unq(p.oct.1)));
-            quantise_clip(s, &frame_of(o, nq), rad.at(p.qr).exp() as f64)
-                .map(|(a, d)| (i as u32, a, d))
-        })
+        .filter_map(|(i, p)| p.clip.map(|(a, d)| (i as u32, a, d)))
         .collect();
     let mut out = Vec::with_capacity(body.len() + 200);
     out.extend_from_slice(MAGIC);

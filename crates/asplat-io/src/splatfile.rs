@@ -253,12 +253,12 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
     let mut clips: Vec<(f64, asplat_core::Clip)> = Vec::new();
     for e in &hdr.elements {
         if e.name == "clip" {
-            let idx = ["splat", "a", "b", "d"].map(|n| e.scalar_index(n));
-            let Some([i, a, b, d]) = idx
-                .iter()
-                .all(|c| c.is_some())
-                .then(|| idx.map(|c| c.unwrap()))
-            else {
+            let (Some(i), Some(a), Some(b), Some(d)) = (
+                e.scalar_index("splat"),
+                e.scalar_index("a"),
+                e.scalar_index("b"),
+                e.scalar_index("d"),
+            ) else {
                 return Err(IoError::format(
                     path,
                     "clip element lacks property splat, a, b or d",

@@ -1143,18 +1143,10 @@ impl<'a> Fit<'a> {
             return r;
         };
         let m = self.cfg.degree;
-        let mut keep = RINGS;
-        'rings: for k in 1..=RINGS {
-            let rr = r * k as f64 / RINGS as f64;
-            for a in 0..SPOKES {
-                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / SPOKES as f64;
-                let q = s.surface_point(m, rr * t.cos(), rr * t.sin());
-                if self.stands_off(q, mult, r, exact, buf) {
-                    keep = k - 1;
-                    break 'rings;
-                }
-            }
-        }
+        // the last ring inside: the one before the first sample off
+        let keep = crate::splat::ring_points(r, RINGS, SPOKES)
+            .find(|&(_, x, y)| self.stands_off(s.surface_point(m, x, y), mult, r, exact, buf))
+            .map_or(RINGS, |(k, _, _)| k - 1);
         (r * keep as f64 / RINGS as f64).max(self.spacing).min(r)
     }
 
@@ -1241,16 +1233,11 @@ impl<'a> Fit<'a> {
         let m = self.cfg.degree;
         let r = s.radius as f64;
         off.clear();
-        for k in 1..=RINGS {
-            let rr = r * k as f64 / RINGS as f64;
-            for a in 0..SPOKES {
-                let t = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / SPOKES as f64;
-                let (x, y) = (rr * t.cos(), rr * t.sin());
-                if self.stands_off(s.surface_point(m, x, y), mult, r, exact, buf) {
-                    off.push((x, y));
-                }
-            }
-        }
+        off.extend(
+            crate::splat::ring_points(r, RINGS, SPOKES)
+                .filter(|&(_, x, y)| self.stands_off(s.surface_point(m, x, y), mult, r, exact, buf))
+                .map(|(_, x, y)| (x, y)),
+        );
         let (su, sv) = off.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
             (a + x / x.hypot(*y), b + y / x.hypot(*y))
         });
@@ -1331,13 +1318,12 @@ impl<'a> Fit<'a> {
         let frame = s.frame();
         let c = s.coeffs_f64();
         let tol = 0.25 * r + 3.0 * self.noise;
-        let s0 = *s;
         self.index.within_into(s.origin, r as f32, nb);
         // the disc's data in its frame: (u, v) of each point on the patch
         data.clear();
         data.extend(nb.iter().filter_map(|q| {
             let l = frame.to_local(self.cloud.positions[q.index as usize].as_dvec3());
-            let on = s0.keeps(l.x, l.y) && (l.z - poly::eval(m, &c, l.x, l.y)).abs() <= tol;
+            let on = s.keeps(l.x, l.y) && (l.z - poly::eval(m, &c, l.x, l.y)).abs() <= tol;
             on.then_some((l.x, l.y, q.index as usize))
         }));
         let n = data.len();

@@ -5,7 +5,7 @@
 //! lights the blended normal once per pixel. Both passes share one
 //! intersection per (pixel, splat): pass 1 records the hits, pass 2 reads
 //! them back.
-use super::scalar::{intersect_clipped_before, LocalHit};
+use super::scalar::{intersect_local_before, LocalHit};
 use super::setup::{row_span, Prep};
 use super::simd::{cubic8, cylinder_mask, quadric8};
 use crate::camera::{shade, Camera};
@@ -213,7 +213,7 @@ impl BandWork {
             } else {
                 let d = dy + pr.dx * (x + l) as f32;
                 let tmax = self.zbuf[pix];
-                match intersect_clipped_before(m, &s.c, s.hb, pr.o, d, pr.cyl_c, tmax, &s.clip) {
+                match intersect_local_before(m, &s.c, s.hb, pr.o, d, pr.cyl_c, tmax, &s.clip) {
                     Some(h) => h,
                     None => continue,
                 }

@@ -17,9 +17,7 @@ mod setup;
 mod simd;
 
 pub use band::BAND;
-pub use scalar::{
-    intersect_clipped_before, intersect_local, intersect_local_before, LocalHit, NO_CLIP,
-};
+pub use scalar::{intersect_local, intersect_local_before, LocalHit, NO_CLIP};
 pub use simd::{cubic8, quadric8};
 
 use crate::camera::Camera;

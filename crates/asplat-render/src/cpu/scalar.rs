@@ -44,35 +44,21 @@ pub fn intersect_local(
     d: Vec3,
     cyl_c: f32,
 ) -> Option<LocalHit> {
-    intersect_local_before(m, c, hb, o, d, cyl_c, f32::INFINITY)
-}
-
-/// [`intersect_local`] for hits no farther than `t_max`: a splat whose
-/// cylinder the ray enters beyond `t_max` is dismissed before any root is
-/// solved (pass 1 passes the current pushed-back depth).
-#[inline]
-pub fn intersect_local_before(
-    m: usize,
-    c: &[f32; MAX_COEFFS],
-    hb: f32,
-    o: Vec3,
-    d: Vec3,
-    cyl_c: f32,
-    t_max: f32,
-) -> Option<LocalHit> {
-    intersect_clipped_before(m, c, hb, o, d, cyl_c, t_max, &NO_CLIP)
+    intersect_local_before(m, c, hb, o, d, cyl_c, f32::INFINITY, &NO_CLIP)
 }
 
 /// No clip line: every point of the unit disc has 1·u + 0·v ≤ 1.
 pub const NO_CLIP: [f32; 3] = [1.0, 0.0, 1.0];
 
-/// [`intersect_local_before`] for a disc cut by the clip line
-/// a·u + b·v ≤ d (`clip` = [a, b, d] in the unit disc, [`NO_CLIP`] for
-/// none): a root beyond the line is skipped for the next, as one outside
-/// the disc is.
+/// [`intersect_local`] for hits no farther than `t_max` (a splat whose
+/// cylinder the ray enters beyond `t_max` is dismissed before any root is
+/// solved: pass 1 passes the current pushed-back depth), on a disc cut by
+/// the clip line a·u + b·v ≤ d (`clip` = [a, b, d] in the unit disc,
+/// [`NO_CLIP`] for none): a root beyond the line is skipped for the next,
+/// as one outside the disc is.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-pub fn intersect_clipped_before(
+pub fn intersect_local_before(
     m: usize,
     c: &[f32; MAX_COEFFS],
     hb: f32,
@@ -255,7 +241,7 @@ mod tests {
     fn down(m: usize, c: &[f32; MAX_COEFFS], x: f32, y: f32, clip: &[f32; 3]) -> Option<LocalHit> {
         let o = Vec3::new(x, y, 2.0);
         let cyl = x * x + y * y - 1.0;
-        intersect_clipped_before(m, c, 1.5, o, -Vec3::Z, cyl, f32::INFINITY, clip)
+        intersect_local_before(m, c, 1.5, o, -Vec3::Z, cyl, f32::INFINITY, clip)
     }
 
     #[test]
@@ -282,10 +268,10 @@ mod tests {
         let d = -Vec3::X;
         let cyl = o.x * o.x - 1.0;
         for m in [2, 3, 4] {
-            let whole = intersect_clipped_before(m, &c, 1.0, o, d, cyl, f32::INFINITY, &NO_CLIP);
+            let whole = intersect_local_before(m, &c, 1.0, o, d, cyl, f32::INFINITY, &NO_CLIP);
             assert!((whole.unwrap().u - 0.5).abs() < 1e-4, "degree {m}");
             let cut = [1.0, 0.0, 0.0];
-            let h = intersect_clipped_before(m, &c, 1.0, o, d, cyl, f32::INFINITY, &cut);
+            let h = intersect_local_before(m, &c, 1.0, o, d, cyl, f32::INFINITY, &cut);
             assert!((h.unwrap().u + 0.5).abs() < 1e-4, "degree {m}: {h:?}");
         }
     }

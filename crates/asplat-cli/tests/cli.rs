@@ -776,6 +776,35 @@ fn fit_to_a_byte_budget() {
     );
 }
 
+/// `fit --bytes B` on simulated scans, whose discs at the rims of what the
+/// sensors saw get clip lines: the file, clip records included, fits in B
+/// and still uses most of it (the fit counts each line's record).
+#[test]
+fn a_byte_budget_holds_the_clip_records() {
+    for name in ["scans.ply", "scans.asz"] {
+        let out = tmp(&format!("budget-{name}"));
+        let budget = 30_000u64;
+        let b = budget.to_string();
+        let v = json_of(&asplat(&[
+            "fit",
+            "synth:scan-sphere:20000",
+            "-o",
+            s(&out),
+            "--bytes",
+            &b,
+            "--json",
+            "--no-error",
+        ]));
+        assert!(v["clipped_splats"].as_u64().unwrap() > 0, "{name}: {v}");
+        let bytes = std::fs::metadata(&out).unwrap().len();
+        assert!(bytes <= budget, "{name}: {bytes} bytes over {budget}");
+        assert!(
+            bytes as f64 >= 0.9 * budget as f64,
+            "{name}: only {bytes} of {budget}"
+        );
+    }
+}
+
 /// `fit --bytes B` below every hole-free set of the asked degree: unless
 /// `--degree` is given, a lower degree's hole-free set fits the budget
 /// before LOP is taken (dragon_res3 at a quarter of its default file:

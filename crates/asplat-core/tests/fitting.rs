@@ -433,6 +433,38 @@ fn clip_lines_cut_rim_discs_and_keep_the_cover() {
     }
 }
 
+/// A splat budget that counts the clip lines (`clip_cost`: `fit --bytes`
+/// charges each clip record's bytes) holds for the clipped set: splats
+/// plus the clip lines' share stay within it, the cover stays whole, and
+/// the dearer the lines the fewer the splats.
+#[test]
+fn a_splat_budget_counts_the_clip_lines() {
+    let cloud = synth::height_field(60, |x, y| 0.1 * (x * x - y * y), 5);
+    let m = fit(&cloud, 4, Selection::HoleFree { quality: 1.0 })
+        .splats
+        .len();
+    let run = |clip_cost: f64| {
+        let cfg = FitConfig {
+            selection: Selection::HoleFreeAtMost(m),
+            clip_cost,
+            ..FitConfig::default()
+        };
+        let out = fit_cloud(&cloud, &cfg, &NoProgress).unwrap();
+        let used = out.splats.len() + (clip_cost * out.splats.clipped() as f64).ceil() as usize;
+        assert!(out.splats.clipped() > 0, "rim discs are clipped");
+        assert!(used <= m, "{used} of {m} at a clip cost {clip_cost}");
+        assert!(used as f64 >= 0.9 * m as f64, "only {used} of {m}");
+        assert_eq!(evaluate(&cloud.positions, &out.splats).uncovered, 0);
+        out.splats.len()
+    };
+    let free = run(0.0);
+    let dear = run(1.0);
+    assert!(
+        dear < free,
+        "{dear} splats with a clip costing a splat, {free} free"
+    );
+}
+
 /// Below [`asplat_core::pipeline::OVERHANG_MIN_QUALITY`] the hole-free
 /// selection's discs get the ring trim only: no inset (every disc stays on
 /// its own point), no global pass over inset discs (none removed), and the

@@ -70,6 +70,9 @@ pub fn record_bytes(degree: usize, color: bool) -> usize {
     record_bits(degree, color).div_ceil(8)
 }
 
+/// Bytes of one clip line's record: the splat's index, angle and offset.
+pub const CLIP_RECORD_BYTES: usize = 6;
+
 /// The frame of a decoded splat: the tangent is [`Frame::from_normal`]'s
 /// (deterministic), the same on both sides of the file.
 fn frame_of(origin: Vec3, normal: Vec3) -> Frame {

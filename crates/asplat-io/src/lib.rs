@@ -290,6 +290,16 @@ pub fn record_len(path: &Path, degree: usize, color: bool) -> usize {
     }
 }
 
+/// Bytes of one clip line's record in the file `write_splats_as` writes
+/// to `path` (before any zstd).
+pub fn clip_record_len(path: &Path) -> usize {
+    if is_compact_path(path) {
+        compact::CLIP_RECORD_BYTES
+    } else {
+        splatfile::CLIP_RECORD_BYTES
+    }
+}
+
 fn is_compact_path(path: &Path) -> bool {
     let ext = path.extension().map(|e| e.to_ascii_lowercase());
     ext.as_deref() == Some(std::ffi::OsStr::new("asz"))

@@ -104,6 +104,11 @@ pub struct FitConfig {
     pub clip: bool,
     /// Sample a mesh's large faces before the fit ([`densify`]).
     pub densify: bool,
+    /// What a clip line costs against the budget of
+    /// [`Selection::HoleFreeAtMost`] and [`Selection::ErrorBoundAtMost`], in
+    /// splats: a clip record's bytes over a splat record's (`fit --bytes`
+    /// sets it from the output's layout; 0 counts splats only).
+    pub clip_cost: f64,
 }
 
 /// A point of a disc's patch farther than this many local spacings (the
@@ -347,6 +352,7 @@ impl Default for FitConfig {
             clip: true,
             densify: true,
             robust: false,
+            clip_cost: 0.0,
         }
     }
 }
@@ -381,6 +387,9 @@ impl FitConfig {
         }
         if self.selection == Selection::Count(0) {
             return bad("count 0".into());
+        }
+        if !(self.clip_cost >= 0.0 && self.clip_cost.is_finite()) {
+            return bad(format!("clip cost {} (must be 0 or more)", self.clip_cost));
         }
         if self.k_normal < 3 {
             return bad(format!("k_normal = {} (must be at least 3)", self.k_normal));

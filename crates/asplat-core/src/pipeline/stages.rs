@@ -21,7 +21,10 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 use std::time::Instant;
 
+mod budget;
 mod error_bound;
+
+use budget::Picked;
 pub use error_bound::LADDER;
 
 /// One fit in progress.
@@ -664,93 +667,59 @@ impl<'a> Fit<'a> {
     pub fn select(mut self, progress: &dyn Progress) -> Result<FitOutput, CoreError> {
         let t2 = Instant::now();
         self.drop_neighbor_table();
-        let mut chosen_quality = None;
-        let mut pruned = 0;
-        let mut fell_back = false;
-        let mut over = None;
-        let (splats, lowered, guarded, lop, (clamped, trimmed, cover_pruned)) =
-            match self.cfg.selection {
-                Selection::HoleFree { quality } => {
-                    let (mut s, l, g) = self.select_hole_free(quality, progress);
-                    let repair = |cov| self.select_hole_free_over(quality, cov).0;
-                    let ct = self.clamp_and_repair(&mut s, Some(&repair), Trim::hole_free(quality));
-                    (s, l, g, None, ct)
+        let picked = match self.cfg.selection {
+            Selection::HoleFree { quality } => {
+                let (mut s, l, g) = self.select_hole_free(quality, progress);
+                let repair = |cov| self.select_hole_free_over(quality, cov).0;
+                let ct = self.clamp_and_repair(&mut s, Some(&repair), Trim::hole_free(quality));
+                Picked::plain(s, l, g, None, ct)
+            }
+            Selection::ErrorBound { tolerance } => {
+                progress.start("select", 0);
+                let (lo, hi) = self.cloud.bbox();
+                let tol = tolerance * (hi - lo).length() as f64;
+                let (run, ct) = self.error_bound_repaired(tol);
+                Picked {
+                    pruned: run.pruned,
+                    over: Some(run.over),
+                    ..Picked::plain(run.splats, run.lowered, run.guarded, None, ct)
                 }
-                Selection::ErrorBoundAtMost(m) => {
-                    progress.start("select", 0);
-                    self.memo = Some(Mutex::new(HashMap::new()));
-                    self.step_memo = Some(Mutex::new(HashMap::new()));
-                    // no tolerance reaches that few splats (the ladder's top
-                    // bounds the discs): the quality factor's search, which
-                    // grows them further, then LOP
-                    match self.select_error_bound_at_most(m) {
-                        Some((e, run, ct)) => {
-                            chosen_quality = Some(e);
-                            pruned = run.pruned;
-                            over = Some(run.over);
-                            (run.splats, run.lowered, run.guarded, None, ct)
-                        }
-                        None => {
-                            // the search over s fits as `--bytes --search
-                            // quality` does: the plain support floor, and so
-                            // none of the error search's fits
-                            self.error_floor = false;
-                            self.memo = Some(Mutex::new(HashMap::new()));
-                            match self.select_hole_free_at_most(m) {
-                                Some((q, s, l, g, ct)) => {
-                                    chosen_quality = Some(q);
-                                    fell_back = true;
-                                    (s, l, g, None, ct)
-                                }
-                                None => {
-                                    let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-                                    (s, l, 0, Some(lop), ct)
-                                }
-                            }
-                        }
-                    }
-                }
-                Selection::ErrorBound { tolerance } => {
-                    progress.start("select", 0);
-                    let (lo, hi) = self.cloud.bbox();
-                    let tol = tolerance * (hi - lo).length() as f64;
-                    let (run, ct) = self.error_bound_repaired(tol);
-                    pruned = run.pruned;
-                    over = Some(run.over);
-                    (run.splats, run.lowered, run.guarded, None, ct)
-                }
-                Selection::HoleFreeAtMost(m) => {
-                    progress.start("select", 0);
-                    self.memo = Some(Mutex::new(HashMap::new()));
-                    match self.select_hole_free_at_most(m) {
-                        Some((q, s, l, g, ct)) => {
-                            chosen_quality = Some(q);
-                            (s, l, g, None, ct)
-                        }
-                        // no hole-free set is that small (detail keeps the
-                        // supports, and so the discs, from growing): exactly m
-                        // splats by LOP, the paper's fixed-count mode
-                        None => {
-                            let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-                            (s, l, 0, Some(lop), ct)
-                        }
-                    }
-                }
-                Selection::All => {
-                    let (s, l, g) = self.select_all(progress);
-                    (s, l, g, None, (0, 0, 0))
-                }
-                Selection::Count(m) => {
-                    let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-                    (s, l, 0, Some(lop), ct)
-                }
-            };
+            }
+            Selection::HoleFreeAtMost(m) | Selection::ErrorBoundAtMost(m) => {
+                self.select_at_most(m, None, progress)
+            }
+            Selection::All => {
+                let (s, l, g) = self.select_all(progress);
+                Picked::plain(s, l, g, None, (0, 0, 0))
+            }
+            Selection::Count(m) => {
+                let (s, l, lop, ct) = self.select_count_clamped(m, progress);
+                Picked::plain(s, l, 0, Some(lop), ct)
+            }
+        };
         // the clip lines change no count: set once on the final discs, not
-        // in every trial of a budget search (`--bytes`: 3–8 selections)
-        let mut splats = splats;
+        // in every trial of a budget search (`--bytes`: 3–8 selections);
+        // where a budget counts them and they take the set over, it is
+        // searched again
+        let mut picked = picked;
         if self.cfg.clip && !matches!(self.cfg.selection, Selection::All) {
-            self.clip_overhang(&mut splats, self.exact_surface(lop.is_none()));
+            self.clip_overhang(&mut picked.splats, self.exact_surface(picked.lop.is_none()));
         }
+        if let Selection::HoleFreeAtMost(m) | Selection::ErrorBoundAtMost(m) = self.cfg.selection {
+            picked = self.keep_within(m, picked, progress);
+        }
+        let Picked {
+            splats,
+            lowered,
+            guarded,
+            lop,
+            cleanup: (clamped, trimmed, cover_pruned),
+            chosen: chosen_quality,
+            pruned,
+            over,
+            fell_back,
+            spare: _,
+        } = picked;
         let guarded = guarded + clamped;
         let pruned = pruned + cover_pruned;
         self.times.select = t2.elapsed().as_secs_f64();
@@ -786,48 +755,6 @@ impl<'a> Fit<'a> {
             over_tolerance: over,
             budget_by_quality: fell_back,
         })
-    }
-
-    /// [`Selection::HoleFreeAtMost`]: the hole-free selection (clamped,
-    /// trimmed and repaired) with the smallest s found whose count is at
-    /// most `m` ([`search_budget`], n ∝ s^−2; the first s from the
-    /// hole-free law n ≈ 0.05 N / s², the paper's 5–7 % of the points at
-    /// s = 1, §4). Returns s, the splats, the degree-lowered and guarded
-    /// counts, and the clamp and trim counts; None when no trial fits.
-    #[allow(clippy::type_complexity)]
-    fn select_hole_free_at_most(
-        &self,
-        m: usize,
-    ) -> Option<(f64, Vec<Splat>, usize, usize, Cleanup)> {
-        let first = (0.05 * self.cloud.len() as f64 / m as f64)
-            .sqrt()
-            .clamp(0.05, 20.0);
-        let (q, (s, l, g, ct)) = search_budget(m, first, 2.0, |q| {
-            let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
-            let repair = |cov| self.select_hole_free_over(q, cov).0;
-            let ct = self.clamp_and_repair(&mut s, Some(&repair), Trim::hole_free(q));
-            (s.len(), (s, l, g, ct))
-        })?;
-        Some((q, s, l, g, ct))
-    }
-
-    /// [`Selection::ErrorBoundAtMost`]: the error-bound selection with the
-    /// smallest tolerance found whose count is at most `m`
-    /// ([`search_budget`], n ∝ E^−0.8, measured on the shared models
-    /// between E = 0.05 % and 0.2 %; the first E at 0.1 %). The ladder
-    /// steps' errors are remembered across the trials. Returns E
-    /// (relative), the run and the clamp and trim counts.
-    fn select_error_bound_at_most(
-        &self,
-        m: usize,
-    ) -> Option<(f64, error_bound::ErrorBoundRun, Cleanup)> {
-        let (lo, hi) = self.cloud.bbox();
-        let diag = (hi - lo).length() as f64;
-        let (e, (run, ct)) = search_budget(m, 1e-3, 0.8, |e| {
-            let (run, ct) = self.error_bound_repaired(e * diag);
-            (run.splats.len(), (run, ct))
-        })?;
-        Some((e, run, ct))
     }
 
     /// The error-bound selection with tolerance `tol` (model units), its
@@ -1548,90 +1475,6 @@ struct LopRun {
     points: Vec<glam::Vec3>,
 }
 
-/// The budget search of [`Selection::HoleFreeAtMost`] and
-/// [`Selection::ErrorBoundAtMost`]: the smallest parameter x found (s or
-/// E, where a larger x gives fewer splats) whose `trial` gives at most `m`
-/// splats. Each trial predicts x by the law n ∝ x^−e: e = `law` for the
-/// second trial, then the secant in log space through the last two
-/// trials (a secant, not only the bracket's ends: the law's exponent
-/// drifts with x, 2 near s = 1 and about 1.2 near s = 2 on the bunny),
-/// kept strictly inside the bracket once both ends are known. The search
-/// stops once a feasible set holds 97 % of the budget, after at most
-/// [`super::BUDGET_TRIALS`] trials, or when the count has stopped falling:
-/// two infeasible trials in a row whose secant exponent is below
-/// [`PLATEAU_EXPONENT`] (the discs cannot grow further: the supports and
-/// the radius clamp bound them), confirmed once by a trial at twice the
-/// largest x tried. None when no trial fits.
-fn search_budget<T>(
-    m: usize,
-    first: f64,
-    law: f64,
-    mut trial: impl FnMut(f64) -> (usize, T),
-) -> Option<(f64, T)> {
-    // (x, count) of the nearest feasible and infeasible trials, and the last
-    type Trial = Option<(f64, usize)>;
-    let (mut lo, mut hi, mut last): (Trial, Trial, Trial) = (None, None, None);
-    let mut best: Option<(f64, usize, T)> = None;
-    let mut stall_checked = false;
-    let mut q = first;
-    let target = 0.985 * m as f64;
-    let ln_n = |n: usize| (n.max(1) as f64).ln();
-    for _ in 0..super::BUDGET_TRIALS {
-        let (n, t) = trial(q);
-        let feasible = n <= m;
-        if feasible {
-            if lo.is_none_or(|(lq, _)| q < lq) {
-                lo = Some((q, n));
-            }
-            if best.as_ref().is_none_or(|b| n > b.1) {
-                best = Some((q, n, t));
-            }
-            if n as f64 >= 0.97 * m as f64 {
-                break;
-            }
-        } else if hi.is_none_or(|(hq, _)| q > hq) {
-            hi = Some((q, n));
-        }
-        // the exponent of the secant through this trial and the last
-        let e = match last {
-            Some((q0, n0)) if q0 != q => (ln_n(n0) - ln_n(n)) / (q / q0).ln(),
-            _ => law,
-        };
-        if !feasible && last.is_some_and(|(_, n0)| n0 > m) && e < PLATEAU_EXPONENT {
-            // a stall is confirmed by one trial at twice the largest x:
-            // a count that falls slowly near the budget (the dragon_res3's
-            // 1240 splats at s = 1.5, 1154 at s = 2, a budget of 1174)
-            // still reaches it there
-            // (with a feasible trial known, the best of them is returned)
-            if stall_checked || lo.is_some() {
-                break;
-            }
-            stall_checked = true;
-            last = Some((q, n));
-            q = 2.0 * hi.map_or(q, |(hq, _)| hq.max(q));
-            continue;
-        }
-        last = Some((q, n));
-        let mut next = q * ((ln_n(n) - target.ln()) / e.clamp(0.25 * law, 4.0 * law)).exp();
-        match (lo, hi) {
-            (Some((q0, _)), Some((q1, _))) if q0 > q1 => {
-                next = next.clamp(q1 + 0.1 * (q0 - q1), q0 - 0.1 * (q0 - q1));
-            }
-            (None, Some((q1, _))) => next = next.max(q1 * 1.05),
-            _ => {}
-        }
-        if !(next.is_finite() && next > 0.0) {
-            break;
-        }
-        q = next;
-    }
-    best.map(|(q, _, t)| (q, t))
-}
-
-/// The secant exponent below which [`search_budget`] takes the count for
-/// stalled: doubling x would remove less than 16 % of the splats.
-const PLATEAU_EXPONENT: f64 = 0.25;
-
 /// Whether point p's neighbourhood `buf` surrounds it: the mean of the
 /// neighbours' offsets in the tangent plane of `frame` lies within
 /// [`INTERIOR_CENTROID`] of the neighbourhood's tangential radius (at an
@@ -1653,76 +1496,7 @@ fn interior(frame: &Frame, p: DVec3, buf: &[DVec3]) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::{row_gap, search_budget, MAX_COEFFS};
-
-    /// Runs the search on a count law, returning the chosen x, its count
-    /// and the number of trials.
-    fn run(
-        m: usize,
-        first: f64,
-        law: f64,
-        count: impl Fn(f64) -> usize,
-    ) -> Option<(f64, usize, usize)> {
-        let mut trials = 0;
-        let r = search_budget(m, first, law, |x| {
-            trials += 1;
-            let n = count(x);
-            (n, n)
-        });
-        r.map(|(x, n)| (x, n, trials))
-    }
-
-    #[test]
-    fn power_laws_are_met_within_the_budget_in_few_trials() {
-        // the law's exponent off the search's first guess of it both ways
-        for e in [0.8, 1.2, 2.0, 3.0] {
-            for m in [300, 1_000, 5_000] {
-                let count = |x: f64| (1e4 * x.powf(-e)).round() as usize;
-                let (x, n, trials) = run(m, 1.5, 2.0, count).expect("a power law is met");
-                assert!(n <= m && n as f64 >= 0.97 * m as f64, "e {e} m {m}: {n}");
-                assert_eq!(count(x), n);
-                assert!(trials <= 4, "e {e} m {m}: {trials} trials");
-            }
-        }
-    }
-
-    #[test]
-    fn a_count_that_stops_falling_ends_the_search_early() {
-        // the count levels off at 320 whatever x: no budget below is met
-        let count = |x: f64| 320 + (1e4 * x.powf(-2.0)).round() as usize;
-        let mut trials = 0;
-        let r = search_budget(280, 2.5, 2.0, |x| {
-            trials += 1;
-            (count(x), ())
-        });
-        assert!(r.is_none());
-        assert!(trials < super::super::BUDGET_TRIALS, "{trials} trials");
-    }
-
-    #[test]
-    fn a_slow_fall_near_the_budget_is_followed_past_the_stall() {
-        // the count falls 0.3 % from x = 1 to 1.02 (a secant exponent of
-        // 0.05, a stall), yet meets the budget at twice that x
-        let count = |x: f64| (1100.0 + 60.0 / x).round() as usize;
-        let (x, n, trials) = run(1135, 1.0, 2.0, count).expect("x = 2 fits");
-        assert!(n <= 1135 && count(x) == n, "{x}: {n}");
-        assert!(trials <= 4, "{trials} trials");
-    }
-
-    #[test]
-    fn the_largest_feasible_count_is_kept() {
-        // counts in steps of 100: no trial gives 97 % of a budget of 950,
-        // so the search runs on and must return its best feasible trial
-        let count = |x: f64| ((1e4 * x.powf(-2.0)) / 100.0).round() as usize * 100;
-        let mut tried = Vec::new();
-        let (_, n) = search_budget(950, 2.0, 2.0, |x| {
-            tried.push(count(x));
-            (count(x), count(x))
-        })
-        .expect("x ≥ 3.3 fits");
-        assert!(tried.len() > 1);
-        assert_eq!(Some(n), tried.iter().copied().filter(|&c| c <= 950).max());
-    }
+    use super::{row_gap, MAX_COEFFS};
 
     #[test]
     fn row_gap_sees_scan_lines_across_the_direction_and_not_along_it() {

@@ -698,15 +698,14 @@ impl<'a> Fit<'a> {
             }
         };
         // the clip lines change no count: set once on the final discs, not
-        // in every trial of a budget search (`--bytes`: 3–8 selections);
-        // where a budget counts them and they take the set over, it is
-        // searched again
+        // in every trial of a budget search (`--bytes`: 3–8 selections),
+        // save the trials it would stop at where the budget counts them
+        // (`clip_cost`, [`Fit::keep_within`])
         let mut picked = picked;
-        if self.cfg.clip && !matches!(self.cfg.selection, Selection::All) {
-            self.clip_overhang(&mut picked.splats, self.exact_surface(picked.lop.is_none()));
-        }
         if let Selection::HoleFreeAtMost(m) | Selection::ErrorBoundAtMost(m) = self.cfg.selection {
             picked = self.keep_within(m, picked, progress);
+        } else if !matches!(self.cfg.selection, Selection::All) {
+            self.clip_picked(&mut picked);
         }
         let Picked {
             splats,
@@ -719,6 +718,7 @@ impl<'a> Fit<'a> {
             over,
             fell_back,
             spare: _,
+            clipped: _,
         } = picked;
         let guarded = guarded + clamped;
         let pruned = pruned + cover_pruned;

@@ -4,9 +4,9 @@
 //! [`FitConfig::clip_cost`](crate::FitConfig::clip_cost) of a splat.
 //! [`search_budget`] searches the quality factor s or the tolerance E;
 //! where no s gives that few splats, LOP places exactly M (paper §2.3.3).
-//! The clip lines are set once, on the final discs ([`Fit::select`]): a
-//! set whose lines take it over the budget is searched again at a count
-//! smaller by the excess ([`Fit::keep_within`]).
+//! The clip lines are set once per set, not in every trial: on the sets a
+//! search would stop at ([`Fit::settle`]), so that it goes on where their
+//! lines take them over, and on the set kept ([`Fit::keep_within`]).
 use super::{Cleanup, Fit, LopRun, Trim, FREE_REACH};
 use crate::pipeline::{Progress, Selection};
 use crate::splat::Splat;
@@ -26,9 +26,11 @@ const MAX_WIDE_SUPPORT: f64 = 8.0;
 /// most this many times ([`Fit::keep_within`]).
 const BUDGET_REDOS: usize = 3;
 
-/// What a trial aims at, as a share of the budget (a search stops once a
-/// feasible trial holds 97 % of it).
+/// What a trial aims at, as a share of the budget.
 const TARGET: f64 = 0.985;
+
+/// A search stops once a feasible trial holds this share of the budget.
+const STOP: f64 = 0.97;
 
 /// The count laws the searches start from: n ∝ s^−2 (the hole-free
 /// selection, paper §4) and n ∝ E^−0.8 (the error-bound selection,
@@ -45,7 +47,8 @@ enum Way {
     Lop,
 }
 
-/// A selection's discs before their clip lines, and what it took.
+/// A selection's discs (with their clip lines once `clipped`), and what
+/// it took.
 pub(super) struct Picked {
     pub splats: Vec<Splat>,
     pub lowered: usize,
@@ -62,6 +65,8 @@ pub(super) struct Picked {
     pub fell_back: bool,
     /// the same search's other sets within the budget, the largest first
     pub spare: Vec<Picked>,
+    /// its clip lines are set (a budget search settles its last sets)
+    pub clipped: bool,
 }
 
 impl Picked {
@@ -84,6 +89,7 @@ impl Picked {
             over: None,
             fell_back: false,
             spare: Vec::new(),
+            clipped: false,
         }
     }
 }
@@ -146,11 +152,28 @@ impl Fit<'_> {
         Picked::plain(s, l, 0, Some(lop), ct)
     }
 
-    /// Keeps a budget selection's clipped set `p` within `m` splats, each
-    /// clip line counted as `clip_cost` of one: while it is over, the
-    /// search's next smaller set takes its place (clipped in turn), and
-    /// where none is left the selection runs again (the way it went,
-    /// [`Fit::select_at_most`]) at a count smaller by the excess, up to
+    /// The budget `p` takes: its splats, and each clip line as
+    /// `clip_cost` of one.
+    fn budget_cost(&self, p: &Picked) -> usize {
+        let clipped = p.splats.iter().filter(|s| s.clip.cuts()).count();
+        p.splats.len() + (self.cfg.clip_cost * clipped as f64).ceil() as usize
+    }
+
+    /// Sets the clip lines of `p` ([`Fit::clip_overhang`]) unless set.
+    pub(super) fn clip_picked(&self, p: &mut Picked) {
+        if self.cfg.clip && !p.clipped {
+            self.clip_overhang(&mut p.splats, self.exact_surface(p.lop.is_none()));
+            p.clipped = true;
+        }
+    }
+
+    /// Keeps a budget selection's set `p` within `m` splats, clip lines
+    /// set and counted ([`Fit::budget_cost`]): the search settles the sets
+    /// it would stop at ([`search_budget`]'s `settle`), so this acts only
+    /// where it ended otherwise. While the set is over, the search's next
+    /// smaller set takes its place, and where none is left the selection
+    /// runs again (the way it went, [`Fit::select_at_most`]) at the count
+    /// whose splats and lines, in the same proportion, fit, up to
     /// [`BUDGET_REDOS`] times.
     pub(super) fn keep_within(
         &mut self,
@@ -158,22 +181,20 @@ impl Fit<'_> {
         mut p: Picked,
         progress: &dyn Progress,
     ) -> Picked {
-        let cost = |p: &Picked| {
-            let clipped = p.splats.iter().filter(|s| s.clip.cuts()).count();
-            p.splats.len() + (self.cfg.clip_cost * clipped as f64).ceil() as usize
-        };
+        self.clip_picked(&mut p);
         let mut spare = std::mem::take(&mut p.spare).into_iter();
-        let (mut at, mut redos) = (m, 0);
+        let mut redos = 0;
         loop {
-            let over = cost(&p).saturating_sub(m);
-            if over == 0 {
+            let cost = self.budget_cost(&p);
+            if cost <= m {
                 return p;
             }
             let next = match spare.next() {
                 Some(q) => q,
-                None if redos < BUDGET_REDOS && at > 1 => {
+                None if redos < BUDGET_REDOS && p.splats.len() > 1 => {
                     redos += 1;
-                    at = at.saturating_sub(over).max(1);
+                    let share = cost as f64 / p.splats.len() as f64;
+                    let at = ((m as f64 / share) as usize).clamp(1, p.splats.len() - 1);
                     let mut q = self.select_at_most(at, Some(&p), progress);
                     spare = std::mem::take(&mut q.spare).into_iter();
                     q
@@ -181,8 +202,20 @@ impl Fit<'_> {
                 None => return p,
             };
             p = next;
-            self.clip_overhang(&mut p.splats, self.exact_surface(p.lop.is_none()));
+            self.clip_picked(&mut p);
         }
+    }
+
+    /// [`search_budget`]'s `settle`: sets the clip lines of a set the
+    /// search would stop at and returns what the set takes of the budget
+    /// ([`Fit::budget_cost`]); its count `n` alone where clip lines cost
+    /// nothing.
+    fn settle(&self, n: usize, p: &mut Picked) -> usize {
+        if self.cfg.clip_cost == 0.0 {
+            return n;
+        }
+        self.clip_picked(p);
+        self.budget_cost(p)
     }
 
     /// [`Selection::HoleFreeAtMost`]: the hole-free selections (clamped,
@@ -204,7 +237,7 @@ impl Fit<'_> {
                 .clamp(0.05, 20.0)
         });
         let max = FREE_REACH * MAX_WIDE_SUPPORT.sqrt();
-        let sets = search_budget(m, first, QUALITY_LAW, max, |q| {
+        let trial = |q| {
             let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
             let repair = |cov| self.select_hole_free_over(q, cov).0;
             let ct = self.clamp_and_repair(&mut s, Some(&repair), Trim::hole_free(q));
@@ -214,7 +247,8 @@ impl Fit<'_> {
                 ..Picked::plain(s, l, g, None, ct)
             };
             (picked.splats.len(), picked)
-        });
+        };
+        let sets = search_budget(m, first, QUALITY_LAW, max, trial, |n, p| self.settle(n, p));
         sets.into_iter().map(|(_, p)| p).collect()
     }
 
@@ -228,7 +262,7 @@ impl Fit<'_> {
         let (lo, hi) = self.cloud.bbox();
         let diag = (hi - lo).length() as f64;
         let first = first.unwrap_or(1e-3);
-        let sets = search_budget(m, first, ERROR_LAW, f64::INFINITY, |e| {
+        let trial = |e| {
             let (run, ct) = self.error_bound_repaired(e * diag);
             let picked = Picked {
                 chosen: Some(e),
@@ -237,6 +271,9 @@ impl Fit<'_> {
                 ..Picked::plain(run.splats, run.lowered, run.guarded, None, ct)
             };
             (picked.splats.len(), picked)
+        };
+        let sets = search_budget(m, first, ERROR_LAW, f64::INFINITY, trial, |n, p| {
+            self.settle(n, p)
         });
         sets.into_iter().map(|(_, p)| p).collect()
     }
@@ -266,7 +303,12 @@ fn with_spares(mut sets: Vec<Picked>) -> Option<Picked> {
 /// [`PLATEAU_EXPONENT`] (the discs cannot grow further: the supports and
 /// the radius clamp bound them), confirmed once by a trial at twice the
 /// largest x tried. No trial goes past `max`: one there that is still
-/// over the budget ends the search. Returns every trial that fits, the
+/// over the budget ends the search. A trial the search would stop at (in
+/// the budget, at 97 % or more of it) is first settled: `settle` gives the
+/// count it really takes (its clip lines set and counted,
+/// [`Fit::settle`]); from then on the search counts each splat at that
+/// trial's share of the budget, and goes on if it was over.
+/// Returns every trial that fits, the
 /// largest count first (the set to keep; the others are spares for a
 /// budget their clip lines break, [`Fit::keep_within`]); none when no
 /// trial fits.
@@ -276,6 +318,7 @@ fn search_budget<T>(
     law: f64,
     max: f64,
     mut trial: impl FnMut(f64) -> (usize, T),
+    mut settle: impl FnMut(usize, &mut T) -> usize,
 ) -> Vec<(f64, T)> {
     // (x, count) of the nearest feasible and infeasible trials, and the last
     type Trial = Option<(f64, usize)>;
@@ -283,18 +326,26 @@ fn search_budget<T>(
     let mut feasible_trials: Vec<(f64, usize, T)> = Vec::new();
     let mut stall_checked = false;
     let mut q = first.min(max);
-    let target = TARGET * m as f64;
+    // the budget a trial's splats take each (its clip lines' share, from
+    // the last settled trial): the search counts splats against m / share
+    let mut share = 1.0;
     let ln_n = |n: usize| (n.max(1) as f64).ln();
     for _ in 0..crate::pipeline::BUDGET_TRIALS {
-        let (n, t) = trial(q);
+        let (n, mut t) = trial(q);
+        let mut feasible = n as f64 <= m as f64 / share;
+        if feasible && n as f64 >= STOP * m as f64 / share {
+            let cost = settle(n, &mut t);
+            share = cost as f64 / n.max(1) as f64;
+            feasible = cost <= m;
+        }
+        let budget = m as f64 / share;
         let at_max = q >= max;
-        let feasible = n <= m;
         if feasible {
             if lo.is_none_or(|(lq, _)| q < lq) {
                 lo = Some((q, n));
             }
             feasible_trials.push((q, n, t));
-            if n as f64 >= 0.97 * m as f64 {
+            if n as f64 >= STOP * budget {
                 break;
             }
         } else {
@@ -310,7 +361,7 @@ fn search_budget<T>(
             Some((q0, n0)) if q0 != q => (ln_n(n0) - ln_n(n)) / (q / q0).ln(),
             _ => law,
         };
-        if !feasible && last.is_some_and(|(_, n0)| n0 > m) && e < PLATEAU_EXPONENT {
+        if !feasible && last.is_some_and(|(_, n0)| n0 as f64 > budget) && e < PLATEAU_EXPONENT {
             // a stall is confirmed by one trial at twice the largest x:
             // a count that falls slowly near the budget (the dragon_res3's
             // 1240 splats at s = 1.5, 1154 at s = 2, a budget of 1174)
@@ -325,6 +376,7 @@ fn search_budget<T>(
             continue;
         }
         last = Some((q, n));
+        let target = TARGET * budget;
         let mut next = q * ((ln_n(n) - target.ln()) / e.clamp(0.25 * law, 4.0 * law)).exp();
         match (lo, hi) {
             (Some((q0, _)), Some((q1, _))) if q0 > q1 => {
@@ -363,11 +415,18 @@ mod tests {
         count: impl Fn(f64) -> usize,
     ) -> Option<(f64, usize, usize)> {
         let mut trials = 0;
-        let r = search_budget(m, first, law, f64::INFINITY, |x| {
-            trials += 1;
-            let n = count(x);
-            (n, n)
-        });
+        let r = search_budget(
+            m,
+            first,
+            law,
+            f64::INFINITY,
+            |x| {
+                trials += 1;
+                let n = count(x);
+                (n, n)
+            },
+            |n, _| n,
+        );
         r.into_iter().next().map(|(x, n)| (x, n, trials))
     }
 
@@ -390,10 +449,17 @@ mod tests {
         // the count levels off at 320 whatever x: no budget below is met
         let count = |x: f64| 320 + (1e4 * x.powf(-2.0)).round() as usize;
         let mut trials = 0;
-        let r = search_budget(280, 2.5, 2.0, f64::INFINITY, |x| {
-            trials += 1;
-            (count(x), ())
-        });
+        let r = search_budget(
+            280,
+            2.5,
+            2.0,
+            f64::INFINITY,
+            |x| {
+                trials += 1;
+                (count(x), ())
+            },
+            |n, _| n,
+        );
         assert!(r.is_empty());
         assert!(trials < crate::pipeline::BUDGET_TRIALS, "{trials} trials");
     }
@@ -415,10 +481,17 @@ mod tests {
         // first, then the other feasible ones (the spares), largest first
         let count = |x: f64| ((1e4 * x.powf(-2.0)) / 100.0).round() as usize * 100;
         let mut tried = Vec::new();
-        let sets = search_budget(950, 2.0, 2.0, f64::INFINITY, |x| {
-            tried.push(count(x));
-            (count(x), count(x))
-        });
+        let sets = search_budget(
+            950,
+            2.0,
+            2.0,
+            f64::INFINITY,
+            |x| {
+                tried.push(count(x));
+                (count(x), count(x))
+            },
+            |n, _| n,
+        );
         let n = sets.first().expect("x ≥ 3.3 fits").1;
         assert!(tried.len() > 1);
         assert_eq!(Some(n), tried.iter().copied().filter(|&c| c <= 950).max());
@@ -434,10 +507,17 @@ mod tests {
         // x = 40; with x at most 5 the search stops there, empty-handed
         let count = |x: f64| (1000.0 * x.powf(-0.3)).round() as usize;
         let mut tried = Vec::new();
-        let r = search_budget(330, 2.0, 2.0, 5.0, |x| {
-            tried.push(x);
-            (count(x), ())
-        });
+        let r = search_budget(
+            330,
+            2.0,
+            2.0,
+            5.0,
+            |x| {
+                tried.push(x);
+                (count(x), ())
+            },
+            |n, _| n,
+        );
         assert!(r.is_empty());
         assert!(tried.iter().all(|&x| x <= 5.0), "{tried:?}");
         assert!(tried.contains(&5.0), "{tried:?}");

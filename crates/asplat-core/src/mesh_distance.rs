@@ -71,6 +71,42 @@ impl<'a> MeshDistance<'a> {
         point_triangle_dist2(q, a, b, c)
     }
 
+    /// Whether some triangle lies within `d` of `q` (exactly
+    /// `distance(q) <= d`, without the distance): the query's own cell
+    /// first, then every cell the ball of radius d reaches, stopping at
+    /// the first triangle inside it. The overhang trim asks only this of a
+    /// patch sample, and most samples lie on the surface, a triangle of
+    /// their own cell within reach; one that stands off reads only the
+    /// ball's cells, where [`MeshDistance::distance`] searches outward
+    /// until it meets the mesh.
+    pub fn within(&self, q: DVec3, d: f64, buf: &mut Vec<Neighbor>) -> bool {
+        let d2 = d * d;
+        let g = &self.grid;
+        if !g.is_empty() {
+            let own = g.index(q);
+            if g.cell(g.flat(own)).iter().any(|&t| self.dist2(q, t) <= d2) {
+                return true;
+            }
+            let (lo, hi) = g.range(q, d * (1.0 + 1e-9) + 1e-12 * g.side);
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        if [x, y, z] == own {
+                            continue;
+                        }
+                        if g.cell(g.flat([x, y, z]))
+                            .iter()
+                            .any(|&t| self.dist2(q, t) <= d2)
+                        {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        self.large.any_within(self, q, d2, buf)
+    }
+
     /// The distance from `q` to the nearest triangle (infinite without
     /// triangles); `buf` is scratch for the index queries.
     pub fn distance(&self, q: DVec3, buf: &mut Vec<Neighbor>) -> f64 {
@@ -152,6 +188,17 @@ impl TriangleClasses {
             .collect();
         classes.sort_by_key(|c| std::cmp::Reverse(c.1.len()));
         Self { classes }
+    }
+
+    /// Whether one of these triangles lies within squared distance `d2`
+    /// of `q` (its centroid within d plus its class's reach).
+    fn any_within(&self, mesh: &MeshDistance, q: DVec3, d2: f64, buf: &mut Vec<Neighbor>) -> bool {
+        let qf = q.as_vec3();
+        self.classes.iter().any(|(reach, ids, index)| {
+            index.within_into(qf, (d2.sqrt() + reach) as f32 * 1.0001, buf);
+            buf.iter()
+                .any(|nb| mesh.dist2(q, ids[nb.index as usize]) <= d2)
+        })
     }
 
     /// Lowers `best` (a squared distance) to the nearest of these
@@ -251,6 +298,15 @@ mod tests {
                 .sqrt();
             let got = mesh.distance(q, &mut buf);
             assert!((got - brute).abs() <= 1e-12, "{q}: {got} vs {brute}");
+            // `within` answers as the brute force does, on either side of
+            // the distance (the grid's cells, and the large triangles')
+            for d in [0.5 * brute, 0.999 * brute, 1.001 * brute, 2.0 * brute] {
+                assert_eq!(
+                    mesh.within(q, d, &mut buf),
+                    brute <= d,
+                    "{q}: within {d} of {brute}"
+                );
+            }
         }
     }
 

@@ -1104,7 +1104,7 @@ impl<'a> Fit<'a> {
             // mesh's patches are not)
             Some(mesh) => {
                 let tol = super::MESH_OVERHANG_SPACINGS * spacing + slack;
-                near > tol && mesh.distance(q, buf) > tol
+                near > tol && !mesh.within(q, tol, buf)
             }
             None => near > (mult * spacing).max(0.25 * r) + slack,
         }

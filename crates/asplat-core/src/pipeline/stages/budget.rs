@@ -502,6 +502,32 @@ mod tests {
     }
 
     #[test]
+    fn a_settled_trial_over_the_budget_moves_the_search_on() {
+        // each splat takes 3 % more once settled (its clip lines): the set
+        // kept was settled, fits so, and holds 97 % of the budget
+        let count = |x: f64| (1e4 * x.powf(-2.0)).round() as usize;
+        let cost = |n: usize| (n as f64 * 1.03).ceil() as usize;
+        for m in [300, 1_000, 5_000] {
+            let mut settled = Vec::new();
+            let sets = search_budget(
+                m,
+                1.5,
+                2.0,
+                f64::INFINITY,
+                |x| (count(x), count(x)),
+                |n, _| {
+                    settled.push(n);
+                    cost(n)
+                },
+            );
+            let n = sets.first().expect("a power law is met").1;
+            assert!(settled.contains(&n), "m {m}: the set kept was settled");
+            assert!(cost(n) <= m, "m {m}: {} over", cost(n));
+            assert!(cost(n) as f64 >= 0.97 * m as f64, "m {m}: {}", cost(n));
+        }
+    }
+
+    #[test]
     fn no_trial_goes_past_the_largest_x() {
         // the count falls slowly all the way: the budget is met only past
         // x = 40; with x at most 5 the search stops there, empty-handed

@@ -290,6 +290,32 @@ pub fn record_len(path: &Path, degree: usize, color: bool) -> usize {
     }
 }
 
+/// The most bytes the file `write_splats_as` writes to `path` for a set of
+/// `set`'s kind (its splats aside) takes besides its splat and clip
+/// records, for up to `max` splats: what a byte budget holds before its
+/// first splat. For a compact file the empty file's bytes (its clip table
+/// is a count and its records; with zstd the records compress too, so
+/// this is a guide, not a bound).
+pub fn fixed_len(
+    path: &Path,
+    set: &SplatSet,
+    max: usize,
+    zstd: bool,
+) -> std::result::Result<usize, String> {
+    if is_compact_path(path) {
+        let empty = SplatSet {
+            degree: set.degree,
+            splats: Vec::new(),
+            has_color: set.has_color,
+            source_bbox: set.source_bbox,
+            sensors: set.sensors.clone(),
+        };
+        Ok(compact::encode(&empty, zstd)?.len())
+    } else {
+        Ok(splatfile::fixed_len(set, max))
+    }
+}
+
 /// Bytes of one clip line's record in the file `write_splats_as` writes
 /// to `path` (before any zstd).
 pub fn clip_record_len(path: &Path) -> usize {

@@ -106,6 +106,12 @@ pub fn write_splats(path: &Path, set: &SplatSet) -> Result<()> {
 
 /// The splat file's header for `set`.
 fn header(set: &SplatSet) -> String {
+    header_counting(set, set.len(), set.clipped())
+}
+
+/// The splat file's header for `set`'s kind (degree, colour, source box,
+/// sensors) with `n` splats, `clipped` of them with a clip line.
+fn header_counting(set: &SplatSet, n: usize, clipped: usize) -> String {
     let k = set.coeff_count();
     let mut hdr = String::new();
     hdr.push_str("ply\nformat binary_little_endian 1.0\n");
@@ -129,7 +135,7 @@ fn header(set: &SplatSet) -> String {
     hdr.push_str(
         "comment asplat patch: n = g(u,v) in frame (o; u, v = n x u, n), u^2+v^2 <= radius^2\n",
     );
-    hdr.push_str(&format!("element splat {}\n", set.len()));
+    hdr.push_str(&format!("element splat {n}\n"));
     for p in [
         "x", "y", "z", "nx", "ny", "nz", "ux", "uy", "uz", "radius", "h",
     ] {
@@ -141,7 +147,6 @@ fn header(set: &SplatSet) -> String {
     if set.has_color {
         hdr.push_str("property uchar red\nproperty uchar green\nproperty uchar blue\n");
     }
-    let clipped = set.clipped();
     if clipped > 0 {
         hdr.push_str(&format!("element clip {clipped}\nproperty uint splat\n"));
         hdr.push_str("property float a\nproperty float b\nproperty float d\n");
@@ -163,6 +168,13 @@ pub fn encoded_len(set: &SplatSet) -> usize {
     header(set).len()
         + set.len() * record_bytes(set.degree, set.has_color)
         + set.clipped() * CLIP_RECORD_BYTES
+}
+
+/// The most bytes of a splat file of `set`'s kind other than its splat
+/// and clip records, for any count up to `max` splats: the header with
+/// both counts at `max` (the counts are decimal) and the clip table's.
+pub fn fixed_len(set: &SplatSet, max: usize) -> usize {
+    header_counting(set, max, max.max(1)).len()
 }
 
 /// True when a PLY header describes a splat file.

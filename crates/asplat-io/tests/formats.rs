@@ -236,6 +236,41 @@ fn sample_set(degree: usize, color: bool) -> SplatSet {
     }
 }
 
+/// A byte budget's fixed part (`fixed_len`): with it and the records, a
+/// file of up to `max` splats, clipped or not, is never larger than
+/// counted, and for the splat file the count is tight to the digits its
+/// counts can take; for the compact file it is the file with no splat.
+#[test]
+fn fixed_part_and_records_bound_the_file() {
+    for path in ["budget.ply", "budget.asz"] {
+        let p = std::path::Path::new(path);
+        for degree in [2, 4] {
+            let set = sample_set(degree, true);
+            let per = asplat_io::record_len(p, degree, true);
+            let per_clip = asplat_io::clip_record_len(p);
+            let fixed = asplat_io::fixed_len(p, &set, set.len(), false).unwrap();
+            for n in [1, 9, 10, 50] {
+                let part = SplatSet {
+                    splats: set.splats[..n].to_vec(),
+                    ..set.clone()
+                };
+                let bytes = asplat_io::encoded_len(p, &part, false).unwrap();
+                let counted = fixed + n * per + part.clipped() * per_clip;
+                assert!(
+                    bytes <= counted,
+                    "{path} degree {degree}, {n}: {bytes} > {counted}"
+                );
+                // the slack is the counts' digits (every part here holds a
+                // clipped splat, so the clip table's header is counted)
+                assert!(
+                    counted - bytes <= 4,
+                    "{path} degree {degree}, {n}: {bytes} of {counted}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn splat_file_round_trip_is_exact() {
     for degree in 1..=4 {

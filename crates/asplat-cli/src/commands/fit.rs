@@ -234,10 +234,10 @@ fn fit_to_bytes(
 }
 
 /// [`fit_to_bytes`] at the configured degree. The splat budget comes from
-/// the output's layout: its bytes with one clipped splat less that
-/// splat's records (the fixed part, the clip table's header included), a
-/// reserve for the counts' digits, and each record's (the compact file's
-/// record, or the splat file's); a clip line counts as its record's share
+/// the output's layout: its fixed part (`asplat_io::fixed_len`: the
+/// header at the most digits its counts can take, the clip table's
+/// included) and each record's (the compact file's record, or the splat
+/// file's); a clip line counts as its record's share
 /// of a splat's (`FitConfig::clip_cost`), so the fit keeps the clipped set
 /// within the budget itself. Should the written file still come out over
 /// (a zstd body is measured, not computed), the budget shrinks by the
@@ -249,22 +249,9 @@ fn fit_to_bytes_at(
     budget: u64,
     bars: &Bars,
 ) -> Result<crate::experiment::fitting::Summary> {
-    let one = asplat_core::Splat {
-        origin: glam::Vec3::ZERO,
-        normal: glam::Vec3::Z,
-        u: glam::Vec3::X,
-        radius: 1.0,
-        h: 1.0,
-        coeffs: [0.0; asplat_core::poly::MAX_COEFFS],
-        color: [0; 3],
-        clip: asplat_core::Clip {
-            dir: [1.0, 0.0],
-            offset: 0.5,
-        },
-    };
     let probe = asplat_core::SplatSet {
         degree: cfg.degree,
-        splats: vec![one],
+        splats: Vec::new(),
         has_color: cloud.colors.is_some(),
         source_bbox: Some(cloud.bbox()),
         sensors: cloud.sensors.clone(),
@@ -274,10 +261,9 @@ fn fit_to_bytes_at(
     };
     let per = asplat_io::record_len(&a.output, cfg.degree, probe.has_color) as u64;
     let per_clip = asplat_io::clip_record_len(&a.output) as u64;
-    // the splat and clip counts are written in decimal in a splat file's
-    // header: room for the most digits a count can have
-    let digits = 2 * (budget / per).max(1).ilog10() as u64;
-    let fixed = size(&probe)?.saturating_sub(per + per_clip) + digits;
+    let most = (budget / per) as usize;
+    let fixed =
+        asplat_io::fixed_len(&a.output, &probe, most, a.zstd).map_err(anyhow::Error::msg)? as u64;
     if budget < fixed + per {
         bail!(
             "--bytes {budget}: the file takes {fixed} bytes with no splat and {per} more per splat"

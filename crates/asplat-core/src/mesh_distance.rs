@@ -61,6 +61,14 @@ impl<'a> MeshDistance<'a> {
         }
     }
 
+    /// Whether this indexes exactly `faces` over `points` (the same slices,
+    /// not copies): a caller's mesh that a fit may use in place of its own
+    /// ([`crate::pipeline::fit_cloud_on`]).
+    pub fn is_over(&self, points: &[Vec3], faces: &[[u32; 3]]) -> bool {
+        std::ptr::eq(self.points, points)
+            && matches!(&self.faces, Cow::Borrowed(f) if std::ptr::eq(*f, faces))
+    }
+
     /// Whether there are triangles to measure against.
     pub fn is_empty(&self) -> bool {
         self.faces.is_empty()
@@ -264,6 +272,25 @@ pub fn point_triangle_dist2(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A mesh is lent to a fit only over the very slices it indexes: a
+    /// copy of them, or faces with one out of range (then copied within),
+    /// is not the same index.
+    #[test]
+    fn is_over_only_the_slices_it_indexes() {
+        let (points, faces) = crate::testing::grid_beside_two_triangles(
+            4,
+            |_, _| 0.0,
+            [Vec3::new(3.0, 0.0, 0.0), Vec3::new(3.0, 1.0, 0.5)],
+        );
+        let mesh = MeshDistance::new(&points, &faces);
+        assert!(mesh.is_over(&points, &faces));
+        let (p2, f2) = (points.clone(), faces.clone());
+        assert!(!mesh.is_over(&p2, &faces) && !mesh.is_over(&points, &f2));
+        let mut bad = faces.clone();
+        bad.push([0, 1, 99_999]);
+        assert!(!MeshDistance::new(&points, &bad).is_over(&points, &bad));
+    }
 
     /// Against the brute-force minimum over every triangle: a fine grid
     /// beside two large triangles, degenerate and out-of-range faces, and

@@ -339,6 +339,17 @@ pub fn surface_error(
     set: &SplatSet,
     data_side: &ErrorReport,
 ) -> SurfaceError {
+    surface_error_on(points, &MeshDistance::new(points, faces), set, data_side)
+}
+
+/// [`surface_error`] against a mesh already indexed (`mesh`, over
+/// `points`; one without faces measures to the nearest point).
+pub fn surface_error_on(
+    points: &[Vec3],
+    mesh: &MeshDistance,
+    set: &SplatSet,
+    data_side: &ErrorReport,
+) -> SurfaceError {
     let diag = data_side.diagonal;
     if set.is_empty() || points.is_empty() || !(diag > 0.0) {
         return SurfaceError::default();
@@ -346,7 +357,6 @@ pub fn surface_error(
     // distances per sample, as f32, without holding the samples (a sample
     // is 24 bytes, and 65 of them a splat were the fit's peak memory)
     let (rings, spokes) = (4, 16);
-    let mesh = MeshDistance::new(points, faces);
     let to_mesh = !mesh.is_empty();
     let index = (!to_mesh).then(|| NeighborIndex::new(points));
     let to_data = |buf: &mut Vec<Neighbor>, q: DVec3| -> f32 {

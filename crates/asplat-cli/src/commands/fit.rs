@@ -1,5 +1,7 @@
 //! `asplat fit`: cloud in, splat file out, with error figures.
-use crate::experiment::fitting::{fit_and_measure, print_text, summary_json};
+use crate::experiment::fitting::{
+    fit_and_measure, fit_on, input_mesh, measure_fit, print_text, summary_json,
+};
 use crate::input;
 use crate::progress::Bars;
 use crate::report::check_writable;
@@ -205,7 +207,8 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// are smaller and its discs grow as far, so a hole-free set may fit.
 /// Where none does, the default degree's LOP set is kept. Each degree is
 /// a whole fit (neighbours and planes again): this runs only where the
-/// first came to LOP.
+/// first came to LOP. The input mesh is indexed once for all of them, and
+/// the error measured only on the set kept.
 fn fit_to_bytes(
     cloud: &asplat_core::PointCloud,
     cfg: &mut asplat_core::FitConfig,
@@ -213,6 +216,9 @@ fn fit_to_bytes(
     budget: u64,
     bars: &Bars,
 ) -> Result<crate::experiment::fitting::Summary> {
+    let t = Instant::now();
+    let mesh = (!a.no_error).then(|| input_mesh(cloud)).flatten();
+    let mesh_seconds = t.elapsed().as_secs_f64();
     let asked = cfg.degree;
     let lowest = if a.degree.is_some() {
         asked
@@ -220,16 +226,26 @@ fn fit_to_bytes(
         asked.min(2)
     };
     let mut lop = None;
+    let mut kept = None;
     for degree in (lowest..=asked).rev() {
         cfg.degree = degree;
-        let s = fit_to_bytes_at(cloud, cfg, a, budget, bars)?;
-        if s.out.lop_iterations.is_none() {
-            return Ok(s);
+        let out = fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref())?;
+        if out.lop_iterations.is_none() {
+            kept = Some(out);
+            break;
         }
-        lop.get_or_insert((cfg.selection, s));
+        lop.get_or_insert((cfg.selection, out));
     }
-    let (selection, s) = lop.expect("the asked degree was tried");
-    (cfg.degree, cfg.selection) = (asked, selection);
+    let out = match kept {
+        Some(out) => out,
+        None => {
+            let (selection, out) = lop.expect("the asked degree was tried");
+            (cfg.degree, cfg.selection) = (asked, selection);
+            out
+        }
+    };
+    let mut s = measure_fit(cloud, out, mesh.as_ref(), !a.no_error);
+    s.error_seconds += mesh_seconds;
     Ok(s)
 }
 
@@ -242,13 +258,14 @@ fn fit_to_bytes(
 /// within the budget itself. Should the written file still come out over
 /// (a zstd body is measured, not computed), the budget shrinks by the
 /// excess and the fit runs again.
-fn fit_to_bytes_at(
-    cloud: &asplat_core::PointCloud,
+fn fit_to_bytes_at<'a>(
+    cloud: &'a asplat_core::PointCloud,
     cfg: &mut asplat_core::FitConfig,
     a: &FitArgs,
     budget: u64,
     bars: &Bars,
-) -> Result<crate::experiment::fitting::Summary> {
+    mesh: Option<&'a asplat_core::mesh_distance::MeshDistance<'a>>,
+) -> Result<asplat_core::FitOutput> {
     let probe = asplat_core::SplatSet {
         degree: cfg.degree,
         splats: Vec::new(),
@@ -273,10 +290,10 @@ fn fit_to_bytes_at(
     let mut m = ((budget - fixed) / per) as usize;
     for _ in 0..3 {
         cfg.selection = budget_selection(a, m);
-        let s = fit_and_measure(cloud, cfg, bars, !a.no_error)?;
-        let got = size(&s.out.splats)?;
+        let out = fit_on(cloud, cfg, bars, mesh)?;
+        let got = size(&out.splats)?;
         if got <= budget {
-            return Ok(s);
+            return Ok(out);
         }
         m = m
             .saturating_sub(((got - budget).div_ceil(per)) as usize)

@@ -3,8 +3,9 @@
 use crate::progress::Bars;
 use crate::report::peak_rss_bytes;
 use anyhow::{Context, Result};
-use asplat_core::metrics::{evaluate, surface_error, ErrorReport, SurfaceError};
-use asplat_core::{fit_cloud, FitConfig, FitOutput, PointCloud, Selection, SplatSet};
+use asplat_core::mesh_distance::MeshDistance;
+use asplat_core::metrics::{evaluate, surface_error, surface_error_on, ErrorReport, SurfaceError};
+use asplat_core::{fit_cloud_on, FitConfig, FitOutput, PointCloud, Selection, SplatSet};
 use serde_json::{json, Value};
 use std::time::Instant;
 
@@ -20,6 +21,14 @@ pub struct Summary {
     pub error_seconds: f64,
 }
 
+/// The input's mesh indexed for the distance to its surface (None without
+/// faces): lent to the fit's overhang trim, then to the error's surface
+/// side, so that it is built once per input, however many fits it takes
+/// (`fit --bytes` fits down to three degrees).
+pub fn input_mesh(cloud: &PointCloud) -> Option<MeshDistance<'_>> {
+    (!cloud.faces.is_empty()).then(|| MeshDistance::new(&cloud.positions, &cloud.faces))
+}
+
 /// Fits and (optionally) measures.
 pub fn fit_and_measure(
     cloud: &PointCloud,
@@ -27,8 +36,36 @@ pub fn fit_and_measure(
     bars: &Bars,
     measure: bool,
 ) -> Result<Summary> {
-    let out = fit_cloud(cloud, cfg, bars)?;
+    // the mesh's index counted with the error's time
+    let t = Instant::now();
+    let mesh = measure.then(|| input_mesh(cloud)).flatten();
+    let mesh_seconds = t.elapsed().as_secs_f64();
+    let out = fit_on(cloud, cfg, bars, mesh.as_ref())?;
+    let mut s = measure_fit(cloud, out, mesh.as_ref(), measure);
+    s.error_seconds += mesh_seconds;
+    Ok(s)
+}
+
+/// Fits, with `mesh` (from [`input_mesh`]) lent to the fit.
+pub fn fit_on<'a>(
+    cloud: &'a PointCloud,
+    cfg: &FitConfig,
+    bars: &Bars,
+    mesh: Option<&'a MeshDistance<'a>>,
+) -> Result<FitOutput> {
+    let out = fit_cloud_on(cloud, cfg, bars, mesh)?;
     bars.finish();
+    Ok(out)
+}
+
+/// The error figures of a fit of `cloud` (none unless `measure`); `mesh`
+/// is [`input_mesh`]'s, or None to index the faces here.
+pub fn measure_fit(
+    cloud: &PointCloud,
+    out: FitOutput,
+    mesh: Option<&MeshDistance>,
+    measure: bool,
+) -> Summary {
     let t = Instant::now();
     // the error is measured on the points the fit kept: the strays the
     // outlier filter dropped are counted apart (`outlier_points`); the
@@ -45,17 +82,20 @@ pub fn fit_and_measure(
             &[]
         };
         let e = evaluate(&kept, &out.splats);
-        let se = surface_error(&kept, faces, &out.splats, &e);
+        let se = match mesh {
+            Some(m) if out.kept.is_none() => surface_error_on(&kept, m, &out.splats, &e),
+            _ => surface_error(&kept, faces, &out.splats, &e),
+        };
         (Some(e), Some(se))
     } else {
         (None, None)
     };
-    Ok(Summary {
+    Summary {
         out,
         error,
         surface,
         error_seconds: t.elapsed().as_secs_f64(),
-    })
+    }
 }
 
 /// The default fit of a cloud (what `render` and `view` do with a cloud).
@@ -154,6 +194,7 @@ pub fn summary_json(
     // (a second object: one json! of every key passes the macro's recursion limit)
     v["surface_max_error_splat"] = json!(max_at.map(|(i, _)| i));
     v["surface_max_error_at"] = json!(max_at.map(|(_, p)| p));
+    v["budget_selections"] = json!(s.out.budget_selections);
     v
 }
 

@@ -453,6 +453,9 @@ pub struct FitOutput {
     /// met by the quality factor's search ([`Selection::HoleFreeAtMost`]);
     /// `chosen_quality` is then its s.
     pub budget_by_quality: bool,
+    /// The selections a budget search ran (the hole-free or error-bound
+    /// trials, none for LOP's own run); None for the other selections.
+    pub budget_selections: Option<usize>,
 }
 
 /// Per-point plane fits, compact: normal, offset of o along n, h.
@@ -536,6 +539,22 @@ pub fn fit_cloud(
     cfg: &FitConfig,
     progress: &dyn Progress,
 ) -> Result<FitOutput, CoreError> {
+    fit_cloud_on(cloud, cfg, progress, None)
+}
+
+/// [`fit_cloud`], with `mesh`, the caller's
+/// [`MeshDistance`](crate::mesh_distance::MeshDistance) over
+/// `cloud.positions` and `cloud.faces` (these very slices: otherwise the
+/// fit builds its own), for the overhang trim's distance to the surface,
+/// so that a caller measuring the error after (the surface side's
+/// distance to the mesh, [`crate::metrics::surface_error_on`]) builds the
+/// index once.
+pub fn fit_cloud_on<'a>(
+    cloud: &'a PointCloud,
+    cfg: &FitConfig,
+    progress: &dyn Progress,
+    mesh: Option<&'a crate::mesh_distance::MeshDistance<'a>>,
+) -> Result<FitOutput, CoreError> {
     cfg.validate()?;
     validate_cloud(&cloud.positions, cfg.k.min(cfg.k_normal).max(3))?;
     // a mesh: its large faces sampled (`densify`), the fit told it is a
@@ -548,8 +567,11 @@ pub fn fit_cloud(
         Some(d) => Cow::Owned(d),
         None => Cow::Borrowed(cloud),
     };
-    let mut fit =
-        Fit::neighbors(input, meshed, cfg, progress).with_surface(&cloud.positions, &cloud.faces);
+    let mut fit = Fit::neighbors(input, meshed, cfg, progress).with_surface(
+        &cloud.positions,
+        &cloud.faces,
+        mesh,
+    );
     let (mut outliers, mut kept, mut outlier_seconds) = (0, None, 0.0);
     // a mesh's vertices are the surface by construction (reconstructed,
     // resampled): only point clouds are filtered; on the clean shared
@@ -569,8 +591,11 @@ pub fn fit_cloud(
             std::mem::drop(fit);
             validate_cloud(&c.positions, cfg.k.min(cfg.k_normal).max(3))?;
             kept = Some(input);
-            fit = Fit::neighbors(Cow::Owned(c), meshed, cfg, progress)
-                .with_surface(&cloud.positions, &cloud.faces);
+            fit = Fit::neighbors(Cow::Owned(c), meshed, cfg, progress).with_surface(
+                &cloud.positions,
+                &cloud.faces,
+                mesh,
+            );
         }
         outlier_seconds = t.elapsed().as_secs_f64();
     }

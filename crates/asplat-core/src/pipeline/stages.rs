@@ -9,6 +9,7 @@ use super::{
 use crate::cloud::PointCloud;
 use crate::error::CoreError;
 use crate::frame::Frame;
+use crate::mesh_distance::MeshDistance;
 use crate::mls::{self, PolyFit};
 use crate::neighbors::{Neighbor, NeighborIndex};
 use crate::orient::orient_normals_with;
@@ -71,11 +72,62 @@ pub struct Fit<'a> {
     meshed: bool,
     /// the input mesh itself (its vertices and faces as given, before the
     /// densification and the Morton order), for the overhang trim's exact
-    /// distance to the surface ([`Fit::with_surface`])
-    surface: Option<crate::mesh_distance::MeshDistance<'a>>,
+    /// distance to the surface ([`Fit::with_surface`]): the fit's own, or
+    /// the caller's over the same slices
+    surface: Option<Surface<'a>>,
     /// the normals the hole-free discard test reads: zero at scatter
     /// ([`super::SCATTER_NOISE`]), taken once at the first selection
     discard_normals: std::sync::OnceLock<Vec<Vec3>>,
+    /// the discs whose every ring-trim sample the trim found on the data
+    /// ([`Fit::trimmed_radius`]): the clip line's samples of such a disc,
+    /// the same points under the same test, stand off nowhere either, so
+    /// [`Fit::clip_line`] passes it over (the clip lines took 30 ms of the
+    /// bunny's `--error 0.002`, sampling again the discs the trim had left
+    /// whole)
+    whole: Mutex<std::collections::HashSet<WholeDisc>>,
+    /// the selections a budget search has run
+    trials: std::sync::atomic::AtomicUsize,
+}
+
+/// A disc exactly (every field's bits but the colour and the clip line,
+/// which the overhang tests do not read) and whether its test measured to
+/// the mesh: a key of [`Fit`]'s `whole`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct WholeDisc([u32; 26], bool);
+
+impl WholeDisc {
+    fn of(s: &Splat, exact: bool) -> Self {
+        let mut k = [0u32; 26];
+        let fields = s
+            .origin
+            .to_array()
+            .into_iter()
+            .chain(s.normal.to_array())
+            .chain(s.u.to_array());
+        for (slot, x) in k
+            .iter_mut()
+            .zip(fields.chain([s.radius, s.h]).chain(s.coeffs))
+        {
+            *slot = x.to_bits();
+        }
+        Self(k, exact)
+    }
+}
+
+/// The input mesh a fit measures its overhang against.
+enum Surface<'a> {
+    Own(MeshDistance<'a>),
+    Lent(&'a MeshDistance<'a>),
+}
+
+impl<'a> std::ops::Deref for Surface<'a> {
+    type Target = MeshDistance<'a>;
+    fn deref(&self) -> &Self::Target {
+        match self {
+            Surface::Own(m) => m,
+            Surface::Lent(m) => m,
+        }
+    }
 }
 
 /// The splats fitted at (point, support) during a budget search.
@@ -214,6 +266,8 @@ impl<'a> Fit<'a> {
             meshed,
             surface: None,
             discard_normals: std::sync::OnceLock::new(),
+            whole: Mutex::default(),
+            trials: Default::default(),
         }
     }
 
@@ -221,9 +275,20 @@ impl<'a> Fit<'a> {
     /// the surface, not to the nearest vertex (a coarse mesh's vertices lie
     /// a spacing or more apart, so a point half a spacing past an open
     /// edge stood within the vertex test's 1.5 spacings).
-    pub fn with_surface(mut self, points: &'a [Vec3], faces: &'a [[u32; 3]]) -> Self {
+    /// `lent`, where it indexes these very slices, is used in place of a
+    /// mesh of the fit's own (the caller measures the error with it after:
+    /// one index built, not two; 16 ms of the bunny's whole process).
+    pub fn with_surface(
+        mut self,
+        points: &'a [Vec3],
+        faces: &'a [[u32; 3]],
+        lent: Option<&'a MeshDistance<'a>>,
+    ) -> Self {
         if !faces.is_empty() {
-            self.surface = Some(crate::mesh_distance::MeshDistance::new(points, faces));
+            self.surface = Some(match lent.filter(|m| m.is_over(points, faces)) {
+                Some(m) => Surface::Lent(m),
+                None => Surface::Own(MeshDistance::new(points, faces)),
+            });
         }
         self
     }
@@ -754,6 +819,11 @@ impl<'a> Fit<'a> {
             pruned,
             over_tolerance: over,
             budget_by_quality: fell_back,
+            budget_selections: matches!(
+                self.cfg.selection,
+                Selection::HoleFreeAtMost(_) | Selection::ErrorBoundAtMost(_)
+            )
+            .then(|| self.trials.load(std::sync::atomic::Ordering::Relaxed)),
         })
     }
 
@@ -1071,10 +1141,16 @@ impl<'a> Fit<'a> {
         };
         let m = self.cfg.degree;
         // the last ring inside: the one before the first sample off
-        let keep = crate::splat::ring_points(r, RINGS, SPOKES)
-            .find(|&(_, x, y)| self.stands_off(s.surface_point(m, x, y), mult, r, exact, buf))
-            .map_or(RINGS, |(k, _, _)| k - 1);
-        (r * keep as f64 / RINGS as f64).max(self.spacing).min(r)
+        let off = crate::splat::ring_points(r, RINGS, SPOKES)
+            .find(|&(_, x, y)| self.stands_off(s.surface_point(m, x, y), mult, r, exact, buf));
+        let Some((k, _, _)) = off else {
+            self.whole
+                .lock()
+                .expect("no panics while held")
+                .insert(WholeDisc::of(s, exact));
+            return r;
+        };
+        (r * (k - 1) as f64 / RINGS as f64).max(self.spacing).min(r)
     }
 
     /// Whether the patch sample q of a disc of radius `r` stands off the
@@ -1157,6 +1233,15 @@ impl<'a> Fit<'a> {
         off: &mut Vec<(f64, f64)>,
     ) -> crate::Clip {
         use super::{OVERHANG_RINGS as RINGS, OVERHANG_SPOKES as SPOKES};
+        let whole = WholeDisc::of(s, exact);
+        if self
+            .whole
+            .lock()
+            .expect("no panics while held")
+            .contains(&whole)
+        {
+            return crate::Clip::NONE;
+        }
         let m = self.cfg.degree;
         let r = s.radius as f64;
         off.clear();
@@ -1566,7 +1651,7 @@ mod tests {
             let mut fit =
                 super::Fit::neighbors(std::borrow::Cow::Borrowed(&mesh), true, &cfg, &NoProgress);
             if faces {
-                fit = fit.with_surface(&mesh.positions, &mesh.faces);
+                fit = fit.with_surface(&mesh.positions, &mesh.faces, None);
             }
             fit.planes(&NoProgress).unwrap();
             assert!((fit.spacing - 0.1).abs() < 1e-3, "spacing {}", fit.spacing);
@@ -1584,6 +1669,80 @@ mod tests {
         assert!(
             (to_vertices - 0.6).abs() < 1e-6,
             "kept whole: {to_vertices}"
+        );
+    }
+
+    /// The clip line skips the discs the ring trim left whole
+    /// (`Fit::whole`): on a sheet of points (no faces), discs at random
+    /// spots and sizes, many reaching past its edges, get the same clip
+    /// line from a fit that trimmed them first (the whole ones remembered)
+    /// as from one that did not, and every disc remembered has no line.
+    #[test]
+    fn a_disc_the_trim_left_whole_gets_the_clip_line_its_samples_give() {
+        use crate::cloud::PointCloud;
+        use crate::pipeline::{FitConfig, NoProgress};
+        use crate::splat::Splat;
+        use glam::Vec3;
+        let n = 31;
+        let sheet = PointCloud {
+            positions: (0..n * n)
+                .map(|i| Vec3::new((i % n) as f32 * 0.1, (i / n) as f32 * 0.1, 0.0))
+                .collect(),
+            ..Default::default()
+        };
+        let cfg = FitConfig::default();
+        let fit = |_| {
+            let mut f =
+                super::Fit::neighbors(std::borrow::Cow::Borrowed(&sheet), false, &cfg, &NoProgress);
+            f.planes(&NoProgress).unwrap();
+            f
+        };
+        let (trimmed, fresh) = (fit(0), fit(1));
+        let mut rng = crate::synth::SplitMix::new(7);
+        let (mut remembered, mut lines) = (0, 0);
+        for _ in 0..200 {
+            let disc = Splat {
+                origin: Vec3::new(
+                    rng.next_f64() as f32 * 3.0,
+                    rng.next_f64() as f32 * 3.0,
+                    0.0,
+                ),
+                normal: Vec3::Z,
+                u: Vec3::X,
+                radius: 0.1 + rng.next_f64() as f32 * 0.6,
+                h: 0.2,
+                coeffs: [0.0; MAX_COEFFS],
+                color: [0; 3],
+                clip: crate::Clip::NONE,
+            };
+            let mult = cfg.overhang.expect("on by default");
+            let line = |f: &super::Fit| {
+                f.clip_line(
+                    &disc,
+                    mult,
+                    false,
+                    &mut Vec::new(),
+                    &mut Vec::new(),
+                    &mut Vec::new(),
+                )
+            };
+            trimmed.trimmed_radius(&disc, false, &mut Vec::new());
+            let whole = trimmed
+                .whole
+                .lock()
+                .unwrap()
+                .contains(&super::WholeDisc::of(&disc, false));
+            let (a, b) = (line(&trimmed), line(&fresh));
+            assert_eq!(a, b, "{disc:?}");
+            if whole {
+                assert_eq!(b, crate::Clip::NONE);
+            }
+            remembered += whole as usize;
+            lines += b.cuts() as usize;
+        }
+        assert!(
+            remembered > 20 && lines > 20,
+            "{remembered} whole, {lines} clipped"
         );
     }
 }

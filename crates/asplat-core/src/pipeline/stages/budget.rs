@@ -11,6 +11,7 @@ use super::{Cleanup, Fit, LopRun, Trim, FREE_REACH};
 use crate::pipeline::{Progress, Selection};
 use crate::splat::Splat;
 use std::collections::HashMap;
+use std::sync::atomic::Ordering;
 use std::sync::Mutex;
 
 /// The largest support a budget search gives a splat, in multiples of k:
@@ -238,6 +239,7 @@ impl Fit<'_> {
         });
         let max = FREE_REACH * MAX_WIDE_SUPPORT.sqrt();
         let trial = |q| {
+            self.trials.fetch_add(1, Ordering::Relaxed);
             let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
             let repair = |cov| self.select_hole_free_over(q, cov).0;
             let ct = self.clamp_and_repair(&mut s, Some(&repair), Trim::hole_free(q));
@@ -263,6 +265,7 @@ impl Fit<'_> {
         let diag = (hi - lo).length() as f64;
         let first = first.unwrap_or(1e-3);
         let trial = |e| {
+            self.trials.fetch_add(1, Ordering::Relaxed);
             let (run, ct) = self.error_bound_repaired(e * diag);
             let picked = Picked {
                 chosen: Some(e),

@@ -23,6 +23,10 @@ pub enum CoreError {
     /// The selection kept no splat (every fit failed).
     #[error("no splat could be fitted to the {0} points")]
     NoSplats(usize),
+    /// A budget selection without LOP (`FitConfig::budget_lop` off) found
+    /// no hole-free set within its budget.
+    #[error("no hole-free set of at most {0} splats was found")]
+    NoBudgetSet(usize),
     /// Coordinates too large for the f32 splat files and renderers.
     #[error("coordinates reach {0:e}, outside what f32 splat files can hold (|x| up to {max:e} after re-centring); scale the data first", max = crate::pipeline::MAX_COORD)]
     OutOfRange(f32),

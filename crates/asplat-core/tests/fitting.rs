@@ -594,6 +594,21 @@ fn a_splat_budget_gives_the_finest_hole_free_set_within_it() {
     let out = fit(&cloud, 2, Selection::HoleFreeAtMost(2));
     assert!(out.splats.len() <= 2 && !out.splats.is_empty());
     assert!(out.chosen_quality.is_none() && out.lop_iterations.is_some());
+    // without LOP (`fit --bytes` trying a lower degree) that budget is an
+    // error of its own, and a budget a hole-free set meets is unchanged
+    let no_lop = |m: usize| FitConfig {
+        degree: 2,
+        selection: Selection::HoleFreeAtMost(m),
+        budget_lop: false,
+        ..FitConfig::default()
+    };
+    assert!(matches!(
+        fit_cloud(&cloud, &no_lop(2), &NoProgress),
+        Err(asplat_core::CoreError::NoBudgetSet(2))
+    ));
+    let with = fit(&cloud, 2, Selection::HoleFreeAtMost(n1));
+    let without = fit_cloud(&cloud, &no_lop(n1), &NoProgress).unwrap();
+    assert_eq!(with.splats.splats, without.splats.splats);
     let cfg = FitConfig {
         degree: 2,
         selection: Selection::HoleFreeAtMost(0),

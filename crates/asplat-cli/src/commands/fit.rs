@@ -229,13 +229,20 @@ fn fit_to_bytes(
     let mut kept = None;
     for degree in (lowest..=asked).rev() {
         cfg.degree = degree;
-        let out = fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref())?;
+        // LOP only at the asked degree, whose LOP set is the one kept
+        // where no degree has a hole-free set that small
+        cfg.budget_lop = degree == asked;
+        let out = match fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref()) {
+            Err(e) if no_budget_set(&e) => continue,
+            r => r?,
+        };
         if out.lop_iterations.is_none() {
             kept = Some(out);
             break;
         }
         lop.get_or_insert((cfg.selection, out));
     }
+    cfg.budget_lop = true;
     let out = match kept {
         Some(out) => out,
         None => {
@@ -300,6 +307,14 @@ fn fit_to_bytes_at<'a>(
             .max(1);
     }
     bail!("--bytes {budget}: no hole-free set was found to fit")
+}
+
+/// Whether `e` says a budget fit without LOP found no set that small.
+fn no_budget_set(e: &anyhow::Error) -> bool {
+    matches!(
+        e.downcast_ref::<asplat_core::CoreError>(),
+        Some(asplat_core::CoreError::NoBudgetSet(_))
+    )
 }
 
 /// The selection of `--bytes` at a budget of `m` splats (`--search`).

@@ -53,9 +53,9 @@ pub fn fit_on<'a>(
     bars: &Bars,
     mesh: Option<&'a MeshDistance<'a>>,
 ) -> Result<FitOutput> {
-    let out = fit_cloud_on(cloud, cfg, bars, mesh)?;
+    let out = fit_cloud_on(cloud, cfg, bars, mesh);
     bars.finish();
-    Ok(out)
+    Ok(out?)
 }
 
 /// The error figures of a fit of `cloud` (none unless `measure`); `mesh`

@@ -109,6 +109,12 @@ pub struct FitConfig {
     /// splats: a clip record's bytes over a splat record's (`fit --bytes`
     /// sets it from the output's layout; 0 counts splats only).
     pub clip_cost: f64,
+    /// Whether a budget selection that finds no hole-free (or error-bound)
+    /// set that small places the count by LOP (paper §2.3.3); without, the
+    /// fit ends in [`CoreError::NoBudgetSet`](crate::CoreError::NoBudgetSet),
+    /// so that a caller trying another degree first (`fit --bytes`) runs
+    /// LOP only where it keeps its set.
+    pub budget_lop: bool,
 }
 
 /// A point of a disc's patch farther than this many local spacings (the
@@ -353,6 +359,7 @@ impl Default for FitConfig {
             densify: true,
             robust: false,
             clip_cost: 0.0,
+            budget_lop: true,
         }
     }
 }

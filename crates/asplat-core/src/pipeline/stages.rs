@@ -790,7 +790,14 @@ impl<'a> Fit<'a> {
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
         if splats.is_empty() {
-            return Err(CoreError::NoSplats(n));
+            return Err(match self.cfg.selection {
+                Selection::HoleFreeAtMost(m) | Selection::ErrorBoundAtMost(m)
+                    if !self.cfg.budget_lop =>
+                {
+                    CoreError::NoBudgetSet(m)
+                }
+                _ => CoreError::NoSplats(n),
+            });
         }
         let (lop_iterations, lop_points, lop_seconds) = match lop {
             Some(l) => (Some(l.iterations), Some(l.points), Some(l.seconds)),

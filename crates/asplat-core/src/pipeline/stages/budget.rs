@@ -149,6 +149,11 @@ impl Fit<'_> {
                 return p;
             }
         }
+        if !self.cfg.budget_lop {
+            // no set within the budget: the caller tries another degree
+            // (`select` ends in `CoreError::NoBudgetSet`)
+            return Picked::plain(Vec::new(), 0, 0, None, (0, 0, 0));
+        }
         let (s, l, lop, ct) = self.select_count_clamped(m, progress);
         Picked::plain(s, l, 0, Some(lop), ct)
     }

@@ -238,23 +238,18 @@ fn fit_poly_core(
         *slot = (l.x, l.y, l.z, extra.map_or(w, |x| w * x[j]));
     }
     let mut m = degree.min(poly::MAX_DEGREE);
+    // the moments of the asked degree hold every lower degree's system too
+    let mom = match m {
+        0 => Moments::of::<1>(pts),
+        1 => Moments::of::<3>(pts),
+        2 => Moments::of::<5>(pts),
+        3 => Moments::of::<7>(pts),
+        _ => Moments::of::<9>(pts),
+    };
     loop {
         let k = num_coeffs(m);
         if pts.len() >= k || m == 0 {
-            let mut a = [[0.0f64; MAX_COEFFS]; MAX_COEFFS];
-            let mut b = [0.0f64; MAX_COEFFS];
-            match k {
-                1 => normal_equations::<1>(m, pts, &mut a, &mut b),
-                3 => normal_equations::<3>(m, pts, &mut a, &mut b),
-                6 => normal_equations::<6>(m, pts, &mut a, &mut b),
-                10 => normal_equations::<10>(m, pts, &mut a, &mut b),
-                _ => normal_equations::<MAX_COEFFS>(m, pts, &mut a, &mut b),
-            }
-            for r in 0..k {
-                for s in 0..r {
-                    a[s][r] = a[r][s];
-                }
-            }
+            let (mut a, mut b) = mom.normal_equations(k);
             if cholesky_solve(&mut a, &mut b, k, PIVOT_TOL) && slope_is_sane(m, &b) {
                 // residual in scaled units
                 let mut r2 = 0.0;
@@ -292,30 +287,67 @@ fn fit_poly_core(
     }
 }
 
-/// The lower triangle of the weighted normal equations AᵀWA c = AᵀWf of
-/// the degree-m fit over the scaled local points (u, v, f, w), K =
-/// [`num_coeffs`]`(m)` monomials: K a constant, so that the loops unroll
-/// (the fit's hot loop: a quartic over 100 to 500 neighbours).
-#[inline]
-fn normal_equations<const K: usize>(
-    m: usize,
-    pts: &[(f64, f64, f64, f64)],
-    a: &mut [[f64; MAX_COEFFS]; MAX_COEFFS],
-    b: &mut [f64; MAX_COEFFS],
-) {
-    debug_assert_eq!(num_coeffs(m), K);
-    let mut mono = [0.0f64; MAX_COEFFS];
-    for &(u, v, f, w) in pts {
-        poly::monomials(m, u, v, &mut mono);
-        for r in 0..K {
-            let wr = w * mono[r];
-            b[r] += wr * f;
-            // whole rows (they vectorise; the triangle did not): the
-            // upper part is overwritten by the lower one after
-            for s in 0..K {
-                a[r][s] += wr * mono[s];
+/// The weighted moments of the scaled local points (u, v, f, w), indexed
+/// [b][a]: Σ w·u^a·v^b for a + b ≤ 2m and Σ w·f·u^a·v^b for a + b ≤ m.
+/// Entry (r, s) of the normal equations AᵀWA c = AᵀWf is the moment of
+/// u^(a_r + a_s)·v^(b_r + b_s) and AᵀWf's r-th the f-moment of monomial r
+/// (exponents a_r, b_r), so the (2m + 1)(2m + 2)/2 moments (45 for a
+/// quartic) hold the whole system, and every lower degree's: per
+/// neighbour 60 products where the K × K matrix itself took 240 (the
+/// fit's hot loop: a quartic over 100 to 500 neighbours).
+struct Moments {
+    w: [[f64; 2 * poly::MAX_DEGREE + 1]; 2 * poly::MAX_DEGREE + 1],
+    f: [[f64; poly::MAX_DEGREE + 1]; poly::MAX_DEGREE + 1],
+}
+
+impl Moments {
+    /// The moments up to degree N − 1 = 2m (N a constant, so that the
+    /// loops unroll).
+    #[inline]
+    fn of<const N: usize>(pts: &[(f64, f64, f64, f64)]) -> Self {
+        let mut out = Moments {
+            w: Default::default(),
+            f: Default::default(),
+        };
+        let half = N / 2;
+        for &(u, v, f, w) in pts {
+            // w·u^a and v^b
+            let mut wu = [w; N];
+            let mut vb = [1.0; N];
+            for a in 1..N {
+                wu[a] = wu[a - 1] * u;
+                vb[a] = vb[a - 1] * v;
+            }
+            for b in 0..N {
+                for a in 0..N - b {
+                    out.w[b][a] += wu[a] * vb[b];
+                }
+            }
+            for b in 0..=half {
+                let fv = f * vb[b];
+                for a in 0..=half - b {
+                    out.f[b][a] += wu[a] * fv;
+                }
             }
         }
+        out
+    }
+
+    /// The normal equations of the first `k` monomials (a degree the
+    /// moments reach).
+    #[inline]
+    fn normal_equations(&self, k: usize) -> ([[f64; MAX_COEFFS]; MAX_COEFFS], [f64; MAX_COEFFS]) {
+        let mut a = [[0.0f64; MAX_COEFFS]; MAX_COEFFS];
+        let mut b = [0.0f64; MAX_COEFFS];
+        for r in 0..k {
+            let (ar, br) = poly::EXPONENTS[r];
+            for s in 0..k {
+                let (as_, bs) = poly::EXPONENTS[s];
+                a[r][s] = self.w[br + bs][ar + as_];
+            }
+            b[r] = self.f[br][ar];
+        }
+        (a, b)
     }
 }
 
@@ -398,6 +430,48 @@ mod tests {
             }
         }
         v
+    }
+
+    /// The moments give the normal equations that accumulating the
+    /// monomials' products does (AᵀWA and AᵀWf term by term), at every
+    /// degree, for the degree they were taken at and the lower ones.
+    #[test]
+    fn moments_give_the_normal_equations() {
+        let mut rng = crate::synth::SplitMix::new(3);
+        let pts: Vec<(f64, f64, f64, f64)> = (0..300)
+            .map(|_| (2.5 * rng.sym(), 2.5 * rng.sym(), rng.sym(), rng.next_f64()))
+            .collect();
+        let moments = [
+            Moments::of::<1>(&pts),
+            Moments::of::<3>(&pts),
+            Moments::of::<5>(&pts),
+            Moments::of::<7>(&pts),
+            Moments::of::<9>(&pts),
+        ];
+        for (top, mom) in moments.iter().enumerate() {
+            for m in 0..=top {
+                let k = num_coeffs(m);
+                let (a, b) = mom.normal_equations(k);
+                let mut mono = [0.0; MAX_COEFFS];
+                let (mut a0, mut b0) = ([[0.0f64; MAX_COEFFS]; MAX_COEFFS], [0.0; MAX_COEFFS]);
+                for &(u, v, f, w) in &pts {
+                    poly::monomials(m, u, v, &mut mono);
+                    for r in 0..k {
+                        b0[r] += w * mono[r] * f;
+                        for s in 0..k {
+                            a0[r][s] += w * mono[r] * mono[s];
+                        }
+                    }
+                }
+                for r in 0..k {
+                    assert!((b[r] - b0[r]).abs() <= 1e-12 * b0[r].abs().max(1.0), "b{r}");
+                    for s in 0..k {
+                        let tol = 1e-12 * a0[r][s].abs().max(1.0);
+                        assert!((a[r][s] - a0[r][s]).abs() <= tol, "degree {m}: a{r}{s}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -750,9 +750,10 @@ impl<'a> Fit<'a> {
                     ..Picked::plain(run.splats, run.lowered, run.guarded, None, ct)
                 }
             }
-            Selection::HoleFreeAtMost(m) | Selection::ErrorBoundAtMost(m) => {
-                self.select_at_most(m, None, progress)
-            }
+            Selection::HoleFreeAtMost(m) | Selection::ErrorBoundAtMost(m) => self
+                .select_at_most(m, None, progress)
+                .and_then(|p| self.keep_within(m, p, progress))
+                .ok_or(CoreError::NoBudgetSet(m))?,
             Selection::All => {
                 let (s, l, g) = self.select_all(progress);
                 Picked::plain(s, l, g, None, (0, 0, 0))
@@ -763,13 +764,13 @@ impl<'a> Fit<'a> {
             }
         };
         // the clip lines change no count: set once on the final discs, not
-        // in every trial of a budget search (`--bytes`: 3–8 selections),
-        // save the trials it would stop at where the budget counts them
-        // (`clip_cost`, [`Fit::keep_within`])
+        // in every trial of a budget search (`--bytes`: 3–8 selections;
+        // there `Fit::keep_within` set them, on the sets it counts)
         let mut picked = picked;
-        if let Selection::HoleFreeAtMost(m) | Selection::ErrorBoundAtMost(m) = self.cfg.selection {
-            picked = self.keep_within(m, picked, progress);
-        } else if !matches!(self.cfg.selection, Selection::All) {
+        if !matches!(
+            self.cfg.selection,
+            Selection::All | Selection::HoleFreeAtMost(_) | Selection::ErrorBoundAtMost(_)
+        ) {
             self.clip_picked(&mut picked);
         }
         let Picked {
@@ -790,14 +791,7 @@ impl<'a> Fit<'a> {
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
         if splats.is_empty() {
-            return Err(match self.cfg.selection {
-                Selection::HoleFreeAtMost(m) | Selection::ErrorBoundAtMost(m)
-                    if !self.cfg.budget_lop =>
-                {
-                    CoreError::NoBudgetSet(m)
-                }
-                _ => CoreError::NoSplats(n),
-            });
+            return Err(CoreError::NoSplats(n));
         }
         let (lop_iterations, lop_points, lop_seconds) = match lop {
             Some(l) => (Some(l.iterations), Some(l.points), Some(l.seconds)),

@@ -101,13 +101,14 @@ impl Fit<'_> {
     /// reaches that few, over s), else the way `prev` went, starting from
     /// its s or E moved along the count law to the smaller count. LOP
     /// where no hole-free set is that small (detail keeps the supports,
-    /// and so the discs, from growing).
+    /// and so the discs, from growing); None there without LOP
+    /// ([`FitConfig::budget_lop`](crate::FitConfig::budget_lop) off).
     pub(super) fn select_at_most(
         &mut self,
         m: usize,
         prev: Option<&Picked>,
         progress: &dyn Progress,
-    ) -> Picked {
+    ) -> Option<Picked> {
         let by_error = matches!(self.cfg.selection, Selection::ErrorBoundAtMost(_));
         let way = match prev {
             None if by_error => Way::Error,
@@ -130,7 +131,7 @@ impl Fit<'_> {
         };
         if way == Way::Error {
             if let Some(p) = with_spares(self.select_error_bound_at_most(m, hint(ERROR_LAW))) {
-                return p;
+                return Some(p);
             }
             // no tolerance reaches that few splats (the ladder's top bounds
             // the discs): the quality factor's search, which grows them
@@ -146,16 +147,14 @@ impl Fit<'_> {
                 None
             };
             if let Some(p) = with_spares(self.select_hole_free_at_most(m, hint, by_error)) {
-                return p;
+                return Some(p);
             }
         }
         if !self.cfg.budget_lop {
-            // no set within the budget: the caller tries another degree
-            // (`select` ends in `CoreError::NoBudgetSet`)
-            return Picked::plain(Vec::new(), 0, 0, None, (0, 0, 0));
+            return None;
         }
         let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-        Picked::plain(s, l, 0, Some(lop), ct)
+        Some(Picked::plain(s, l, 0, Some(lop), ct))
     }
 
     /// The budget `p` takes: its splats, and each clip line as
@@ -180,20 +179,20 @@ impl Fit<'_> {
     /// smaller set takes its place, and where none is left the selection
     /// runs again (the way it went, [`Fit::select_at_most`]) at the count
     /// whose splats and lines, in the same proportion, fit, up to
-    /// [`BUDGET_REDOS`] times.
+    /// [`BUDGET_REDOS`] times (None where that finds no set without LOP).
     pub(super) fn keep_within(
         &mut self,
         m: usize,
         mut p: Picked,
         progress: &dyn Progress,
-    ) -> Picked {
+    ) -> Option<Picked> {
         self.clip_picked(&mut p);
         let mut spare = std::mem::take(&mut p.spare).into_iter();
         let mut redos = 0;
         loop {
             let cost = self.budget_cost(&p);
             if cost <= m {
-                return p;
+                return Some(p);
             }
             let next = match spare.next() {
                 Some(q) => q,
@@ -201,11 +200,11 @@ impl Fit<'_> {
                     redos += 1;
                     let share = cost as f64 / p.splats.len() as f64;
                     let at = ((m as f64 / share) as usize).clamp(1, p.splats.len() - 1);
-                    let mut q = self.select_at_most(at, Some(&p), progress);
+                    let mut q = self.select_at_most(at, Some(&p), progress)?;
                     spare = std::mem::take(&mut q.spare).into_iter();
                     q
                 }
-                None => return p,
+                None => return Some(p),
             };
             p = next;
             self.clip_picked(&mut p);

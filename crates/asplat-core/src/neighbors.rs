@@ -15,7 +15,7 @@ use std::num::NonZero;
 const BUCKET: usize = 32;
 
 /// [`NeighborIndex::knn_into`] answers k above this with a ball query.
-const BALL_FROM: usize = 48;
+pub(crate) const BALL_FROM: usize = 48;
 
 /// The neighbours that measure the density for such a ball.
 const PROBE: usize = 16;

@@ -446,15 +446,29 @@ impl<'a> Fit<'a> {
     /// and their positions into `buf`. Neighbours whose oriented normal
     /// faces away from point i's are left out: on a sheet thinner than the
     /// neighbourhood (an ear, a plate) they belong to the other side.
+    ///
+    /// The levels of one point's support halving ([`Fit::splat_at`]) come
+    /// largest first: the first query's neighbours are kept in `wide`
+    /// (unfiltered), and a later level takes the first `k_fit + 1` of them.
+    /// Above
+    /// [`crate::neighbors::BALL_FROM`], [`NeighborIndex::knn_into`] orders
+    /// its neighbours totally (by distance, ties by index), so those are
+    /// the ones a query of their own gives; each point is queried once.
     fn splat_neighbors(
         &self,
         i: usize,
         k_fit: usize,
+        mut wide: Option<&mut Vec<Neighbor>>,
         nb: &mut Vec<Neighbor>,
         buf: &mut Vec<DVec3>,
     ) {
         let pos = &self.cloud.positions;
-        if k_fit < self.stride && !self.knn.is_empty() {
+        let by_ball = k_fit >= self.stride && k_fit + 1 > crate::neighbors::BALL_FROM;
+        let kept = wide.as_deref().filter(|w| by_ball && w.len() > k_fit);
+        if let Some(w) = kept {
+            nb.clear();
+            nb.extend_from_slice(&w[..k_fit + 1]);
+        } else if k_fit < self.stride && !self.knn.is_empty() {
             nb.clear();
             nb.extend(
                 self.knn[i * self.stride..i * self.stride + k_fit + 1]
@@ -467,6 +481,9 @@ impl<'a> Fit<'a> {
             );
         } else {
             self.index.knn_into(pos[i], k_fit + 1, nb);
+            if let Some(w) = wide.as_deref_mut().filter(|w| by_ball && w.is_empty()) {
+                w.extend_from_slice(nb);
+            }
         }
         let ni = self.frames.normals[i];
         nb.retain(|x| self.frames.normals[x.index as usize].dot(ni) >= 0.0);
@@ -510,8 +527,10 @@ impl<'a> Fit<'a> {
         // the level above, while halving: its support, frame, h and fit,
         // and whether its neighbourhood is interior
         let mut above: Option<(usize, Frame, f64, PolyFit, bool)> = None;
+        // the first level's neighbours: the levels below take theirs from it
+        let mut first: Vec<Neighbor> = Vec::new();
         let (frame, h, poly) = loop {
-            self.splat_neighbors(i, k_try, nb, buf);
+            self.splat_neighbors(i, k_try, Some(&mut first), nb, buf);
             let (frame, h) = self.splat_plane(i, k_try, buf)?;
             let smaller = (k_try / 2).max(self.min_support().min(k_wide));
             // the residual decides the support below and the hole-free
@@ -525,7 +544,7 @@ impl<'a> Fit<'a> {
             };
             if let Some((ka, fa, ha, pa, interior)) = above {
                 if interior && self.noise_like(i, pa.rms, fit.rms) {
-                    self.splat_neighbors(i, ka, nb, buf);
+                    self.splat_neighbors(i, ka, Some(&mut first), nb, buf);
                     break (fa, ha, self.noise_degree(&fa, ha, p, buf, pa));
                 }
             }
@@ -580,6 +599,13 @@ impl<'a> Fit<'a> {
         fit: PolyFit,
     ) -> PolyFit {
         if fit.degree <= 2 || self.noise <= 0.0 || !fit.rms.is_finite() {
+            return fit;
+        }
+        // the quadric is the least-squares fit of a subspace under the same
+        // weights, so its residual is no smaller than the fit's: a fit over
+        // the bound keeps its degree without it (not so for the robust
+        // fit's reweighting)
+        if !self.cfg.robust && fit.rms > NOISE_RESIDUAL * self.noise {
             return fit;
         }
         let quadric = mls::fit_poly_with(frame, h, p, buf, 2, true);

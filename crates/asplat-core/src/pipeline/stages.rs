@@ -186,6 +186,19 @@ struct SplatFit {
     color: [u8; 3],
     /// the radius guard reduced h
     guarded: bool,
+    /// detail halved the support (below the one asked)
+    halved: bool,
+}
+
+/// A hole-free selection's discs, and what it took.
+struct HoleFreeSet {
+    splats: Vec<Splat>,
+    /// fitted at a lower degree than asked
+    lowered: usize,
+    /// reduced by the radius guard
+    guarded: usize,
+    /// fitted over a support that detail halved
+    halved: usize,
 }
 
 /// A splat of frame, h, radius, polynomial and colour, in f32.
@@ -458,7 +471,7 @@ impl<'a> Fit<'a> {
         &self,
         i: usize,
         k_fit: usize,
-        mut wide: Option<&mut Vec<Neighbor>>,
+        wide: Option<&mut Vec<Neighbor>>,
         nb: &mut Vec<Neighbor>,
         buf: &mut Vec<DVec3>,
     ) {
@@ -481,7 +494,7 @@ impl<'a> Fit<'a> {
             );
         } else {
             self.index.knn_into(pos[i], k_fit + 1, nb);
-            if let Some(w) = wide.as_deref_mut().filter(|w| by_ball && w.is_empty()) {
+            if let Some(w) = wide.filter(|w| by_ball && w.is_empty()) {
                 w.extend_from_slice(nb);
             }
         }
@@ -545,6 +558,7 @@ impl<'a> Fit<'a> {
             if let Some((ka, fa, ha, pa, interior)) = above {
                 if interior && self.noise_like(i, pa.rms, fit.rms) {
                     self.splat_neighbors(i, ka, Some(&mut first), nb, buf);
+                    k_try = ka;
                     break (fa, ha, self.noise_degree(&fa, ha, p, buf, pa));
                 }
             }
@@ -566,6 +580,7 @@ impl<'a> Fit<'a> {
             poly,
             color,
             guarded: guard < 1.0,
+            halved: k_try < k_wide,
         })
     }
 
@@ -760,10 +775,11 @@ impl<'a> Fit<'a> {
         self.drop_neighbor_table();
         let picked = match self.cfg.selection {
             Selection::HoleFree { quality } => {
-                let (mut s, l, g) = self.select_hole_free(quality, progress);
-                let repair = |cov| self.select_hole_free_over(quality, cov).0;
-                let ct = self.clamp_and_repair(&mut s, Some(&repair), Trim::hole_free(quality));
-                Picked::plain(s, l, g, None, ct)
+                let mut set = self.select_hole_free(quality, progress);
+                let repair = |cov| self.select_hole_free_over(quality, cov).splats;
+                let ct =
+                    self.clamp_and_repair(&mut set.splats, Some(&repair), Trim::hole_free(quality));
+                Picked::plain(set.splats, set.lowered, set.guarded, None, ct)
             }
             Selection::ErrorBound { tolerance } => {
                 progress.start("select", 0);
@@ -1400,11 +1416,7 @@ impl<'a> Fit<'a> {
     }
 
     /// Hole-free selection with quality s (paper §2.3.2).
-    fn select_hole_free(
-        &self,
-        quality: f64,
-        progress: &dyn Progress,
-    ) -> (Vec<Splat>, usize, usize) {
+    fn select_hole_free(&self, quality: f64, progress: &dyn Progress) -> HoleFreeSet {
         progress.start("select", 0);
         self.select_hole_free_over(quality, vec![false; self.cloud.len()])
     }
@@ -1450,11 +1462,7 @@ impl<'a> Fit<'a> {
     }
 
     /// The hole-free selection over the points not yet `covered`.
-    fn select_hole_free_over(
-        &self,
-        quality: f64,
-        covered: Vec<bool>,
-    ) -> (Vec<Splat>, usize, usize) {
+    fn select_hole_free_over(&self, quality: f64, covered: Vec<bool>) -> HoleFreeSet {
         let k_wide = self.wide_support(quality);
         let pos = &self.cloud.positions;
         let batch = BATCH_PER_THREAD * rayon::current_num_threads();
@@ -1468,22 +1476,34 @@ impl<'a> Fit<'a> {
             batch,
             |(nb, buf): &mut Scratch, i| {
                 let f = self.splat_at_memo(i, k_wide, nb, buf)?;
-                Some((f.frame, f.h, f.poly, quality * f.h, (f.color, f.guarded)))
+                Some((
+                    f.frame,
+                    f.h,
+                    f.poly,
+                    quality * f.h,
+                    (f.color, f.guarded, f.halved),
+                ))
             },
         );
         let lowered = chosen
             .iter()
             .filter(|(s, _)| s.poly.degree < self.cfg.degree)
             .count();
-        let guarded = chosen.iter().filter(|(_, (_, g))| *g).count();
+        let guarded = chosen.iter().filter(|(_, (_, g, _))| *g).count();
+        let halved = chosen.iter().filter(|(_, (_, _, d))| *d).count();
         let splats = chosen
             .iter()
-            .map(|(s, (c, _))| {
+            .map(|(s, (c, _, _))| {
                 let r = s.radius + self.local_spacing(s.index);
                 make_splat(&s.frame, s.h, r, &s.poly, *c)
             })
             .collect();
-        (splats, lowered, guarded)
+        HoleFreeSet {
+            splats,
+            lowered,
+            guarded,
+            halved,
+        }
     }
 
     /// Every point a splat, R = h (plus the local spacing), in input order.

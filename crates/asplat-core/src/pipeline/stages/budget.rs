@@ -35,7 +35,9 @@ const STOP: f64 = 0.97;
 
 /// The count laws the searches start from: n ∝ s^−2 (the hole-free
 /// selection, paper §4) and n ∝ E^−0.8 (the error-bound selection,
-/// measured on the shared models between E = 0.05 % and 0.2 %).
+/// measured on the shared models between E = 0.05 % and 0.2 %). Past
+/// s = [`FREE_REACH`] a hole-free trial tells its own law
+/// ([`Fit::select_hole_free_at_most`]).
 const QUALITY_LAW: f64 = 2.0;
 const ERROR_LAW: f64 = 0.8;
 
@@ -229,6 +231,18 @@ impl Fit<'_> {
     /// [`FREE_REACH`]·√[`MAX_WIDE_SUPPORT`]; the first s `first`, else from
     /// the hole-free law n ≈ 0.05 N / s², the paper's 5–7 % of the points
     /// at s = 1, §4), the largest first; none when no trial fits.
+    ///
+    /// Past s = FREE_REACH a trial gives the search the law it sees:
+    /// n ∝ s^−e with e = 2·(1 − d)², d the share of its discs whose
+    /// support detail halved. Those discs keep the scale of the detail
+    /// (the halving stops where the patch follows it) while the others
+    /// grow with s, and the share d itself grows with s, hence the square.
+    /// Measured on the first two trials (e, then 2·(1 − d)²): the bunny at
+    /// s = 1.78 (d = 0.31) 1.02 and 0.95, the horse at 1.49 (0.24) 1.01
+    /// and 1.15, at 2.11 (0.48) 0.61 and 0.55, the dragon_res3 at 1.43
+    /// (0.76) 0.24 and 0.12; the law n ∝ s^−2 took one to two trials more
+    /// to reach the budget. Below FREE_REACH every disc grows with s
+    /// (R = s·h), and the law holds.
     /// `by_error`: an error-bound budget falls back to it.
     fn select_hole_free_at_most(
         &self,
@@ -244,15 +258,17 @@ impl Fit<'_> {
         let max = FREE_REACH * MAX_WIDE_SUPPORT.sqrt();
         let trial = |q| {
             self.trials.fetch_add(1, Ordering::Relaxed);
-            let (mut s, l, g) = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
-            let repair = |cov| self.select_hole_free_over(q, cov).0;
-            let ct = self.clamp_and_repair(&mut s, Some(&repair), Trim::hole_free(q));
+            let mut set = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
+            let detail = set.halved as f64 / set.splats.len().max(1) as f64;
+            let repair = |cov| self.select_hole_free_over(q, cov).splats;
+            let ct = self.clamp_and_repair(&mut set.splats, Some(&repair), Trim::hole_free(q));
             let picked = Picked {
                 chosen: Some(q),
                 fell_back: by_error,
-                ..Picked::plain(s, l, g, None, ct)
+                ..Picked::plain(set.splats, set.lowered, set.guarded, None, ct)
             };
-            (picked.splats.len(), picked)
+            let law = (q > FREE_REACH).then(|| QUALITY_LAW * (1.0 - detail).powi(2));
+            (picked.splats.len(), law, picked)
         };
         let sets = search_budget(m, first, QUALITY_LAW, max, trial, |n, p| self.settle(n, p));
         sets.into_iter().map(|(_, p)| p).collect()
@@ -277,7 +293,7 @@ impl Fit<'_> {
                 over: Some(run.over),
                 ..Picked::plain(run.splats, run.lowered, run.guarded, None, ct)
             };
-            (picked.splats.len(), picked)
+            (picked.splats.len(), None, picked)
         };
         let sets = search_budget(m, first, ERROR_LAW, f64::INFINITY, trial, |n, p| {
             self.settle(n, p)
@@ -299,8 +315,9 @@ fn with_spares(mut sets: Vec<Picked>) -> Option<Picked> {
 /// The budget search of [`Selection::HoleFreeAtMost`] and
 /// [`Selection::ErrorBoundAtMost`]: the smallest parameter x found (s or
 /// E, where a larger x gives fewer splats) whose `trial` gives at most `m`
-/// splats. Each trial predicts x by the law n ∝ x^−e: e = `law` for the
-/// second trial, then the secant in log space through the last two
+/// splats (and, where it knows one, the exponent of the count's law about
+/// its x). Each trial predicts x by the law n ∝ x^−e: e = the first
+/// trial's own, else `law`, for the second trial, then the secant in log space through the last two
 /// trials (a secant, not only the bracket's ends: the law's exponent
 /// drifts with x, 2 near s = 1 and about 1.2 near s = 2 on the bunny),
 /// kept strictly inside the bracket once both ends are known. The search
@@ -324,7 +341,7 @@ fn search_budget<T>(
     first: f64,
     law: f64,
     max: f64,
-    mut trial: impl FnMut(f64) -> (usize, T),
+    mut trial: impl FnMut(f64) -> (usize, Option<f64>, T),
     mut settle: impl FnMut(usize, &mut T) -> usize,
 ) -> Vec<(f64, T)> {
     // (x, count) of the nearest feasible and infeasible trials, and the last
@@ -338,7 +355,7 @@ fn search_budget<T>(
     let mut share = 1.0;
     let ln_n = |n: usize| (n.max(1) as f64).ln();
     for _ in 0..crate::pipeline::BUDGET_TRIALS {
-        let (n, mut t) = trial(q);
+        let (n, local_law, mut t) = trial(q);
         let mut feasible = n as f64 <= m as f64 / share;
         if feasible && n as f64 >= STOP * m as f64 / share {
             let cost = settle(n, &mut t);
@@ -366,7 +383,7 @@ fn search_budget<T>(
         // the exponent of the secant through this trial and the last
         let e = match last {
             Some((q0, n0)) if q0 != q => (ln_n(n0) - ln_n(n)) / (q / q0).ln(),
-            _ => law,
+            _ => local_law.unwrap_or(law),
         };
         if !feasible && last.is_some_and(|(_, n0)| n0 as f64 > budget) && e < PLATEAU_EXPONENT {
             // a stall is confirmed by one trial at twice the largest x:
@@ -430,7 +447,7 @@ mod tests {
             |x| {
                 trials += 1;
                 let n = count(x);
-                (n, n)
+                (n, None, n)
             },
             |n, _| n,
         );
@@ -463,7 +480,7 @@ mod tests {
             f64::INFINITY,
             |x| {
                 trials += 1;
-                (count(x), ())
+                (count(x), None, ())
             },
             |n, _| n,
         );
@@ -495,7 +512,7 @@ mod tests {
             f64::INFINITY,
             |x| {
                 tried.push(count(x));
-                (count(x), count(x))
+                (count(x), None, count(x))
             },
             |n, _| n,
         );
@@ -521,7 +538,7 @@ mod tests {
                 1.5,
                 2.0,
                 f64::INFINITY,
-                |x| (count(x), count(x)),
+                |x| (count(x), None, count(x)),
                 |n, _| {
                     settled.push(n);
                     cost(n)
@@ -531,6 +548,33 @@ mod tests {
             assert!(settled.contains(&n), "m {m}: the set kept was settled");
             assert!(cost(n) <= m, "m {m}: {} over", cost(n));
             assert!(cost(n) as f64 >= 0.97 * m as f64, "m {m}: {}", cost(n));
+        }
+    }
+
+    #[test]
+    fn a_trial_s_own_law_sets_the_second_guess() {
+        // n ∝ x^−1 where the search's law says x^−2: told the law by the
+        // first trial, the second meets the budget
+        let count = |x: f64| (1e4 / x).round() as usize;
+        for (told, most) in [(Some(1.0), 2), (None, usize::MAX)] {
+            let mut trials = 0;
+            let sets = search_budget(
+                2_000,
+                1.0,
+                2.0,
+                f64::INFINITY,
+                |x| {
+                    trials += 1;
+                    (count(x), told, count(x))
+                },
+                |n, _| n,
+            );
+            let n = sets.first().expect("a power law is met").1;
+            assert!((1_940..=2_000).contains(&n), "{n}");
+            assert!(trials <= most, "{trials} trials");
+            if told.is_none() {
+                assert!(trials > 2, "{trials} trials");
+            }
         }
     }
 
@@ -547,7 +591,7 @@ mod tests {
             5.0,
             |x| {
                 tried.push(x);
-                (count(x), ())
+                (count(x), None, ())
             },
             |n, _| n,
         );

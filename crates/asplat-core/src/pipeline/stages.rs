@@ -1201,8 +1201,9 @@ impl<'a> Fit<'a> {
     /// nearest point than `mult` local spacings or a quarter of `r`, if
     /// more (sampling that is sparser across scan lines than along them,
     /// aerial LiDAR, leaves gaps wider than the mean spacing inside the
-    /// data); on a mesh, with `exact`, farther from the surface than
-    /// [`super::MESH_OVERHANG_SPACINGS`]; plus 3σ either way.
+    /// data), plus 3σ, or along the nearest point's tangent plane farther
+    /// than that plus σ; on a mesh, with `exact`, farther from the surface
+    /// than [`super::MESH_OVERHANG_SPACINGS`] plus 3σ.
     fn stands_off(
         &self,
         q: DVec3,
@@ -1225,7 +1226,22 @@ impl<'a> Fit<'a> {
                 let tol = super::MESH_OVERHANG_SPACINGS * spacing + slack;
                 near > tol && !mesh.within(q, tol, buf)
             }
-            None => near > (mult * spacing).max(0.25 * r) + slack,
+            None => {
+                let tol = (mult * spacing).max(0.25 * r);
+                if near > tol + slack {
+                    return true;
+                }
+                // past the data along the nearest point's tangent plane:
+                // the rim of noisy data lies about σ out, where the 3σ of
+                // the test above is for the patch's scatter across it (the
+                // simulated scans' σ = 0.5 spacing let a disc reach 3
+                // spacings or more past their open rims)
+                let n = self.frames.normals[nb.index as usize].as_dvec3();
+                let d = q - self.cloud.positions[nb.index as usize].as_dvec3();
+                let along = d.dot(n);
+                n != DVec3::ZERO
+                    && (d.length_squared() - along * along).max(0.0).sqrt() > tol + self.noise
+            }
         }
     }
 

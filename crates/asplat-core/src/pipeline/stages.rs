@@ -1741,6 +1741,37 @@ mod tests {
     /// line from a fit that trimmed them first (the whole ones remembered)
     /// as from one that did not, and every disc remembered has no line.
     #[test]
+    fn past_a_noisy_rim_along_the_plane_stands_off_and_across_it_does_not() {
+        use crate::cloud::PointCloud;
+        use crate::pipeline::{FitConfig, NoProgress};
+        use glam::{DVec3, Vec3};
+        // a sheet at spacing 0.1 ending at x = 3, its noise taken as
+        // σ = 0.5 spacing
+        let n = 31;
+        let sheet = PointCloud {
+            positions: (0..n * n)
+                .map(|i| Vec3::new((i % n) as f32 * 0.1, (i / n) as f32 * 0.1, 0.0))
+                .collect(),
+            ..Default::default()
+        };
+        let cfg = FitConfig::default();
+        let mut f =
+            super::Fit::neighbors(std::borrow::Cow::Borrowed(&sheet), false, &cfg, &NoProgress);
+        f.planes(&NoProgress).unwrap();
+        f.noise = 0.05;
+        let mult = cfg.overhang.expect("on by default");
+        let off = |q: DVec3| f.stands_off(q, mult, 0.2, false, &mut Vec::new());
+        // 2.5 spacings past the rim in the plane: within 1.5 spacings + 3σ
+        // of the last point, yet past the rim by more than 1.5 + σ
+        assert!(off(DVec3::new(3.25, 1.5, 0.0)));
+        assert!(!off(DVec3::new(3.15, 1.5, 0.0)));
+        // inside, 1.2 spacings off the sheet (within its 3σ scatter)
+        assert!(!off(DVec3::new(1.55, 1.55, 0.12)));
+        // 3σ and more off the sheet
+        assert!(off(DVec3::new(1.5, 1.5, 0.31)));
+    }
+
+    #[test]
     fn a_disc_the_trim_left_whole_gets_the_clip_line_its_samples_give() {
         use crate::cloud::PointCloud;
         use crate::pipeline::{FitConfig, NoProgress};

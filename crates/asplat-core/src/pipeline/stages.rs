@@ -1735,25 +1735,27 @@ mod tests {
         );
     }
 
-    /// The clip line skips the discs the ring trim left whole
-    /// (`Fit::whole`): on a sheet of points (no faces), discs at random
-    /// spots and sizes, many reaching past its edges, get the same clip
-    /// line from a fit that trimmed them first (the whole ones remembered)
-    /// as from one that did not, and every disc remembered has no line.
-    #[test]
-    fn past_a_noisy_rim_along_the_plane_stands_off_and_across_it_does_not() {
-        use crate::cloud::PointCloud;
-        use crate::pipeline::{FitConfig, NoProgress};
-        use glam::{DVec3, Vec3};
-        // a sheet at spacing 0.1 ending at x = 3, its noise taken as
-        // σ = 0.5 spacing
+    /// A square sheet of 31 × 31 points at spacing 0.1 in the plane z = 0
+    /// (no faces).
+    fn sheet() -> crate::cloud::PointCloud {
         let n = 31;
-        let sheet = PointCloud {
+        crate::cloud::PointCloud {
             positions: (0..n * n)
-                .map(|i| Vec3::new((i % n) as f32 * 0.1, (i / n) as f32 * 0.1, 0.0))
+                .map(|i| glam::Vec3::new((i % n) as f32 * 0.1, (i / n) as f32 * 0.1, 0.0))
                 .collect(),
             ..Default::default()
-        };
+        }
+    }
+
+    /// The overhang test on a cloud with noise σ: a sample past the rim
+    /// along the plane by more than the tolerance plus σ stands off, one
+    /// inside the data within 3σ across it does not.
+    #[test]
+    fn past_a_noisy_rim_along_the_plane_stands_off_and_across_it_does_not() {
+        use crate::pipeline::{FitConfig, NoProgress};
+        use glam::DVec3;
+        // the sheet ends at x = 3; its noise taken as σ = 0.5 spacing
+        let sheet = sheet();
         let cfg = FitConfig::default();
         let mut f =
             super::Fit::neighbors(std::borrow::Cow::Borrowed(&sheet), false, &cfg, &NoProgress);
@@ -1771,19 +1773,17 @@ mod tests {
         assert!(off(DVec3::new(1.5, 1.5, 0.31)));
     }
 
+    /// The clip line skips the discs the ring trim left whole
+    /// (`Fit::whole`): on a sheet of points (no faces), discs at random
+    /// spots and sizes, many reaching past its edges, get the same clip
+    /// line from a fit that trimmed them first (the whole ones remembered)
+    /// as from one that did not, and every disc remembered has no line.
     #[test]
     fn a_disc_the_trim_left_whole_gets_the_clip_line_its_samples_give() {
-        use crate::cloud::PointCloud;
         use crate::pipeline::{FitConfig, NoProgress};
         use crate::splat::Splat;
         use glam::Vec3;
-        let n = 31;
-        let sheet = PointCloud {
-            positions: (0..n * n)
-                .map(|i| Vec3::new((i % n) as f32 * 0.1, (i / n) as f32 * 0.1, 0.0))
-                .collect(),
-            ..Default::default()
-        };
+        let sheet = sheet();
         let cfg = FitConfig::default();
         let fit = |_| {
             let mut f =

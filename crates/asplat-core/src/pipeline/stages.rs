@@ -190,6 +190,31 @@ struct SplatFit {
     halved: bool,
 }
 
+/// The scratch of [`Fit::splat_at`], one per thread: the neighbours of
+/// a support, their positions, and the first (largest) query of a
+/// support halving, which the smaller levels take theirs from.
+#[derive(Default)]
+pub(super) struct FitScratch {
+    nb: Vec<Neighbor>,
+    buf: Vec<DVec3>,
+    first: Vec<Neighbor>,
+}
+
+/// The offset `d` of a point from a data point of normal `n`, split into
+/// its parts across the surface (along n) and along the tangent plane; all
+/// across where the normal is unknown (zero).
+pub(super) fn split_offset(d: DVec3, n: DVec3) -> (f64, f64) {
+    let across = if n.length_squared() > 0.0 {
+        d.dot(n).abs()
+    } else {
+        d.length()
+    };
+    (
+        across,
+        (d.length_squared() - across * across).max(0.0).sqrt(),
+    )
+}
+
 /// A hole-free selection's discs, and what it took.
 struct HoleFreeSet {
     splats: Vec<Splat>,
@@ -462,25 +487,24 @@ impl<'a> Fit<'a> {
     ///
     /// The levels of one point's support halving ([`Fit::splat_at`]) come
     /// largest first: the first query's neighbours are kept in `wide`
-    /// (unfiltered), and a later level takes the first `k_fit + 1` of them.
-    /// Above
-    /// [`crate::neighbors::BALL_FROM`], [`NeighborIndex::knn_into`] orders
-    /// its neighbours totally (by distance, ties by index), so those are
-    /// the ones a query of their own gives; each point is queried once.
+    /// (unfiltered; empty before it), and a later level takes the first
+    /// `k_fit + 1` of them. Above [`crate::neighbors::BALL_FROM`],
+    /// [`NeighborIndex::knn_into`] orders its neighbours totally (by
+    /// distance, ties by index), so those are the ones a query of their own
+    /// gives; each point is queried once.
     fn splat_neighbors(
         &self,
         i: usize,
         k_fit: usize,
-        wide: Option<&mut Vec<Neighbor>>,
+        wide: &mut Vec<Neighbor>,
         nb: &mut Vec<Neighbor>,
         buf: &mut Vec<DVec3>,
     ) {
         let pos = &self.cloud.positions;
         let by_ball = k_fit >= self.stride && k_fit + 1 > crate::neighbors::BALL_FROM;
-        let kept = wide.as_deref().filter(|w| by_ball && w.len() > k_fit);
-        if let Some(w) = kept {
+        if by_ball && wide.len() > k_fit {
             nb.clear();
-            nb.extend_from_slice(&w[..k_fit + 1]);
+            nb.extend_from_slice(&wide[..k_fit + 1]);
         } else if k_fit < self.stride && !self.knn.is_empty() {
             nb.clear();
             nb.extend(
@@ -494,8 +518,8 @@ impl<'a> Fit<'a> {
             );
         } else {
             self.index.knn_into(pos[i], k_fit + 1, nb);
-            if let Some(w) = wide.filter(|w| by_ball && w.is_empty()) {
-                w.extend_from_slice(nb);
+            if by_ball && wide.is_empty() {
+                wide.extend_from_slice(nb);
             }
         }
         let ni = self.frames.normals[i];
@@ -524,13 +548,9 @@ impl<'a> Fit<'a> {
     /// s/FREE_REACH times h, and the h reported is h′·FREE_REACH/s; the
     /// disc R = s·h then ends at FREE_REACH·h′ of the final support (also
     /// where detail halved it).
-    fn splat_at(
-        &self,
-        i: usize,
-        k_wide: usize,
-        nb: &mut Vec<Neighbor>,
-        buf: &mut Vec<DVec3>,
-    ) -> Option<SplatFit> {
+    fn splat_at(&self, i: usize, k_wide: usize, scratch: &mut FitScratch) -> Option<SplatFit> {
+        let FitScratch { nb, buf, first } = scratch;
+        first.clear();
         let cfg = self.cfg;
         let pos = &self.cloud.positions;
         let p = pos[i].as_dvec3();
@@ -540,10 +560,8 @@ impl<'a> Fit<'a> {
         // the level above, while halving: its support, frame, h and fit,
         // and whether its neighbourhood is interior
         let mut above: Option<(usize, Frame, f64, PolyFit, bool)> = None;
-        // the first level's neighbours: the levels below take theirs from it
-        let mut first: Vec<Neighbor> = Vec::new();
         let (frame, h, poly) = loop {
-            self.splat_neighbors(i, k_try, Some(&mut first), nb, buf);
+            self.splat_neighbors(i, k_try, first, nb, buf);
             let (frame, h) = self.splat_plane(i, k_try, buf)?;
             let smaller = (k_try / 2).max(self.min_support().min(k_wide));
             // the residual decides the support below and the hole-free
@@ -557,7 +575,7 @@ impl<'a> Fit<'a> {
             };
             if let Some((ka, fa, ha, pa, interior)) = above {
                 if interior && self.noise_like(i, pa.rms, fit.rms) {
-                    self.splat_neighbors(i, ka, Some(&mut first), nb, buf);
+                    self.splat_neighbors(i, ka, first, nb, buf);
                     k_try = ka;
                     break (fa, ha, self.noise_degree(&fa, ha, p, buf, pa));
                 }
@@ -646,20 +664,14 @@ impl<'a> Fit<'a> {
     /// [`Fit::splat_at`], remembered while a budget search runs (the fit
     /// at a point depends on s only through its support `k_wide`, so the
     /// memo is keyed by both).
-    fn splat_at_memo(
-        &self,
-        i: usize,
-        k_wide: usize,
-        nb: &mut Vec<Neighbor>,
-        buf: &mut Vec<DVec3>,
-    ) -> Option<SplatFit> {
+    fn splat_at_memo(&self, i: usize, k_wide: usize, scratch: &mut FitScratch) -> Option<SplatFit> {
         let Some(memo) = &self.memo else {
-            return self.splat_at(i, k_wide, nb, buf);
+            return self.splat_at(i, k_wide, scratch);
         };
         if let Some(f) = memo.lock().expect("no panics while held").get(&(i, k_wide)) {
             return *f;
         }
-        let f = self.splat_at(i, k_wide, nb, buf);
+        let f = self.splat_at(i, k_wide, scratch);
         memo.lock()
             .expect("no panics while held")
             .insert((i, k_wide), f);
@@ -1236,11 +1248,10 @@ impl<'a> Fit<'a> {
                 // the test above is for the patch's scatter across it (the
                 // simulated scans' σ = 0.5 spacing let a disc reach 3
                 // spacings or more past their open rims)
-                let n = self.frames.normals[nb.index as usize].as_dvec3();
-                let d = q - self.cloud.positions[nb.index as usize].as_dvec3();
-                let along = d.dot(n);
-                n != DVec3::ZERO
-                    && (d.length_squared() - along * along).max(0.0).sqrt() > tol + self.noise
+                let j = nb.index as usize;
+                let d = q - self.cloud.positions[j].as_dvec3();
+                let (_, lateral) = split_offset(d, self.frames.normals[j].as_dvec3());
+                lateral > tol + self.noise
             }
         }
     }
@@ -1482,7 +1493,6 @@ impl<'a> Fit<'a> {
         let k_wide = self.wide_support(quality);
         let pos = &self.cloud.positions;
         let batch = BATCH_PER_THREAD * rayon::current_num_threads();
-        type Scratch = (Vec<Neighbor>, Vec<DVec3>);
         let chosen = select_grown_batched(
             pos,
             self.discard_normals(),
@@ -1490,8 +1500,8 @@ impl<'a> Fit<'a> {
             self.cfg.seed,
             covered,
             batch,
-            |(nb, buf): &mut Scratch, i| {
-                let f = self.splat_at_memo(i, k_wide, nb, buf)?;
+            |scratch: &mut FitScratch, i| {
+                let f = self.splat_at_memo(i, k_wide, scratch)?;
                 Some((
                     f.frame,
                     f.h,
@@ -1528,19 +1538,16 @@ impl<'a> Fit<'a> {
         progress.start("fit", n as u64);
         let out: Vec<Option<(Splat, bool, bool)>> = (0..n)
             .into_par_iter()
-            .map_init(
-                || (Vec::new(), Vec::new()),
-                |(nb, buf), i| {
-                    let f = self.splat_at(i, self.k_fit, nb, buf)?;
-                    progress.inc(1);
-                    let r = f.h + self.local_spacing(i);
-                    Some((
-                        make_splat(&f.frame, f.h, r, &f.poly, f.color),
-                        f.poly.degree < self.cfg.degree,
-                        f.guarded,
-                    ))
-                },
-            )
+            .map_init(FitScratch::default, |scratch, i| {
+                let f = self.splat_at(i, self.k_fit, scratch)?;
+                progress.inc(1);
+                let r = f.h + self.local_spacing(i);
+                Some((
+                    make_splat(&f.frame, f.h, r, &f.poly, f.color),
+                    f.poly.degree < self.cfg.degree,
+                    f.guarded,
+                ))
+            })
             .collect();
         let lowered = out.iter().flatten().filter(|s| s.1).count();
         let guarded = out.iter().flatten().filter(|s| s.2).count();

@@ -21,7 +21,7 @@
 //! ([`prune_redundant`], Wu & Kobbelt 2004) removes every splat whose
 //! points others represent too. The discard test is the hole-free one, so
 //! the set stays hole free with respect to the points.
-use super::{make_splat, Fit, SplatFit};
+use super::{make_splat, split_offset, Fit, FitScratch, SplatFit};
 use crate::neighbors::Neighbor;
 use crate::select::{prune_redundant, select_grown_batched, Represents};
 use crate::splat::Splat;
@@ -88,7 +88,7 @@ impl Fit<'_> {
         let pos = &self.cloud.positions;
         let normals = &self.frames.normals;
         let batch = super::BATCH_PER_THREAD * rayon::current_num_threads();
-        type Scratch = (Vec<Neighbor>, Vec<DVec3>, Vec<Neighbor>);
+        type Scratch = (FitScratch, Vec<Neighbor>);
         let chosen = select_grown_batched(
             pos,
             normals,
@@ -96,8 +96,8 @@ impl Fit<'_> {
             self.cfg.seed,
             covered,
             batch,
-            |(nb, buf, near): &mut Scratch, i| {
-                let (f, r, met) = self.grown_splat(i, tol, nb, buf, near)?;
+            |(scratch, near): &mut Scratch, i| {
+                let (f, r, met) = self.grown_splat(i, tol, scratch, near)?;
                 Some((f.frame, f.h, f.poly, r, (f, met)))
             },
         );
@@ -127,11 +127,10 @@ impl Fit<'_> {
         &self,
         i: usize,
         tol: f64,
-        nb: &mut Vec<Neighbor>,
-        buf: &mut Vec<DVec3>,
+        scratch: &mut FitScratch,
         near: &mut Vec<Neighbor>,
     ) -> Option<(SplatFit, f64, bool)> {
-        let mut at = |step: usize| self.step_error(i, step, tol, nb, buf, near);
+        let mut at = |step: usize| self.step_error(i, step, tol, scratch, near);
         let (f, r, e) = at(START)?;
         let mut best = (f, r, e <= tol);
         if e <= tol {
@@ -162,12 +161,11 @@ impl Fit<'_> {
         i: usize,
         step: usize,
         tol: f64,
-        nb: &mut Vec<Neighbor>,
-        buf: &mut Vec<DVec3>,
+        scratch: &mut FitScratch,
         near: &mut Vec<Neighbor>,
     ) -> Option<(SplatFit, f64, f64)> {
         let q = LADDER[step];
-        let f = self.splat_at_memo(i, self.support_at(q), nb, buf)?;
+        let f = self.splat_at_memo(i, self.support_at(q), scratch)?;
         let r = q * f.h;
         let Some(memo) = &self.step_memo else {
             return Some((f, r, self.two_sided_error(i, &f, r, near, tol).0));
@@ -251,14 +249,7 @@ impl Fit<'_> {
                     continue;
                 };
                 let j = x.index as usize;
-                let d = q - pos[j].as_dvec3();
-                let n = normals[j].as_dvec3();
-                let along = if n.length_squared() > 0.0 {
-                    d.dot(n).abs()
-                } else {
-                    d.length()
-                };
-                let lateral = (d.length_squared() - along * along).max(0.0).sqrt();
+                let (along, lateral) = split_offset(q - pos[j].as_dvec3(), normals[j].as_dvec3());
                 if lateral > mult * self.local_spacing(j) {
                     return (f64::INFINITY, true);
                 }

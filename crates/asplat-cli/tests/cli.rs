@@ -289,9 +289,12 @@ fn shared_models_hole_free_at_s1() {
             "{f}: hole-free must cover every point"
         );
         let pct = v["percent"].as_f64().unwrap();
-        // a few percent, as in the paper; more on the coarse dragon, whose
-        // detail is finer than the default neighbourhood (adaptive support)
-        assert!((2.0..15.0).contains(&pct), "{f}: {pct} % kept");
+        // a few percent of the samples fitted, as in the paper: a mesh's
+        // vertices and its faces' centroids, about 3 a vertex, so up to
+        // three times that share of the vertices; more on the coarse
+        // dragon, whose detail is finer than the default neighbourhood
+        // (adaptive support)
+        assert!((2.0..20.0).contains(&pct), "{f}: {pct} % kept");
         assert!(
             v["max_error_rel"].as_f64().unwrap() < 0.03,
             "{f}: {}",
@@ -807,8 +810,10 @@ fn a_byte_budget_holds_the_clip_records() {
 
 /// `fit --bytes B` below every hole-free set of the asked degree: unless
 /// `--degree` is given, a lower degree's hole-free set fits the budget
-/// before LOP is taken (dragon_res3 at a quarter of its default file:
-/// the quartics' count stays near 1,200 at every s, over the budget's).
+/// before LOP is taken, and on a mesh the fit without its faces'
+/// centroids after those (dragon_res3 at a quarter of its default file:
+/// with the centroids every degree's count stays over the budget at every
+/// s; the cubic without them fits).
 #[test]
 fn a_byte_budget_lowers_the_degree_before_lop() {
     let Some(dragon) = asplat_core::testing::shared_file("dragon_res3.ply") else {
@@ -840,7 +845,10 @@ fn a_byte_budget_lowers_the_degree_before_lop() {
     let any = fit(None);
     assert_eq!(any["selection"], "hole-free", "{any}");
     if quartic["selection"] == "lop" {
-        assert!(any["degree"].as_u64().unwrap() < 4, "{any}");
+        // LOP with the centroids where no try fits, and the same sampling
+        assert_eq!(quartic["face_centroids"], true, "{quartic}");
+        let lowered = any["degree"].as_u64().unwrap() < 4;
+        assert!(lowered || any["face_centroids"] == false, "{any}");
     } else {
         assert_eq!(any["degree"].as_u64(), Some(4));
     }

@@ -853,3 +853,27 @@ fn scatter_is_discarded_without_its_normals() {
         "the tree keeps {in_tree} splats for 2500 points"
     );
 }
+
+/// A mesh is fitted as the surface its faces make, not as its vertices
+/// (`pipeline::densify`): on a coarse sphere mesh (a 48 × 24 grid, faces
+/// about 0.13 across) patches through the vertices stand outside the flat
+/// faces by up to their sagitta; with every face's centroid in the fit
+/// their mean distance to the mesh falls at least 2.5 times.
+#[test]
+fn a_coarse_mesh_is_fitted_to_its_faces_not_its_vertices() {
+    use asplat_core::metrics::surface_error;
+    let mesh = synth::Star::Sphere.mesh(24);
+    let mean_to_mesh = |densify: bool| {
+        let cfg = FitConfig {
+            selection: Selection::HoleFree { quality: 1.0 },
+            densify,
+            ..FitConfig::default()
+        };
+        let out = fit_cloud(&mesh, &cfg, &NoProgress).expect("the sphere fits");
+        let e = evaluate(&mesh.positions, &out.splats);
+        surface_error(&mesh.positions, &mesh.faces, &out.splats, &e).mean_rel
+    };
+    let (vertices, faces) = (mean_to_mesh(false), mean_to_mesh(true));
+    eprintln!("mean distance to the mesh: vertices {vertices:.3e}, with centroids {faces:.3e}");
+    assert!(faces * 2.5 < vertices, "{faces} vs {vertices}");
+}

@@ -96,18 +96,25 @@ fn agree(
             (ca - cb).abs() <= 0.001,
             "{name} az {az}: coverage {ca} vs {cb}"
         );
-        // depth and normals agree where both see surface
-        let mut worst_depth = 0.0f32;
+        // depth and normals agree where both see surface, but at a few
+        // pixels: at a depth step (a rim over the surface behind it) the
+        // two back ends' f32 rays may take different sides
+        let mut bad_depths = 0;
         let mut bad_normals = 0;
         for i in 0..a.depth.len() {
             if a.depth[i].is_finite() && b.depth[i].is_finite() {
-                worst_depth = worst_depth.max((a.depth[i] - b.depth[i]).abs() / a.depth[i]);
+                if (a.depth[i] - b.depth[i]).abs() / a.depth[i] >= 0.05 {
+                    bad_depths += 1;
+                }
                 if a.normal[i].dot(b.normal[i]) < 0.99 {
                     bad_normals += 1;
                 }
             }
         }
-        assert!(worst_depth < 0.05, "{name}: depth differs by {worst_depth}");
+        assert!(
+            bad_depths as f64 <= 0.0005 * n,
+            "{name}: {bad_depths} depths differ by 5 % or more"
+        );
         assert!(
             bad_normals as f64 <= 0.002 * n,
             "{name}: {bad_normals} normals differ"

@@ -85,8 +85,8 @@ pub struct FitArgs {
     /// after the trim stays whole.
     #[arg(long)]
     pub no_clip: bool,
-    /// With a mesh input: fit its vertices only (no samples on its large
-    /// faces).
+    /// With a mesh input: fit its vertices only (no samples on its faces:
+    /// neither every face's centroid nor a large face's grid).
     #[arg(long)]
     pub no_densify: bool,
     /// Normal orientation: auto (file normals, else toward the sensor,
@@ -205,10 +205,16 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// degree is that small (LOP placed the count) and `--degree` was not
 /// given, the next lower degree is tried, down to quadrics: its records
 /// are smaller and its discs grow as far, so a hole-free set may fit.
-/// Where none does, the default degree's LOP set is kept. Each degree is
-/// a whole fit (neighbours and planes again): this runs only where the
-/// first came to LOP. The input mesh is indexed once for all of them, and
-/// the error measured only on the set kept.
+/// On a mesh whose faces' centroids were sampled, the same degrees are
+/// then tried on its vertices and large faces alone: the centroids make
+/// three samples a vertex, so the supports' floor of k_normal samples
+/// (where detail halves them) spans a third of the surface, and on the
+/// dragon_res3 at a quarter of the default bytes no degree's hole-free
+/// set fitted with them (the cubic without them did, at 26.88 dB, where
+/// LOP gives 18.89). Where none does, the default degree's LOP set is
+/// kept. Each try is a whole fit (neighbours and planes again): this runs
+/// only where the first came to LOP. The input mesh is indexed once for
+/// all of them, and the error measured only on the set kept.
 fn fit_to_bytes(
     cloud: &asplat_core::PointCloud,
     cfg: &mut asplat_core::FitConfig,
@@ -225,29 +231,38 @@ fn fit_to_bytes(
     } else {
         asked.min(2)
     };
+    let centroids = cfg.face_centroids;
+    let samplings = if centroids && cfg.densify && !cloud.faces.is_empty() {
+        &[true, false][..]
+    } else {
+        &[centroids][..]
+    };
     let mut lop = None;
     let mut kept = None;
-    for degree in (lowest..=asked).rev() {
-        cfg.degree = degree;
-        // LOP only at the asked degree, whose LOP set is the one kept
-        // where no degree has a hole-free set that small
-        cfg.budget_lop = degree == asked;
-        let out = match fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref()) {
-            Err(e) if no_budget_set(&e) => continue,
-            r => r?,
-        };
-        if out.lop_iterations.is_none() {
-            kept = Some(out);
-            break;
+    'tries: for &with in samplings {
+        cfg.face_centroids = with;
+        for degree in (lowest..=asked).rev() {
+            cfg.degree = degree;
+            // LOP only at the first try, whose LOP set is the one kept
+            // where no try has a hole-free set that small
+            cfg.budget_lop = degree == asked && with == centroids;
+            let out = match fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref()) {
+                Err(e) if no_budget_set(&e) => continue,
+                r => r?,
+            };
+            if out.lop_iterations.is_none() {
+                kept = Some(out);
+                break 'tries;
+            }
+            lop.get_or_insert((cfg.selection, out));
         }
-        lop.get_or_insert((cfg.selection, out));
     }
     cfg.budget_lop = true;
     let out = match kept {
         Some(out) => out,
         None => {
             let (selection, out) = lop.expect("the asked degree was tried");
-            (cfg.degree, cfg.selection) = (asked, selection);
+            (cfg.degree, cfg.selection, cfg.face_centroids) = (asked, selection, centroids);
             out
         }
     };

@@ -195,6 +195,9 @@ pub fn summary_json(
     v["surface_max_error_splat"] = json!(max_at.map(|(i, _)| i));
     v["surface_max_error_at"] = json!(max_at.map(|(_, p)| p));
     v["budget_selections"] = json!(s.out.budget_selections);
+    // whether a mesh was fitted with its faces' centroids
+    // (`pipeline::densify`; `fit --bytes` may go without)
+    v["face_centroids"] = json!(cfg.densify && cfg.face_centroids && !cloud.faces.is_empty());
     v
 }
 

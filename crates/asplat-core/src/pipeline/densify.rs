@@ -1,5 +1,27 @@
-//! A mesh's large faces sampled (before the fit): a mesh given as input is
-//! a surface, not only its vertices. Where a face is much larger than the
+//! A mesh's faces sampled (before the fit): a mesh given as input is a
+//! surface, not only its vertices.
+//!
+//! **Every face's centroid.** Fitted to the vertices alone, a patch
+//! follows the smooth surface through them, which stands outside the
+//! flat faces wherever the mesh curves outward (inside where it curves
+//! inward) by up to the faces' sagitta, κ·L²/8 for an edge of length L at
+//! curvature κ. The mesh that the two-sided error and the reference
+//! renders measure is the faces: on a coarse mesh (the dragon_res3, 23 k
+//! vertices, its scales a few faces across) that offset is the patches'
+//! largest error, and every silhouette stood a fraction of a pixel
+//! outside the mesh's. For a quadratic over a triangle the mean of the
+//! faces' offset below the interpolating surface is 3/4 of its offset at
+//! the centroid; the vertices with one centroid a face (2 per vertex on a
+//! closed mesh) weigh it at 2/3 of that, close to the faces' mean. So
+//! every face that is not sampled below gets its centroid. Measured
+//! (`fit --bytes` with a compact file at the per-byte budgets, worst of
+//! three views): the bunny 37.81 → 41.81 dB at B, the dragon_res3 28.89
+//! → 33.81, the armadillo 35.09 → 38.78; the vertices alone, moved to the
+//! same weighted mean of their faces' centroids, gained less than a third
+//! of that (the dragon 28.89 → 29.99): the centroids are data between the
+//! vertices as well, for the fits, the coverage and the overhang tests.
+//!
+//! **A large face's grid.** Where a face is much larger than the
 //! typical one (a flat base, a hoof's sole, a decimated region), its
 //! vertices alone leave the fit no data inside it: the hole-free selection
 //! then covers the vertices but not the face between them, and the
@@ -15,6 +37,7 @@
 //! fine side's small discs cover its vertices and leave its faces open
 //! (the horse's inner thigh, faces 4–5 times the median edge, a hole in
 //! every view of it at every s).
+//!
 //! Normals (where the mesh has them) and colours are interpolated from
 //! the corners.
 use crate::cloud::PointCloud;
@@ -32,10 +55,11 @@ pub const EDGE_FACTOR: f32 = 3.0;
 /// +0.12 dB and 13.
 pub const GRADATION: f32 = 0.25;
 
-/// The cloud's points (positions, normals, colours) with the extra samples
-/// of its large faces, and without the faces; None where it has no faces
-/// or no face needs them.
-pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
+/// The cloud's points (positions, normals, colours) with the samples of
+/// its faces (the module doc: the large faces' grids, and with
+/// `centroids` every other face's centroid), and without the faces; None
+/// where it has no faces or none is sampled.
+pub fn densify_faces(cloud: &PointCloud, centroids: bool) -> Option<PointCloud> {
     if cloud.faces.is_empty() {
         return None;
     }
@@ -60,6 +84,14 @@ pub fn densify_faces(cloud: &PointCloud) -> Option<PointCloud> {
             .fold(0.0f32, f32::max);
         let step = step_of(f);
         if !(longest > EDGE_FACTOR * step) {
+            if centroids {
+                let third = 1.0 / 3.0;
+                extra.push(
+                    cloud,
+                    normals,
+                    [(f[0], third), (f[1], third), (f[2], third)],
+                );
+            }
             continue;
         }
         let n = (longest / step).round().max(2.0) as u32;
@@ -252,10 +284,11 @@ mod tests {
     use super::*;
 
     /// A 10×10 grid of unit cells whose middle 4×4 cells are one big
-    /// square (two triangles, the grid's inner vertices left out): only
-    /// the square is sampled, at about the grid's scale.
+    /// square (two triangles, the grid's inner vertices left out): every
+    /// small face gets its centroid, the square a grid of about the
+    /// grid's scale.
     #[test]
-    fn only_large_faces_are_sampled_and_on_them() {
+    fn every_face_gets_its_centroid_and_a_large_one_a_grid() {
         let hole = |x: u32, y: u32| (4..7).contains(&x) && (4..7).contains(&y);
         let mut pos = Vec::new();
         let mut id = std::collections::HashMap::new();
@@ -278,16 +311,26 @@ mod tests {
                 faces.push([c(x, y), c(x + 1, y + 1), c(x, y + 1)]);
             }
         }
+        let small = faces.len();
         let (a, b, c, d) = (id[&(3, 3)], id[&(7, 3)], id[&(7, 7)], id[&(3, 7)]);
         faces.extend([[a, b, c], [a, c, d]]);
         let mut cloud = PointCloud::from_positions(pos.clone());
         cloud.faces = faces.clone();
-        let out = densify_faces(&cloud).expect("the square is sampled");
+        let out = densify_faces(&cloud, true).expect("a mesh is sampled");
         let added = &out.positions[pos.len()..];
-        assert!(!added.is_empty());
+        // the small faces' centroids, in face order, then the square's grid
+        let centroid = |f: &[u32; 3]| f.iter().map(|&i| pos[i as usize]).sum::<Vec3>() / 3.0;
+        for (f, s) in faces[..small].iter().zip(added) {
+            assert!(
+                centroid(f).distance(*s) < 1e-5,
+                "{s} is not {f:?}'s centroid"
+            );
+        }
+        let grid = &added[small..];
+        assert!(!grid.is_empty());
         let inside =
             |p: &Vec3| p.z == 0.0 && (3.0..=7.0).contains(&p.x) && (3.0..=7.0).contains(&p.y);
-        assert!(added.iter().all(inside));
+        assert!(grid.iter().all(inside));
         // no sample repeats (shared edges split once) and none is a vertex
         for (i, a) in added.iter().enumerate() {
             assert!(pos.iter().all(|c| c.distance(*a) > 0.1));
@@ -306,10 +349,16 @@ mod tests {
             }
         }
         assert!(out.normals.is_none() && out.faces.is_empty());
-        // the same grid with its square made of unit cells gets nothing
-        let mut even = PointCloud::from_positions(pos);
-        even.faces = faces[..faces.len() - 2].to_vec();
-        assert!(densify_faces(&even).is_none());
+        // the same grid with its square made of unit cells gets the
+        // centroids only
+        let mut even = PointCloud::from_positions(pos.clone());
+        even.faces = faces[..small].to_vec();
+        let out = densify_faces(&even, true).expect("a mesh is sampled");
+        assert_eq!(out.positions.len(), pos.len() + small);
+        // and without the centroids nothing
+        assert!(densify_faces(&even, false).is_none());
+        let grid_only = densify_faces(&cloud, false).expect("the square is sampled");
+        assert_eq!(&grid_only.positions[pos.len()..], grid);
     }
 
     /// A strip of triangles along x (rows y = 0 and 1, x = 0..9, one

@@ -102,8 +102,13 @@ pub struct FitConfig {
     /// With the trim, cut the discs that still stand past the data on one
     /// side by a clip line ([`crate::Clip`]).
     pub clip: bool,
-    /// Sample a mesh's large faces before the fit ([`densify`]).
+    /// Sample a mesh's faces before the fit ([`densify`]): every face's
+    /// centroid, a large face's grid.
     pub densify: bool,
+    /// With [`FitConfig::densify`]: every face's centroid too, not only a
+    /// large face's grid (`fit --bytes` goes without where no hole-free set
+    /// of any degree is small enough with them).
+    pub face_centroids: bool,
     /// What a clip line costs against the budget of
     /// [`Selection::HoleFreeAtMost`] and [`Selection::ErrorBoundAtMost`], in
     /// splats: a clip record's bytes over a splat record's (`fit --bytes`
@@ -357,6 +362,7 @@ impl Default for FitConfig {
             overhang: Some(OVERHANG_SPACINGS),
             clip: true,
             densify: true,
+            face_centroids: true,
             robust: false,
             clip_cost: 0.0,
             budget_lop: true,
@@ -564,10 +570,13 @@ pub fn fit_cloud_on<'a>(
 ) -> Result<FitOutput, CoreError> {
     cfg.validate()?;
     validate_cloud(&cloud.positions, cfg.k.min(cfg.k_normal).max(3))?;
-    // a mesh: its large faces sampled (`densify`), the fit told it is a
-    // mesh's (the densified points have no faces)
+    // a mesh: its faces sampled (`densify`), the fit told it is a mesh's
+    // (the densified points have no faces)
     let meshed = !cloud.faces.is_empty();
-    let dense = cfg.densify.then(|| densify::densify_faces(cloud)).flatten();
+    let dense = cfg
+        .densify
+        .then(|| densify::densify_faces(cloud, cfg.face_centroids))
+        .flatten();
     let fitted = dense.as_ref().unwrap_or(cloud);
     let (source_bbox, sensors) = (fitted.bbox(), fitted.sensors.clone());
     let input = match dense {

@@ -8,15 +8,24 @@ in log-bytes between the decimations eval measured). Worst of three views.
 Then the plain fit (quartic s=1), full and compact, against the best
 representation within its bytes.
 
+B is the model's line in per-byte-budgets.txt beside this script where it has
+one (the quadric s=1 files' bytes before the faces' centroids), else the
+report's own quadric s=1 file.
+
 usage: per-byte.py REPORT_DIR
 """
-import json, glob, math, sys
+import json, glob, math, os, sys
+budgets = {}
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), 'per-byte-budgets.txt')) as f:
+    for line in f:
+        if line.strip() and not line.startswith('#'):
+            name, b = line.split(); budgets[name.split('.')[0]] = int(b)
 def worst(v): return min(float('inf') if x is None else x for x in v) if v else float('nan')
 for f in sorted(glob.glob(sys.argv[1] + '/models/*.json')):
     m = json.load(open(f))
     reps = m['representations']
     q1 = [r for r in reps if r['kind']=='holefree' and r['degree']==2 and abs(r['param']-1)<1e-9][0]
-    B = q1['file_bytes']
+    B = budgets.get(m['name'].split('.')[0], q1['file_bytes'])
     cands = []
     mesh = []
     for r in reps:
@@ -32,7 +41,7 @@ for f in sorted(glob.glob(sys.argv[1] + '/models/*.json')):
         (b0,p0),(b1,p1) = lo[-1], hi[0]
         if b1 == b0: return p0
         t = (math.log(b)-math.log(b0))/(math.log(b1)-math.log(b0)); return p0 + t*(p1-p0)
-    print(f"{m['name']}: default quadric s=1 file {B} B, worst {worst(q1['psnr_views']):.2f} dB")
+    print(f"{m['name']}: budget B {B} B; quadric s=1 file {q1['file_bytes']} B, worst {worst(q1['psnr_views']):.2f} dB")
     for share, tag in ((1,'B'),(0.5,'B/2'),(0.25,'B/4')):
         b = B*share
         ok = [c for c in cands if c[0] <= b]

@@ -85,7 +85,11 @@ impl Plan {
             }
         } else {
             Self {
-                qualities: vec![0.25, 0.5, 0.75, 1.0, 1.5, 2.0],
+                // s = 3, not 0.25: with a mesh's faces' centroids s = 1
+                // keeps about three times the vertices' share, and the
+                // per-byte budgets' quarter needs s ≈ 2.5 (s = 0.25 was 16
+                // times s = 1's splats, far past every budget)
+                qualities: vec![0.5, 0.75, 1.0, 1.5, 2.0, 3.0],
                 degrees: vec![1, 2, 3, 4],
                 lop_shares: vec![0.05, 0.10],
                 lop_degrees: vec![2, 3],

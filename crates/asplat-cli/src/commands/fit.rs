@@ -205,14 +205,17 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// degree is that small (LOP placed the count) and `--degree` was not
 /// given, the next lower degree is tried, down to quadrics: its records
 /// are smaller and its discs grow as far, so a hole-free set may fit.
-/// On a mesh whose faces' centroids were sampled, the same degrees are
-/// then tried on its vertices and large faces alone: the centroids make
-/// three samples a vertex, so the supports' floor of k_normal samples
-/// (where detail halves them) spans a third of the surface, and on the
-/// dragon_res3 at a quarter of the default bytes no degree's hole-free
-/// set fitted with them (the cubic without them did, at 26.88 dB, where
-/// LOP gives 18.89). Where none does, the default degree's LOP set is
-/// kept. Each try is a whole fit (neighbours and planes again): this runs
+/// On a mesh whose faces' centroids were sampled, each degree is tried
+/// with them and then on its vertices and large faces alone: the
+/// centroids make three samples a vertex, so the supports' floor of
+/// k_normal samples (where detail halves them) and the widest support
+/// span a third of the surface they did. On the dragon_res3 at a quarter
+/// of the default bytes no degree's hole-free set is that small with them
+/// (the cubic without them is, at 26.88 dB, where LOP gives 18.89), nor
+/// the bunny's quartics at `--bytes 60000` with a splat file (without
+/// them at 32.47 dB; a widest support of 8 k vertices' worth of samples
+/// instead found one at s = 4.96, at 30.57 dB, after 2.6 s). Where none
+/// does, the default degree's LOP set is kept. Each try is a whole fit (neighbours and planes again): this runs
 /// only where the first came to LOP. The input mesh is indexed once for
 /// all of them, and the error measured only on the set kept.
 fn fit_to_bytes(
@@ -239,10 +242,10 @@ fn fit_to_bytes(
     };
     let mut lop = None;
     let mut kept = None;
-    'tries: for &with in samplings {
-        cfg.face_centroids = with;
-        for degree in (lowest..=asked).rev() {
-            cfg.degree = degree;
+    'tries: for degree in (lowest..=asked).rev() {
+        cfg.degree = degree;
+        for &with in samplings {
+            cfg.face_centroids = with;
             // LOP only at the first try, whose LOP set is the one kept
             // where no try has a hole-free set that small
             cfg.budget_lop = degree == asked && with == centroids;

@@ -98,7 +98,8 @@ fn agree(
         );
         // depth and normals agree where both see surface, but at a few
         // pixels: at a depth step (a rim over the surface behind it) the
-        // two back ends' f32 rays may take different sides
+        // two back ends' f32 rays may take different sides (one pixel of
+        // 65,536 in one of the bunny's cubic views)
         let mut bad_depths = 0;
         let mut bad_normals = 0;
         for i in 0..a.depth.len() {
@@ -111,8 +112,9 @@ fn agree(
                 }
             }
         }
+        eprintln!("  depths off by 5 % or more: {bad_depths}, normals off: {bad_normals}");
         assert!(
-            bad_depths as f64 <= 0.0005 * n,
+            bad_depths as f64 <= 0.0002 * n,
             "{name}: {bad_depths} depths differ by 5 % or more"
         );
         assert!(

@@ -215,9 +215,10 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// the bunny's quartics at `--bytes 60000` with a splat file (without
 /// them at 32.47 dB; a widest support of 8 k vertices' worth of samples
 /// instead found one at s = 4.96, at 30.57 dB, after 2.6 s). Where none
-/// does, the default degree's LOP set is kept. Each try is a whole fit (neighbours and planes again): this runs
-/// only where the first came to LOP. The input mesh is indexed once for
-/// all of them, and the error measured only on the set kept.
+/// does, the default degree's LOP set is kept. Each try is a whole fit
+/// (neighbours and planes again): this runs only where the first came to
+/// LOP. The input mesh is indexed once for all of them, and the error
+/// measured only on the set kept.
 fn fit_to_bytes(
     cloud: &asplat_core::PointCloud,
     cfg: &mut asplat_core::FitConfig,
@@ -235,7 +236,7 @@ fn fit_to_bytes(
         asked.min(2)
     };
     let centroids = cfg.face_centroids;
-    let samplings = if centroids && cfg.densify && !cloud.faces.is_empty() {
+    let samplings = if cfg.samples_centroids(cloud) {
         &[true, false][..]
     } else {
         &[centroids][..]

@@ -197,7 +197,7 @@ pub fn summary_json(
     v["budget_selections"] = json!(s.out.budget_selections);
     // whether a mesh was fitted with its faces' centroids
     // (`pipeline::densify`; `fit --bytes` may go without)
-    v["face_centroids"] = json!(cfg.densify && cfg.face_centroids && !cloud.faces.is_empty());
+    v["face_centroids"] = json!(cfg.samples_centroids(cloud));
     v
 }
 

@@ -371,6 +371,13 @@ impl Default for FitConfig {
 }
 
 impl FitConfig {
+    /// Whether the fit of `cloud` samples its faces' centroids
+    /// ([`densify`]): a mesh, with [`FitConfig::densify`] and
+    /// [`FitConfig::face_centroids`].
+    pub fn samples_centroids(&self, cloud: &PointCloud) -> bool {
+        self.densify && self.face_centroids && !cloud.faces.is_empty()
+    }
+
     /// Checks every parameter's range (before any work starts).
     pub fn validate(&self) -> Result<(), CoreError> {
         let bad = |m: String| Err(CoreError::InvalidParameter(m));

@@ -43,5 +43,5 @@ pub mod testing;
 pub use cloud::PointCloud;
 pub use error::CoreError;
 pub use frame::Frame;
-pub use pipeline::{fit_cloud, fit_cloud_on, FitConfig, FitOutput, Selection};
+pub use pipeline::{fit_cloud, fit_cloud_on, BudgetLop, FitConfig, FitOutput, Selection};
 pub use splat::{Clip, Splat, SplatSet};

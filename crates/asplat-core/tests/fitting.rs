@@ -599,7 +599,7 @@ fn a_splat_budget_gives_the_finest_hole_free_set_within_it() {
     let no_lop = |m: usize| FitConfig {
         degree: 2,
         selection: Selection::HoleFreeAtMost(m),
-        budget_lop: false,
+        budget_lop: asplat_core::BudgetLop::Never,
         ..FitConfig::default()
     };
     assert!(matches!(
@@ -609,6 +609,16 @@ fn a_splat_budget_gives_the_finest_hole_free_set_within_it() {
     let with = fit(&cloud, 2, Selection::HoleFreeAtMost(n1));
     let without = fit_cloud(&cloud, &no_lop(n1), &NoProgress).unwrap();
     assert_eq!(with.splats.splats, without.splats.splats);
+    // LOP at once (`fit --bytes`'s last resort, once every try failed) is
+    // the set the failed search falls back to, with no search trial run
+    let only = FitConfig {
+        budget_lop: asplat_core::BudgetLop::Only,
+        ..no_lop(2)
+    };
+    let at_once = fit_cloud(&cloud, &only, &NoProgress).unwrap();
+    assert_eq!(at_once.splats.splats, out.splats.splats);
+    assert_eq!(at_once.budget_selections, Some(0));
+    assert!(out.budget_selections.unwrap() > 0);
     let cfg = FitConfig {
         degree: 2,
         selection: Selection::HoleFreeAtMost(0),

@@ -9,7 +9,7 @@ use anyhow::{bail, Context, Result};
 use asplat_core::pipeline::Orientation;
 use asplat_core::pipeline::{DEFAULT_DEGREE, DEFAULT_K};
 use asplat_core::select::Repulsion;
-use asplat_core::{FitConfig, Selection};
+use asplat_core::{BudgetLop, FitConfig, Selection};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -215,9 +215,14 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// the bunny's quartics at `--bytes 60000` with a splat file (without
 /// them at 32.47 dB; a widest support of 8 k vertices' worth of samples
 /// instead found one at s = 4.96, at 30.57 dB, after 2.6 s). Where none
-/// does, the default degree's LOP set is kept. Each try is a whole fit
-/// (neighbours and planes again): this runs only where the first came to
-/// LOP. The input mesh is indexed once for all of them, and the error
+/// does, the first try's configuration is fitted once more, its count
+/// placed by LOP at once ([`BudgetLop::Only`]: the set its search would
+/// have fallen back to). Each try is a whole fit (neighbours and planes
+/// again): the tries after the first run only where it found no set that
+/// small, and LOP only where its set is kept (it had run in the first try,
+/// whichever try was kept: the bunny's `--bytes 60000` with a splat file
+/// 1.06 → 0.80 s for that try, the dragon_res3's `--bytes 41702` 1.51 →
+/// 1.12 s). The input mesh is indexed once for all of them, and the error
 /// measured only on the set kept.
 fn fit_to_bytes(
     cloud: &asplat_core::PointCloud,
@@ -241,35 +246,29 @@ fn fit_to_bytes(
     } else {
         &[centroids][..]
     };
-    let mut lop = None;
     let mut kept = None;
+    cfg.budget_lop = BudgetLop::Never;
     'tries: for degree in (lowest..=asked).rev() {
         cfg.degree = degree;
         for &with in samplings {
             cfg.face_centroids = with;
-            // LOP only at the first try, whose LOP set is the one kept
-            // where no try has a hole-free set that small
-            cfg.budget_lop = degree == asked && with == centroids;
-            let out = match fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref()) {
+            match fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref()) {
                 Err(e) if no_budget_set(&e) => continue,
-                r => r?,
-            };
-            if out.lop_iterations.is_none() {
-                kept = Some(out);
-                break 'tries;
+                r => {
+                    kept = Some(r?);
+                    break 'tries;
+                }
             }
-            lop.get_or_insert((cfg.selection, out));
         }
     }
-    cfg.budget_lop = true;
     let out = match kept {
         Some(out) => out,
         None => {
-            let (selection, out) = lop.expect("the asked degree was tried");
-            (cfg.degree, cfg.selection, cfg.face_centroids) = (asked, selection, centroids);
-            out
+            (cfg.degree, cfg.face_centroids, cfg.budget_lop) = (asked, centroids, BudgetLop::Only);
+            fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref())?
         }
     };
+    cfg.budget_lop = BudgetLop::Fallback;
     let mut s = measure_fit(cloud, out, mesh.as_ref(), !a.no_error);
     s.error_seconds += mesh_seconds;
     Ok(s)

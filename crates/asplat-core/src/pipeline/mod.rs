@@ -114,12 +114,25 @@ pub struct FitConfig {
     /// splats: a clip record's bytes over a splat record's (`fit --bytes`
     /// sets it from the output's layout; 0 counts splats only).
     pub clip_cost: f64,
-    /// Whether a budget selection that finds no hole-free (or error-bound)
-    /// set that small places the count by LOP (paper §2.3.3); without, the
-    /// fit ends in [`CoreError::NoBudgetSet`](crate::CoreError::NoBudgetSet),
-    /// so that a caller trying another degree first (`fit --bytes`) runs
-    /// LOP only where it keeps its set.
-    pub budget_lop: bool,
+    /// Where a budget selection places the count by LOP (paper §2.3.3).
+    pub budget_lop: BudgetLop,
+}
+
+/// Where a budget selection ([`Selection::HoleFreeAtMost`],
+/// [`Selection::ErrorBoundAtMost`]) places its count by LOP (paper §2.3.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BudgetLop {
+    /// Never: where no hole-free (or error-bound) set is that small, the fit
+    /// ends in [`CoreError::NoBudgetSet`](crate::CoreError::NoBudgetSet), so
+    /// that a caller trying another degree or sampling first (`fit
+    /// --bytes`) runs LOP only where it keeps its set.
+    Never,
+    /// Where no hole-free (or error-bound) set is that small.
+    Fallback,
+    /// At once, without the search: the caller's last resort, once every
+    /// search it tried found no set that small (the same set as
+    /// [`BudgetLop::Fallback`] after a failed search gives).
+    Only,
 }
 
 /// A point of a disc's patch farther than this many local spacings (the
@@ -365,7 +378,7 @@ impl Default for FitConfig {
             face_centroids: true,
             robust: false,
             clip_cost: 0.0,
-            budget_lop: true,
+            budget_lop: BudgetLop::Fallback,
         }
     }
 }

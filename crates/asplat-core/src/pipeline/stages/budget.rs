@@ -8,7 +8,7 @@
 //! search would stop at ([`Fit::settle`]), so that it goes on where their
 //! lines take them over, and on the set kept ([`Fit::keep_within`]).
 use super::{Cleanup, Fit, LopRun, Trim, FREE_REACH};
-use crate::pipeline::{Progress, Selection};
+use crate::pipeline::{BudgetLop, Progress, Selection};
 use crate::splat::Splat;
 use std::collections::HashMap;
 use std::sync::atomic::Ordering;
@@ -103,8 +103,8 @@ impl Fit<'_> {
     /// reaches that few, over s), else the way `prev` went, starting from
     /// its s or E moved along the count law to the smaller count. LOP
     /// where no hole-free set is that small (detail keeps the supports,
-    /// and so the discs, from growing); None there without LOP
-    /// ([`FitConfig::budget_lop`](crate::FitConfig::budget_lop) off).
+    /// and so the discs, from growing), or at once with
+    /// [`BudgetLop::Only`]; None there with [`BudgetLop::Never`].
     pub(super) fn select_at_most(
         &mut self,
         m: usize,
@@ -113,6 +113,7 @@ impl Fit<'_> {
     ) -> Option<Picked> {
         let by_error = matches!(self.cfg.selection, Selection::ErrorBoundAtMost(_));
         let way = match prev {
+            _ if self.cfg.budget_lop == BudgetLop::Only => Way::Lop,
             None if by_error => Way::Error,
             None => Way::Quality,
             Some(p) if p.lop.is_some() => Way::Lop,
@@ -152,7 +153,7 @@ impl Fit<'_> {
                 return Some(p);
             }
         }
-        if !self.cfg.budget_lop {
+        if self.cfg.budget_lop == BudgetLop::Never {
             return None;
         }
         let (s, l, lop, ct) = self.select_count_clamped(m, progress);

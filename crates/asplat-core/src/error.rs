@@ -23,7 +23,7 @@ pub enum CoreError {
     /// The selection kept no splat (every fit failed).
     #[error("no splat could be fitted to the {0} points")]
     NoSplats(usize),
-    /// A budget selection without LOP (`FitConfig::budget_lop` never) found
+    /// A budget selection without LOP ([`crate::BudgetLop::Never`]) found
     /// no hole-free set within its budget.
     #[error("no hole-free set of at most {0} splats was found")]
     NoBudgetSet(usize),

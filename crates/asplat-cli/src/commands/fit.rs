@@ -217,13 +217,11 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// instead found one at s = 4.96, at 30.57 dB, after 2.6 s). Where none
 /// does, the first try's configuration is fitted once more, its count
 /// placed by LOP at once ([`BudgetLop::Only`]: the set its search would
-/// have fallen back to). Each try is a whole fit (neighbours and planes
-/// again): the tries after the first run only where it found no set that
-/// small, and LOP only where its set is kept (it had run in the first try,
-/// whichever try was kept: the bunny's `--bytes 60000` with a splat file
-/// 1.06 → 0.80 s for that try, the dragon_res3's `--bytes 41702` 1.51 →
-/// 1.12 s). The input mesh is indexed once for all of them, and the error
-/// measured only on the set kept.
+/// have fallen back to), so LOP runs only where its set is kept. Each try
+/// is a whole fit (neighbours and planes again); the tries after the
+/// first run only where it found no set that small. The input mesh is
+/// indexed once for all of them, and the error measured only on the set
+/// kept.
 fn fit_to_bytes(
     cloud: &asplat_core::PointCloud,
     cfg: &mut asplat_core::FitConfig,
@@ -247,6 +245,7 @@ fn fit_to_bytes(
         &[centroids][..]
     };
     let mut kept = None;
+    let caller_lop = cfg.budget_lop;
     cfg.budget_lop = BudgetLop::Never;
     'tries: for degree in (lowest..=asked).rev() {
         cfg.degree = degree;
@@ -268,7 +267,7 @@ fn fit_to_bytes(
             fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref())?
         }
     };
-    cfg.budget_lop = BudgetLop::Fallback;
+    cfg.budget_lop = caller_lop;
     let mut s = measure_fit(cloud, out, mesh.as_ref(), !a.no_error);
     s.error_seconds += mesh_seconds;
     Ok(s)

@@ -854,6 +854,41 @@ fn a_byte_budget_lowers_the_degree_before_lop() {
     }
 }
 
+/// `fit --bytes B` where no quadric's hole-free set is that small: the
+/// planes' is tried before LOP (the bunny at 30,000 bytes of splat file:
+/// LOP's quartics break the ears into specks, thousands of points
+/// uncovered; the planes cover every point), and `--degree 2` keeps to
+/// its degree, so LOP places its count.
+#[test]
+fn a_byte_budget_goes_down_to_planes_before_lop() {
+    let Some(bunny) = asplat_core::testing::shared_file("bunny.ply") else {
+        return;
+    };
+    let budget = 30_000u64;
+    let fit = |degree: Option<&str>| {
+        let out = tmp(&format!("budget-bunny-{}.ply", degree.unwrap_or("any")));
+        let b = budget.to_string();
+        let mut args = vec!["fit", s(&bunny), "-o", s(&out), "--bytes", &b, "--json"];
+        if let Some(d) = degree {
+            args.extend(["--degree", d]);
+        }
+        let v = json_of(&asplat(&args));
+        let bytes = std::fs::metadata(&out).unwrap().len();
+        assert!(bytes <= budget, "{bytes} bytes over {budget}");
+        v
+    };
+    let quadric = fit(Some("2"));
+    assert_eq!(quadric["selection"], "lop", "{quadric}");
+    assert!(
+        quadric["uncovered_points"].as_u64().unwrap() > 0,
+        "{quadric}"
+    );
+    let any = fit(None);
+    assert_eq!(any["selection"], "hole-free", "{any}");
+    assert_eq!(any["degree"].as_u64(), Some(1), "{any}");
+    assert_eq!(any["uncovered_points"].as_u64(), Some(0), "{any}");
+}
+
 /// `fit --error E`: the JSON names the selection and its tolerance, the
 /// data side stays under E (the input points to their patches), every
 /// point is covered, and a tenfold looser E gives fewer splats; `--bytes

@@ -203,8 +203,11 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// `--bytes B`: the finest hole-free set whose output file fits in B
 /// bytes ([`fit_to_bytes_at`]). Where no hole-free set of the default
 /// degree is that small (LOP placed the count) and `--degree` was not
-/// given, the next lower degree is tried, down to quadrics: its records
-/// are smaller and its discs grow as far, so a hole-free set may fit.
+/// given, the next lower degree is tried, down to planes: its records
+/// are smaller and its discs grow as far, so a hole-free set may fit (the
+/// planes' hole-free set covers what LOP's specks leave open: the horse
+/// at `--bytes 60000` with a splat file, worst view 20.84 dB as LOP's
+/// quartics, 25.97 as planes).
 /// On a mesh whose faces' centroids were sampled, each degree is tried
 /// with them and then on its vertices and large faces alone: the
 /// centroids make three samples a vertex, so the supports' floor of
@@ -233,11 +236,7 @@ fn fit_to_bytes(
     let mesh = (!a.no_error).then(|| input_mesh(cloud)).flatten();
     let mesh_seconds = t.elapsed().as_secs_f64();
     let asked = cfg.degree;
-    let lowest = if a.degree.is_some() {
-        asked
-    } else {
-        asked.min(2)
-    };
+    let lowest = if a.degree.is_some() { asked } else { 1 };
     let centroids = cfg.face_centroids;
     let samplings = if cfg.samples_centroids(cloud) {
         &[true, false][..]

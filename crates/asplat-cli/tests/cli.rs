@@ -854,13 +854,12 @@ fn a_byte_budget_lowers_the_degree_before_lop() {
     }
 }
 
-/// `fit --bytes B` where no quadric's hole-free set is that small: the
-/// planes' is tried before LOP (the bunny at 30,000 bytes of splat file:
-/// LOP's quartics break the ears into specks, thousands of points
-/// uncovered; the planes cover every point), and `--degree 2` keeps to
-/// its degree, so LOP places its count.
+/// `fit --bytes B` below every quadric's hole-free set: LOP places the
+/// count as quadrics unless `--degree` is given (the bunny at 30,000 bytes
+/// of splat file: more splats in the budget than the quartics', fewer
+/// points left uncovered), and the file uses most of the budget.
 #[test]
-fn a_byte_budget_goes_down_to_planes_before_lop() {
+fn a_byte_budget_below_every_hole_free_set_ends_in_lop_quadrics() {
     let Some(bunny) = asplat_core::testing::shared_file("bunny.ply") else {
         return;
     };
@@ -875,18 +874,24 @@ fn a_byte_budget_goes_down_to_planes_before_lop() {
         let v = json_of(&asplat(&args));
         let bytes = std::fs::metadata(&out).unwrap().len();
         assert!(bytes <= budget, "{bytes} bytes over {budget}");
+        assert!(
+            bytes as f64 >= 0.9 * budget as f64,
+            "only {bytes} of {budget}"
+        );
         v
     };
-    let quadric = fit(Some("2"));
-    assert_eq!(quadric["selection"], "lop", "{quadric}");
-    assert!(
-        quadric["uncovered_points"].as_u64().unwrap() > 0,
-        "{quadric}"
-    );
+    let quartic = fit(Some("4"));
+    assert_eq!(quartic["selection"], "lop", "{quartic}");
+    assert_eq!(quartic["degree"].as_u64(), Some(4), "{quartic}");
     let any = fit(None);
-    assert_eq!(any["selection"], "hole-free", "{any}");
-    assert_eq!(any["degree"].as_u64(), Some(1), "{any}");
-    assert_eq!(any["uncovered_points"].as_u64(), Some(0), "{any}");
+    assert_eq!(any["selection"], "lop", "{any}");
+    assert_eq!(any["degree"].as_u64(), Some(2), "{any}");
+    let n = |v: &serde_json::Value, k: &str| v[k].as_u64().unwrap();
+    assert!(n(&any, "splats") > n(&quartic, "splats"), "{any}");
+    assert!(
+        n(&any, "uncovered_points") < n(&quartic, "uncovered_points"),
+        "{any}\n{quartic}"
+    );
 }
 
 /// `fit --error E`: the JSON names the selection and its tolerance, the

@@ -195,6 +195,75 @@ fn lop_gives_exactly_m_points_on_the_surface_spread_evenly() {
     assert_eq!(e.uncovered, 0);
 }
 
+/// LOP on a plate thinner than its support (two sheets 0.03 apart facing
+/// away, LOP's support h = 2 d_M about 0.2): with the points' normals every
+/// projected point stays on its sheet and takes its side, where plain LOP's
+/// L1 median falls between the sheets; each sheet keeps about half of
+/// them, and the splats fitted there lie on their sheets, facing out.
+#[test]
+fn lop_keeps_each_point_on_its_side_of_a_thin_plate() {
+    use asplat_core::neighbors::NeighborIndex;
+    use asplat_core::select::{lop_project, LopConfig};
+    let (n, t) = (60usize, 0.03f32);
+    let (mut pos, mut nor) = (Vec::new(), Vec::new());
+    for (z, nz) in [(0.0, -1.0), (t, 1.0)] {
+        for i in 0..n {
+            for j in 0..n {
+                let g = |k: usize| k as f32 / (n - 1) as f32;
+                pos.push(Vec3::new(g(i), g(j), z));
+                nor.push(Vec3::new(0.0, 0.0, nz));
+            }
+        }
+    }
+    let t = t as f64;
+    let off = |p: DVec3| p.z.abs().min((p.z - t).abs());
+    let index = NeighborIndex::new(&pos);
+    let (m, spacing) = (200, 1.0 / (n - 1) as f64);
+    let plain = lop_project(&pos, None, &index, m, spacing, &LopConfig::default());
+    let mut d: Vec<f64> = plain.points.iter().map(|p| off(*p)).collect();
+    d.sort_by(f64::total_cmp);
+    assert!(
+        d[m / 2] > 0.25 * t,
+        "plain LOP's median {} off a sheet",
+        d[m / 2]
+    );
+    let sided = lop_project(&pos, Some(&nor), &index, m, spacing, &LopConfig::default());
+    assert_eq!(sided.normals.len(), m);
+    for (p, nn) in sided.points.iter().zip(&sided.normals) {
+        assert!(off(*p) < 0.05 * t, "{p} off its sheet");
+        assert_eq!(
+            p.z > 0.5 * t,
+            nn.z > 0.0,
+            "{p} has the other side's normal {nn}"
+        );
+    }
+    let top = sided.normals.iter().filter(|nn| nn.z > 0.0).count();
+    assert!((80..=120).contains(&top), "{top} of {m} on the top sheet");
+    let mut cloud = PointCloud::from_positions(pos);
+    cloud.normals = Some(nor);
+    let out = fit(&cloud, 2, Selection::Count(m));
+    assert_eq!(out.splats.len(), m);
+    // away from the plate's open rim, where the two sheets end without
+    // joining (no real part does) and the points' own normals tilt
+    let inner = |c: DVec3| c.x.min(c.y).min(1.0 - c.x).min(1.0 - c.y) > 2.0 * plain.d_m;
+    let mut inside = 0;
+    for s in &out.splats.splats {
+        let c = s.surface_point(2, 0.0, 0.0);
+        if !inner(c) {
+            continue;
+        }
+        inside += 1;
+        assert!(off(c) < 0.05 * t, "splat centre {c} off its sheet");
+        assert_eq!(
+            c.z > 0.5 * t,
+            s.normal.z > 0.0,
+            "splat at {c} faces {}",
+            s.normal
+        );
+    }
+    assert!(inside > m / 5, "{inside} splats inside the rim");
+}
+
 #[test]
 fn all_keeps_every_point_and_plane_is_exact() {
     let cloud = synth::height_field(40, |x, y| 0.3 * x - 0.2 * y + 0.1, 2);

@@ -203,11 +203,8 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// `--bytes B`: the finest hole-free set whose output file fits in B
 /// bytes ([`fit_to_bytes_at`]). Where no hole-free set of the default
 /// degree is that small (LOP placed the count) and `--degree` was not
-/// given, the next lower degree is tried, down to planes: its records
-/// are smaller and its discs grow as far, so a hole-free set may fit (the
-/// planes' hole-free set covers what LOP's specks leave open: the horse
-/// at `--bytes 60000` with a splat file, worst view 20.84 dB as LOP's
-/// quartics, 25.97 as planes).
+/// given, the next lower degree is tried, down to quadrics: its records
+/// are smaller and its discs grow as far, so a hole-free set may fit.
 /// On a mesh whose faces' centroids were sampled, each degree is tried
 /// with them and then on its vertices and large faces alone: the
 /// centroids make three samples a vertex, so the supports' floor of
@@ -218,9 +215,13 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// the bunny's quartics at `--bytes 60000` with a splat file (without
 /// them at 32.47 dB; a widest support of 8 k vertices' worth of samples
 /// instead found one at s = 4.96, at 30.57 dB, after 2.6 s). Where none
-/// does, the first try's configuration is fitted once more, its count
-/// placed by LOP at once ([`BudgetLop::Only`]: the set its search would
-/// have fallen back to), so LOP runs only where its set is kept. Each try
+/// does, the first try's configuration is fitted once more at the lowest
+/// degree tried (quadrics unless `--degree` was given), its count placed
+/// by LOP at once ([`BudgetLop::Only`]), so LOP runs only where its set is
+/// kept. LOP's quadrics beat its quartics there (more splats in the
+/// budget), and the planes' hole-free set too (the horse's `--bytes
+/// 60000` with a splat file, worst view: LOP quartics 24.30 dB, planes
+/// 25.97, LOP quadrics 26.58). Each try
 /// is a whole fit (neighbours and planes again); the tries after the
 /// first run only where it found no set that small. The input mesh is
 /// indexed once for all of them, and the error measured only on the set
@@ -236,7 +237,11 @@ fn fit_to_bytes(
     let mesh = (!a.no_error).then(|| input_mesh(cloud)).flatten();
     let mesh_seconds = t.elapsed().as_secs_f64();
     let asked = cfg.degree;
-    let lowest = if a.degree.is_some() { asked } else { 1 };
+    let lowest = if a.degree.is_some() {
+        asked
+    } else {
+        asked.min(2)
+    };
     let centroids = cfg.face_centroids;
     let samplings = if cfg.samples_centroids(cloud) {
         &[true, false][..]
@@ -262,7 +267,7 @@ fn fit_to_bytes(
     let out = match kept {
         Some(out) => out,
         None => {
-            (cfg.degree, cfg.face_centroids, cfg.budget_lop) = (asked, centroids, BudgetLop::Only);
+            (cfg.degree, cfg.face_centroids, cfg.budget_lop) = (lowest, centroids, BudgetLop::Only);
             fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref())?
         }
     };

@@ -24,7 +24,7 @@ pub struct Summary {
 /// The input's mesh indexed for the distance to its surface (None without
 /// faces): lent to the fit's overhang trim, then to the error's surface
 /// side, so that it is built once per input, however many fits it takes
-/// (`fit --bytes` fits down to four degrees).
+/// (`fit --bytes` fits down to three degrees).
 pub fn input_mesh(cloud: &PointCloud) -> Option<MeshDistance<'_>> {
     (!cloud.faces.is_empty()).then(|| MeshDistance::new(&cloud.positions, &cloud.faces))
 }

@@ -1578,19 +1578,21 @@ impl<'a> Fit<'a> {
             ..self.cfg.lop
         };
         let tl = Instant::now();
-        let res = lop_project(&self.cloud.positions, &self.index, m, self.spacing, &lcfg);
+        let res = lop_project(
+            &self.cloud.positions,
+            Some(&self.frames.normals),
+            &self.index,
+            m,
+            self.spacing,
+            &lcfg,
+        );
         let run = LopRun {
             seconds: tl.elapsed().as_secs_f64(),
             iterations: res.iterations,
             points: res.points.iter().map(|p| p.as_vec3()).collect(),
         };
-        let (s, low) = super::lop_fit::fit_lop_splats(
-            &self.cloud,
-            &self.frames,
-            &self.index,
-            &res.points,
-            self.cfg,
-        );
+        let (s, low) =
+            super::lop_fit::fit_lop_splats(&self.cloud, &self.frames, &self.index, &res, self.cfg);
         (s, low, run)
     }
 }

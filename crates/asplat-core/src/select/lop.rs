@@ -33,6 +33,15 @@
 //! Each point keeps its list of P-neighbours within h + d_M/2 and
 //! refreshes it only after moving d_M/4 since, so most iterations make no
 //! kd-tree query against P.
+//!
+//! **Sides** (not in the paper): with P's oriented normals, each x_i
+//! carries a normal (its seed's, then at every list refresh that of the
+//! nearest listed point on its side) and is attracted only by the points
+//! of P, and repelled only by those of X, whose normals lie on its side
+//! (n_j · n_i > 0); the start's Poisson-disk pass likewise removes only
+//! the points on its side. Where a thin part is thinner than h (an ear,
+//! a plate), plain LOP's L1 median falls between the two sheets, and the
+//! splats fitted there stand off both.
 use crate::neighbors::{Neighbor, NeighborIndex};
 use glam::{DVec3, Vec3};
 use rand::seq::SliceRandom;
@@ -93,12 +102,17 @@ pub struct LopResult {
     pub last_move: f64,
     /// The spacing d_M used.
     pub d_m: f64,
+    /// Each point's normal (its side of the surface), where P's normals
+    /// were given; empty otherwise.
+    pub normals: Vec<Vec3>,
 }
 
 /// Projects M points onto P with LOP. `spacing` is P's mean
-/// nearest-neighbour distance d_P.
+/// nearest-neighbour distance d_P; `normals`, P's oriented normals where
+/// known, keep each point to its side of the surface (see the module doc).
 pub fn lop_project(
     points: &[Vec3],
+    normals: Option<&[Vec3]>,
     index: &NeighborIndex,
     m: usize,
     spacing: f64,
@@ -112,10 +126,10 @@ pub fn lop_project(
     let theta = |r2: f64| crate::math::exp_neg(-r2 * inv);
     let cut = h;
     let slack = 0.25 * d_m;
-    let mut x: Vec<DVec3> = spread_subset(points, index, m, d_m, cfg.seed)
-        .into_iter()
-        .map(|i| points[i].as_dvec3())
-        .collect();
+    let seeds = spread_subset(points, normals, index, m, d_m, cfg.seed);
+    let mut x: Vec<DVec3> = seeds.iter().map(|&i| points[i].as_dvec3()).collect();
+    let mut nx: Vec<Vec3> =
+        normals.map_or_else(Vec::new, |nr| seeds.iter().map(|&i| nr[i]).collect());
 
     // WLOP density of P (fixed)
     let v: Option<Vec<f64>> = cfg.density_weights.then(|| {
@@ -145,17 +159,44 @@ pub fn lop_project(
                 })
                 .collect()
         });
-        lists.par_iter_mut().enumerate().for_each_init(
-            Vec::new,
-            |buf: &mut Vec<Neighbor>, (i, (at, list))| {
-                if (x[i] - *at).length() > slack {
-                    index.within_into(xf[i], (cut + 2.0 * slack) as f32, buf);
-                    list.clear();
-                    list.extend(buf.iter().map(|nb| nb.index));
-                    *at = x[i];
-                }
-            },
-        );
+        let mut sides: Vec<Option<&mut Vec3>> = match normals {
+            Some(_) => nx.iter_mut().map(Some).collect(),
+            None => (0..m).map(|_| None).collect(),
+        };
+        lists
+            .par_iter_mut()
+            .zip(sides.par_iter_mut())
+            .enumerate()
+            .for_each_init(
+                Vec::new,
+                |buf: &mut Vec<Neighbor>, (i, ((at, list), side))| {
+                    if (x[i] - *at).length() > slack {
+                        index.within_into(xf[i], (cut + 2.0 * slack) as f32, buf);
+                        list.clear();
+                        match (normals, side) {
+                            (Some(nr), Some(n)) => {
+                                // nearest first: the side follows the surface
+                                buf.sort_unstable_by(|a, b| a.dist2.total_cmp(&b.dist2));
+                                let was = **n;
+                                if let Some(near) =
+                                    buf.iter().find(|nb| same_side(nr[nb.index as usize], was))
+                                {
+                                    **n = nr[near.index as usize];
+                                }
+                                let now = **n;
+                                list.extend(
+                                    buf.iter()
+                                        .filter(|nb| same_side(nr[nb.index as usize], now))
+                                        .map(|nb| nb.index),
+                                );
+                            }
+                            _ => list.extend(buf.iter().map(|nb| nb.index)),
+                        }
+                        *at = x[i];
+                    }
+                },
+            );
+        drop(sides);
         let k = Kernel {
             cut,
             inv,
@@ -171,6 +212,9 @@ pub fn lop_project(
                     let attract =
                         k.attraction(points, &lists[i].1, x[i], xf[i], v.as_deref(), scratch);
                     xi.within_into(xf[i], cut as f32, buf);
+                    if !nx.is_empty() {
+                        buf.retain(|nb| same_side(nx[nb.index as usize], nx[i]));
+                    }
                     k.step(i, &x, buf, w.as_deref(), attract)
                 },
             )
@@ -191,6 +235,7 @@ pub fn lop_project(
         iterations,
         last_move,
         d_m,
+        normals: nx,
     }
 }
 
@@ -329,12 +374,20 @@ impl Kernel {
     }
 }
 
+/// Whether two oriented normals face the same side (n_a · n_b > 0); an
+/// unknown (zero) normal is on every side.
+pub fn same_side(a: Vec3, b: Vec3) -> bool {
+    a.dot(b) > 0.0 || a == Vec3::ZERO || b == Vec3::ZERO
+}
+
 /// Exactly `m` distinct indices of P, spread out: a greedy Poisson-disk pass
 /// over a seeded random order with radius r (every kept point removes the
 /// points within r), r rescaled once so the count lands near m, then random
-/// extras added or surplus dropped to make it exact.
+/// extras added or surplus dropped to make it exact. With `normals`, a
+/// kept point removes only the points on its side.
 fn spread_subset(
     points: &[Vec3],
+    normals: Option<&[Vec3]>,
     index: &NeighborIndex,
     m: usize,
     d_m: f64,
@@ -356,7 +409,10 @@ fn spread_subset(
             out.push(i);
             index.within_into(points[i], r as f32, &mut buf);
             for nb in &buf {
-                taken[nb.index as usize] = true;
+                let j = nb.index as usize;
+                if normals.is_none_or(|nr| same_side(nr[j], nr[i])) {
+                    taken[j] = true;
+                }
             }
         }
         out

@@ -202,7 +202,18 @@ impl Fit<'_> {
                 None if redos < BUDGET_REDOS && p.splats.len() > 1 => {
                     redos += 1;
                     let share = cost as f64 / p.splats.len() as f64;
-                    let at = ((m as f64 / share) as usize).clamp(1, p.splats.len() - 1);
+                    // LOP places exactly the count asked, but its clip
+                    // lines come out a few more or fewer: room for twice
+                    // their count's spread (√n), so that one redo fits
+                    // (the bunny's --bytes 30000 took three LOP runs)
+                    let spread = match p.lop {
+                        Some(_) => {
+                            let clipped = p.splats.iter().filter(|s| s.clip.cuts()).count();
+                            2.0 * self.cfg.clip_cost * (clipped as f64).sqrt()
+                        }
+                        None => 0.0,
+                    };
+                    let at = (((m as f64 - spread) / share) as usize).clamp(1, p.splats.len() - 1);
                     let mut q = self.select_at_most(at, Some(&p), progress)?;
                     spare = std::mem::take(&mut q.spare).into_iter();
                     q

@@ -808,6 +808,19 @@ fn a_byte_budget_holds_the_clip_records() {
     }
 }
 
+/// `asplat fit INPUT --bytes BUDGET --json EXTRA…` into the temporary file
+/// `name`: its JSON and the file's bytes, once these are checked to fit.
+fn fit_within(input: &Path, name: &str, budget: u64, extra: &[&str]) -> (Value, u64) {
+    let out = tmp(name);
+    let b = budget.to_string();
+    let mut args = vec!["fit", s(input), "-o", s(&out), "--bytes", &b, "--json"];
+    args.extend_from_slice(extra);
+    let v = json_of(&asplat(&args));
+    let bytes = std::fs::metadata(&out).unwrap().len();
+    assert!(bytes <= budget, "{name}: {bytes} bytes over {budget}");
+    (v, bytes)
+}
+
 /// `fit --bytes B` below every hole-free set of the asked degree: unless
 /// `--degree` is given, a lower degree's hole-free set fits the budget
 /// before LOP is taken, and on a mesh the fit without its faces'
@@ -821,25 +834,10 @@ fn a_byte_budget_lowers_the_degree_before_lop() {
     };
     let budget = 41_357u64;
     let fit = |degree: Option<&str>| {
-        let out = tmp(&format!("budget-dragon-{}.asz", degree.unwrap_or("any")));
-        let b = budget.to_string();
-        let mut args = vec![
-            "fit",
-            s(&dragon),
-            "-o",
-            s(&out),
-            "--bytes",
-            &b,
-            "--json",
-            "--no-error",
-        ];
-        if let Some(d) = degree {
-            args.extend(["--degree", d]);
-        }
-        let v = json_of(&asplat(&args));
-        let bytes = std::fs::metadata(&out).unwrap().len();
-        assert!(bytes <= budget, "{bytes} bytes over {budget}");
-        v
+        let name = format!("budget-dragon-{}.asz", degree.unwrap_or("any"));
+        let mut extra = vec!["--no-error"];
+        extra.extend(degree.map(|d| ["--degree", d]).into_iter().flatten());
+        fit_within(&dragon, &name, budget, &extra).0
     };
     let quartic = fit(Some("4"));
     let any = fit(None);
@@ -865,15 +863,13 @@ fn a_byte_budget_below_every_hole_free_set_ends_in_lop_quadrics() {
     };
     let budget = 30_000u64;
     let fit = |degree: Option<&str>| {
-        let out = tmp(&format!("budget-bunny-{}.ply", degree.unwrap_or("any")));
-        let b = budget.to_string();
-        let mut args = vec!["fit", s(&bunny), "-o", s(&out), "--bytes", &b, "--json"];
-        if let Some(d) = degree {
-            args.extend(["--degree", d]);
-        }
-        let v = json_of(&asplat(&args));
-        let bytes = std::fs::metadata(&out).unwrap().len();
-        assert!(bytes <= budget, "{bytes} bytes over {budget}");
+        let name = format!("budget-bunny-{}.ply", degree.unwrap_or("any"));
+        let extra: Vec<&str> = degree
+            .map(|d| ["--degree", d])
+            .into_iter()
+            .flatten()
+            .collect();
+        let (v, bytes) = fit_within(&bunny, &name, budget, &extra);
         assert!(
             bytes as f64 >= 0.9 * budget as f64,
             "only {bytes} of {budget}"

@@ -808,12 +808,23 @@ fn a_byte_budget_holds_the_clip_records() {
     }
 }
 
-/// `asplat fit INPUT --bytes BUDGET --json EXTRA…` into the temporary file
-/// `name`: its JSON and the file's bytes, once these are checked to fit.
-fn fit_within(input: &Path, name: &str, budget: u64, extra: &[&str]) -> (Value, u64) {
-    let out = tmp(name);
+/// `asplat fit INPUT --bytes BUDGET --json [--degree D] EXTRA…` into the
+/// temporary file `NAME-D.EXT` (`any` for D without `--degree`): its JSON
+/// and the file's bytes, once these are checked to fit.
+fn fit_within(
+    input: &Path,
+    name: &str,
+    ext: &str,
+    budget: u64,
+    degree: Option<&str>,
+    extra: &[&str],
+) -> (Value, u64) {
+    let out = tmp(&format!("{name}-{}.{ext}", degree.unwrap_or("any")));
     let b = budget.to_string();
     let mut args = vec!["fit", s(input), "-o", s(&out), "--bytes", &b, "--json"];
+    if let Some(d) = degree {
+        args.extend(["--degree", d]);
+    }
     args.extend_from_slice(extra);
     let v = json_of(&asplat(&args));
     let bytes = std::fs::metadata(&out).unwrap().len();
@@ -833,11 +844,16 @@ fn a_byte_budget_lowers_the_degree_before_lop() {
         return;
     };
     let budget = 41_357u64;
-    let fit = |degree: Option<&str>| {
-        let name = format!("budget-dragon-{}.asz", degree.unwrap_or("any"));
-        let mut extra = vec!["--no-error"];
-        extra.extend(degree.map(|d| ["--degree", d]).into_iter().flatten());
-        fit_within(&dragon, &name, budget, &extra).0
+    let fit = |degree| {
+        fit_within(
+            &dragon,
+            "budget-dragon",
+            "asz",
+            budget,
+            degree,
+            &["--no-error"],
+        )
+        .0
     };
     let quartic = fit(Some("4"));
     let any = fit(None);
@@ -862,14 +878,8 @@ fn a_byte_budget_below_every_hole_free_set_ends_in_lop_quadrics() {
         return;
     };
     let budget = 30_000u64;
-    let fit = |degree: Option<&str>| {
-        let name = format!("budget-bunny-{}.ply", degree.unwrap_or("any"));
-        let extra: Vec<&str> = degree
-            .map(|d| ["--degree", d])
-            .into_iter()
-            .flatten()
-            .collect();
-        let (v, bytes) = fit_within(&bunny, &name, budget, &extra);
+    let fit = |degree| {
+        let (v, bytes) = fit_within(&bunny, "budget-bunny", "ply", budget, degree, &[]);
         assert!(
             bytes as f64 >= 0.9 * budget as f64,
             "only {bytes} of {budget}"

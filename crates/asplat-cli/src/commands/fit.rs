@@ -220,8 +220,8 @@ pub fn run(a: FitArgs) -> Result<()> {
 /// by LOP at once ([`BudgetLop::Only`]), so LOP runs only where its set is
 /// kept. LOP's quadrics beat its quartics there (more splats in the
 /// budget), and the planes' hole-free set too (the horse's `--bytes
-/// 60000` with a splat file, worst view: LOP quartics 24.30 dB, planes
-/// 25.97, LOP quadrics 26.58). Each try
+/// 60000` with a splat file, worst view: LOP quartics 24.80 dB, planes
+/// 25.97, LOP quadrics 26.23). Each try
 /// is a whole fit (neighbours and planes again); the tries after the
 /// first run only where it found no set that small. The input mesh is
 /// indexed once for all of them, and the error measured only on the set

@@ -128,8 +128,12 @@ pub fn lop_project(
     let slack = 0.25 * d_m;
     let seeds = spread_subset(points, normals, index, m, d_m, cfg.seed);
     let mut x: Vec<DVec3> = seeds.iter().map(|&i| points[i].as_dvec3()).collect();
-    let mut nx: Vec<Vec3> =
-        normals.map_or_else(Vec::new, |nr| seeds.iter().map(|&i| nr[i]).collect());
+    // each point's side: its seed's normal (zero, on every side, without
+    // normals)
+    let mut nx: Vec<Vec3> = match normals {
+        Some(nr) => seeds.iter().map(|&i| nr[i]).collect(),
+        None => vec![Vec3::ZERO; m],
+    };
 
     // WLOP density of P (fixed)
     let v: Option<Vec<f64>> = cfg.density_weights.then(|| {
@@ -159,13 +163,9 @@ pub fn lop_project(
                 })
                 .collect()
         });
-        let mut sides: Vec<Option<&mut Vec3>> = match normals {
-            Some(_) => nx.iter_mut().map(Some).collect(),
-            None => (0..m).map(|_| None).collect(),
-        };
         lists
             .par_iter_mut()
-            .zip(sides.par_iter_mut())
+            .zip(nx.par_iter_mut())
             .enumerate()
             .for_each_init(
                 Vec::new,
@@ -173,30 +173,31 @@ pub fn lop_project(
                     if (x[i] - *at).length() > slack {
                         index.within_into(xf[i], (cut + 2.0 * slack) as f32, buf);
                         list.clear();
-                        match (normals, side) {
-                            (Some(nr), Some(n)) => {
-                                // nearest first: the side follows the surface
-                                buf.sort_unstable_by(|a, b| a.dist2.total_cmp(&b.dist2));
-                                let was = **n;
-                                if let Some(near) =
-                                    buf.iter().find(|nb| same_side(nr[nb.index as usize], was))
+                        match normals {
+                            Some(nr) => {
+                                // the side follows the surface: the normal
+                                // of the nearest point on it
+                                let was = *side;
+                                if let Some(near) = buf
+                                    .iter()
+                                    .filter(|nb| same_side(nr[nb.index as usize], was))
+                                    .min_by(|a, b| a.dist2.total_cmp(&b.dist2))
                                 {
-                                    **n = nr[near.index as usize];
+                                    *side = nr[near.index as usize];
                                 }
-                                let now = **n;
+                                let now = *side;
                                 list.extend(
                                     buf.iter()
                                         .filter(|nb| same_side(nr[nb.index as usize], now))
                                         .map(|nb| nb.index),
                                 );
                             }
-                            _ => list.extend(buf.iter().map(|nb| nb.index)),
+                            None => list.extend(buf.iter().map(|nb| nb.index)),
                         }
                         *at = x[i];
                     }
                 },
             );
-        drop(sides);
         let k = Kernel {
             cut,
             inv,
@@ -212,7 +213,7 @@ pub fn lop_project(
                     let attract =
                         k.attraction(points, &lists[i].1, x[i], xf[i], v.as_deref(), scratch);
                     xi.within_into(xf[i], cut as f32, buf);
-                    if !nx.is_empty() {
+                    if normals.is_some() {
                         buf.retain(|nb| same_side(nx[nb.index as usize], nx[i]));
                     }
                     k.step(i, &x, buf, w.as_deref(), attract)
@@ -235,7 +236,7 @@ pub fn lop_project(
         iterations,
         last_move,
         d_m,
-        normals: nx,
+        normals: if normals.is_some() { nx } else { Vec::new() },
     }
 }
 
@@ -376,7 +377,7 @@ impl Kernel {
 
 /// Whether two oriented normals face the same side (n_a · n_b > 0); an
 /// unknown (zero) normal is on every side.
-pub fn same_side(a: Vec3, b: Vec3) -> bool {
+pub(crate) fn same_side(a: Vec3, b: Vec3) -> bool {
     a.dot(b) > 0.0 || a == Vec3::ZERO || b == Vec3::ZERO
 }
 

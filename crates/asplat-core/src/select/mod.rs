@@ -12,5 +12,6 @@ pub use holefree::{
     select_grown_batched, select_grown_from, select_hole_free, select_hole_free_from,
     HoleFreeConfig, Represents, Selected,
 };
-pub use lop::{lop_project, same_side, LopConfig, LopResult, Repulsion};
+pub(crate) use lop::same_side;
+pub use lop::{lop_project, LopConfig, LopResult, Repulsion};
 pub use redundant::{drop_redundant, prune_redundant};

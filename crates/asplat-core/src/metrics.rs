@@ -302,6 +302,16 @@ pub fn evaluate(points: &[Vec3], set: &SplatSet) -> ErrorReport {
 /// disc ([`surface_samples`], 4 rings of 16), each sample's distance to the
 /// data — to the input mesh where it has faces, else to the nearest input
 /// point — and, with [`ErrorReport`]'s side, the symmetric figures.
+///
+/// Two weightings: per sample (every disc 65 samples, whatever its size),
+/// and per area (a sample weighs the part of its disc it stands for:
+/// [`sample_area`]), as Metro (Cignoni et al. 1998) and MeshLab's
+/// Hausdorff filter sample a surface uniformly per area. Per sample, a
+/// disc a tenth of a spacing wide (the repair's last discs at a rim, a
+/// trimmed tip) counts as much as one ten spacings wide; per area, a
+/// hundredth as much, and the rims of every disc (where the patch is
+/// farthest from its data) count by the area they cover rather than by
+/// their 16 of 65 samples.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SurfaceError {
     /// Samples measured.
@@ -317,6 +327,10 @@ pub struct SurfaceError {
     pub p99_rel: f64,
     /// Maximum, relative.
     pub max_rel: f64,
+    /// RMS per area ([`sample_area`]), relative.
+    pub rms_area_rel: f64,
+    /// 99th percentile per area: 1 % of the patches' area lies farther.
+    pub p99_area_rel: f64,
     /// Symmetric Chamfer distance, relative: the mean of the two sides'
     /// mean distances (data → patches over the covered points, patches →
     /// data over the samples).
@@ -377,17 +391,18 @@ pub fn surface_error_on(
         (Some(_), _) => a,
         _ => b,
     };
-    let chunks: Vec<(Vec<f32>, Far)> = set
+    // (distance, area) per sample
+    let chunks: Vec<(Vec<(f32, f32)>, Far)> = set
         .splats
         .par_iter()
         .enumerate()
         .fold(
-            || (Vec::<Neighbor>::new(), Vec::<f32>::new(), None),
+            || (Vec::<Neighbor>::new(), Vec::<(f32, f32)>::new(), None),
             |(mut buf, mut out, mut far), (i, s)| {
-                for q in splat_samples(s, set.degree, rings, spokes) {
+                for (q, a) in splat_samples(s, set.degree, rings, spokes) {
                     let d = to_data(&mut buf, q);
                     far = farther(far, Some((d, i, q)));
-                    out.push(d);
+                    out.push((d, a));
                 }
                 (buf, out, far)
             },
@@ -395,13 +410,24 @@ pub fn surface_error_on(
         .map(|(_, out, far)| (out, far))
         .collect();
     let worst = chunks.iter().fold(None, |w, c| farther(w, c.1));
-    let mut dist: Vec<f32> = chunks.into_iter().flat_map(|(d, _)| d).collect();
+    let mut dist: Vec<(f32, f32)> = chunks.into_iter().flat_map(|(d, _)| d).collect();
     let n = dist.len();
-    let mean = dist.iter().map(|d| *d as f64).sum::<f64>() / n as f64;
-    let rms = (dist.iter().map(|d| (*d as f64).powi(2)).sum::<f64>() / n as f64).sqrt();
-    let max = dist.iter().cloned().fold(0.0, f32::max) as f64;
+    let mean = dist.iter().map(|d| d.0 as f64).sum::<f64>() / n as f64;
+    let rms = (dist.iter().map(|d| (d.0 as f64).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let area: f64 = dist.iter().map(|d| d.1 as f64).sum();
+    let rms_area = (dist
+        .iter()
+        .map(|d| (d.0 as f64).powi(2) * d.1 as f64)
+        .sum::<f64>()
+        / area.max(f64::MIN_POSITIVE))
+    .sqrt();
+    let max = dist.iter().map(|d| d.0).fold(0.0, f32::max) as f64;
     let p99_at = ((n as f64 * 0.99).ceil() as usize).clamp(1, n) - 1;
-    let p99 = *dist.select_nth_unstable_by(p99_at, f32::total_cmp).1 as f64;
+    let p99 = dist
+        .select_nth_unstable_by(p99_at, |a, b| a.0.total_cmp(&b.0))
+        .1
+         .0 as f64;
+    let p99_area = weighted_quantile(&mut dist, 0.99) as f64;
     SurfaceError {
         samples: n,
         to_mesh,
@@ -409,6 +435,8 @@ pub fn surface_error_on(
         rms_rel: rms / diag,
         p99_rel: p99 / diag,
         max_rel: max / diag,
+        rms_area_rel: rms_area / diag,
+        p99_area_rel: p99_area / diag,
         chamfer_rel: 0.5 * (data_side.mean / diag + mean / diag),
         hausdorff_rel: data_side.max.max(max) / diag,
         max_at: worst.map(|(_, i, at)| (i, at.to_array())),
@@ -422,23 +450,68 @@ pub fn surface_error_on(
 pub fn surface_samples(set: &SplatSet, rings: usize, spokes: usize) -> Vec<glam::DVec3> {
     let mut out = Vec::with_capacity(set.len() * (1 + rings * spokes));
     for s in &set.splats {
-        out.extend(splat_samples(s, set.degree, rings, spokes));
+        out.extend(splat_samples(s, set.degree, rings, spokes).map(|(q, _)| q));
     }
     out
 }
 
-/// [`surface_samples`] of one splat.
+/// [`surface_samples`] of one splat, each with [`sample_area`].
 fn splat_samples(
     s: &crate::splat::Splat,
     degree: usize,
     rings: usize,
     spokes: usize,
-) -> impl Iterator<Item = glam::DVec3> + '_ {
+) -> impl Iterator<Item = (glam::DVec3, f32)> + '_ {
     let r = s.radius as f64;
     let ring = crate::splat::ring_points(r, rings, spokes)
         .filter(move |&(_, u, v)| s.clip.keeps_unit(u / r, v / r))
-        .map(move |(_, u, v)| s.surface_point(degree, u, v));
-    std::iter::once(s.surface_point(degree, 0.0, 0.0)).chain(ring)
+        .map(move |(k, u, v)| {
+            let a = sample_area(r, k, rings, spokes);
+            (s.surface_point(degree, u, v), a as f32)
+        });
+    let centre = sample_area(r, 0, rings, spokes) as f32;
+    std::iter::once((s.surface_point(degree, 0.0, 0.0), centre)).chain(ring)
+}
+
+/// The part of a disc of radius `r` (in the plane) that a sample of ring
+/// `k` of [`crate::splat::ring_points`] stands for: the annulus halfway to
+/// the rings on either side (the last one out to the rim), over the
+/// ring's spokes; ring 0 is the centre, the disc out to half the first
+/// ring. A whole disc's samples sum to π r².
+pub fn sample_area(r: f64, k: usize, rings: usize, spokes: usize) -> f64 {
+    let n = rings as f64;
+    let (inner, outer) = (k as f64 - 0.5, (k as f64 + 0.5).min(n));
+    let pi_r2 = std::f64::consts::PI * r * r;
+    if k == 0 {
+        return pi_r2 * 0.25 / (n * n);
+    }
+    pi_r2 * (outer * outer - inner * inner) / (n * n * spokes as f64)
+}
+
+/// The distance below which the fraction `q` of the weight of
+/// `(distance, weight)` lies: the smallest distance whose own and
+/// smaller distances' weights reach q of the total (a selection, O(n):
+/// each step keeps the side where the quantile lies). Zero for no
+/// samples; reorders `v`.
+fn weighted_quantile(v: &mut [(f32, f32)], q: f64) -> f32 {
+    let total: f64 = v.iter().map(|x| x.1 as f64).sum();
+    let target = q * total;
+    let (mut lo, mut hi, mut below) = (0, v.len(), 0.0);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        v[lo..hi].select_nth_unstable_by(mid - lo, |a, b| a.0.total_cmp(&b.0));
+        let left: f64 = v[lo..mid].iter().map(|x| x.1 as f64).sum();
+        if below + left >= target && mid > lo {
+            hi = mid;
+        } else if below + left + v[mid].1 as f64 >= target {
+            return v[mid].0;
+        } else {
+            below += left + v[mid].1 as f64;
+            lo = mid + 1;
+        }
+    }
+    v.get(lo.min(v.len().saturating_sub(1)))
+        .map_or(0.0, |x| x.0)
 }
 
 /// Per splat, the median radius of its 8 nearest splats (by origin); the
@@ -468,6 +541,42 @@ pub fn neighbour_median_radius(splats: &[crate::splat::Splat]) -> Vec<f32> {
 mod tests {
     use super::*;
     use crate::splat::Splat;
+
+    /// The weighted quantile against a sort: with equal weights it is the
+    /// sample at ⌈q n⌉ (the per-sample p99's rank), and with weights the
+    /// first distance, in order, whose cumulative weight reaches q.
+    #[test]
+    fn weighted_quantile_matches_a_sort() {
+        let mut rng = crate::synth::SplitMix::new(7);
+        for n in [1usize, 2, 3, 10, 101, 1000] {
+            let v: Vec<(f32, f32)> = (0..n)
+                .map(|_| (rng.next_f64() as f32, 0.1 + rng.next_f64() as f32))
+                .collect();
+            for q in [0.0, 0.5, 0.99, 1.0] {
+                let mut equal: Vec<(f32, f32)> = v.iter().map(|x| (x.0, 1.0)).collect();
+                let mut sorted = equal.clone();
+                sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let rank = ((n as f64 * q).ceil() as usize).clamp(1, n) - 1;
+                assert_eq!(
+                    weighted_quantile(&mut equal, q),
+                    sorted[rank].0,
+                    "n {n} q {q}"
+                );
+                let mut sorted = v.clone();
+                sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let total: f64 = v.iter().map(|x| x.1 as f64).sum();
+                let mut acc = 0.0;
+                let want = sorted
+                    .iter()
+                    .find(|x| {
+                        acc += x.1 as f64;
+                        acc >= q * total
+                    })
+                    .map_or(sorted[n - 1].0, |x| x.0);
+                assert_eq!(weighted_quantile(&mut v.clone(), q), want, "n {n} q {q}");
+            }
+        }
+    }
 
     /// A planar disc (h = R) at `origin` facing `n`.
     fn flat_disc(origin: Vec3, n: glam::DVec3, radius: f32) -> Splat {

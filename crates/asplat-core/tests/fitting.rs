@@ -382,6 +382,64 @@ fn surface_error_measures_a_disc_past_a_mesh_edge() {
     assert!(e.mean_rel < 0.5 * want && e.mean_rel > 0.0);
 }
 
+/// The two-sided error per area: over the unit square mesh (z = 0), a
+/// flat disc of radius 0.4 on it and one of radius 0.03 at height 0.1.
+/// Per sample, half the samples are 0.1 off, so the 99th percentile is
+/// 0.1; per area, the small disc is 0.0009 / 0.1609 of the patches' area
+/// (under 1 %), so the 99th percentile is 0 and the RMS is 0.1 times the
+/// square root of that share. A disc's sample areas sum to π r².
+#[test]
+fn surface_error_per_area_weighs_a_disc_by_its_area() {
+    use asplat_core::metrics::{sample_area, surface_error, ErrorReport};
+    use asplat_core::{Splat, SplatSet};
+    let points = vec![
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    ];
+    let faces = vec![[0, 1, 2], [0, 2, 3]];
+    let flat = |at: Vec3, radius: f32| Splat {
+        origin: at,
+        normal: Vec3::Z,
+        u: Vec3::X,
+        radius,
+        h: radius,
+        coeffs: [0.0; 15],
+        color: [0; 3],
+        clip: asplat_core::Clip::NONE,
+    };
+    let set = SplatSet {
+        degree: 1,
+        splats: vec![
+            flat(Vec3::new(0.5, 0.5, 0.0), 0.4),
+            flat(Vec3::new(0.3, 0.3, 0.1), 0.03),
+        ],
+        ..Default::default()
+    };
+    let data = ErrorReport {
+        diagonal: 1.0,
+        ..Default::default()
+    };
+    let e = surface_error(&points, &faces, &set, &data);
+    assert!((e.p99_rel - 0.1).abs() < 1e-6, "per sample {}", e.p99_rel);
+    assert!(e.p99_area_rel.abs() < 1e-9, "per area {}", e.p99_area_rel);
+    let share = 0.03f64.powi(2) / (0.4f64.powi(2) + 0.03f64.powi(2));
+    let want = 0.1 * share.sqrt();
+    assert!(
+        (e.rms_area_rel - want).abs() < 1e-6 * want.max(1.0),
+        "{} vs {want}",
+        e.rms_area_rel
+    );
+    for (rings, spokes) in [(4, 16), (6, 16), (1, 5)] {
+        let sum = sample_area(2.0, 0, rings, spokes)
+            + (1..=rings)
+                .map(|k| spokes as f64 * sample_area(2.0, k, rings, spokes))
+                .sum::<f64>();
+        assert!((sum - 4.0 * std::f64::consts::PI).abs() < 1e-12, "{sum}");
+    }
+}
+
 /// The two-sided error's distance to a mesh is exact however unequal its
 /// triangles: a flat disc at height 0.05 over the coarse half of a strip
 /// (two triangles there, a fine grid of 800 beside them) has every sample

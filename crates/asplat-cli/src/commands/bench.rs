@@ -804,7 +804,7 @@ fn models_table(dir: &Path, frames: usize, say: &dyn Fn(String)) -> Result<Value
                 "model": f, "representation": name, "points": cloud.len(), "splats": out.splats.len(),
                 "percent": 100.0 * out.splats.len() as f64 / cloud.len() as f64, "fit_seconds": fit_s,
                 "rms_error_rel": e.rms_rel, "max_error_rel": e.max_rel, "uncovered_points": e.uncovered, "phi": e.phi,
-                "surface_p99_error_rel": se.p99_rel, "surface_max_error_rel": se.max_rel,
+                "surface_p99_error_rel": se.p99_rel, "surface_p99_area_rel": se.p99_area_rel, "surface_max_error_rel": se.max_rel,
                 "chamfer_rel": se.chamfer_rel, "hausdorff_rel": se.hausdorff_rel,
                 "ms_per_frame": ms, "psnr": psnr, "ssim": ssim, "hole_fraction": holes,
             }));

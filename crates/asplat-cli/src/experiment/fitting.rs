@@ -193,6 +193,8 @@ pub fn summary_json(
     });
     // (a second object: one json! of every key passes the macro's recursion limit)
     v["surface_max_error_splat"] = json!(max_at.map(|(i, _)| i));
+    v["surface_rms_area_rel"] = json!(s.surface.map(|x| x.rms_area_rel));
+    v["surface_p99_area_rel"] = json!(s.surface.map(|x| x.p99_area_rel));
     v["surface_max_error_at"] = json!(max_at.map(|(_, p)| p));
     v["budget_selections"] = json!(s.out.budget_selections);
     // whether a mesh was fitted with its faces' centroids
@@ -255,10 +257,12 @@ pub fn print_text(v: &Value) {
             f("phi")
         );
         println!(
-            "  patches to the {}: RMS {:.3e}, 99 % {:.3e}, max {:.3e}; Chamfer {:.3e}, Hausdorff {:.3e}",
+            "  patches to the {}: RMS {:.3e}, 99 % {:.3e} (per area: {:.3e}, {:.3e}), max {:.3e}; Chamfer {:.3e}, Hausdorff {:.3e}",
             v["surface_error_to"].as_str().unwrap_or("data"),
             f("surface_rms_error_rel"),
             f("surface_p99_error_rel"),
+            f("surface_rms_area_rel"),
+            f("surface_p99_area_rel"),
             f("surface_max_error_rel"),
             f("chamfer_rel"),
             f("hausdorff_rel")

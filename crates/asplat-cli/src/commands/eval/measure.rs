@@ -133,6 +133,7 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
         max_error_rel: e.max_rel,
         uncovered_points: e.uncovered,
         surface_p99_error_rel: se.p99_rel,
+        surface_p99_area_rel: se.p99_area_rel,
         surface_max_error_rel: se.max_rel,
         hausdorff_rel: se.hausdorff_rel,
         phi: e.phi,

@@ -205,15 +205,15 @@ fn every_number(s: &mut String, models: &[ModelResult]) {
             "### {} ({} points, {} faces, reference: {})\n",
             m.name, m.points, m.faces, m.reference
         );
-        let _ = writeln!(s, "| representation | splats | % | fit s | file KiB | RMS | max | patches 99 % | patches max | uncovered | Φ | CPU ms | GPU ms | PSNR | SSIM | holes % |");
+        let _ = writeln!(s, "| representation | splats | % | fit s | file KiB | RMS | max | patches 99 % | per area | patches max | uncovered | Φ | CPU ms | GPU ms | PSNR | SSIM | holes % |");
         let _ = writeln!(
             s,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         );
         for r in &m.representations {
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.2} | {:.3} | {:.0} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {} | {:.3e} | {:.2} | {} | {:.2} | {:.4} | {:.3} |",
+                "| {} | {} | {:.2} | {:.3} | {:.0} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {} | {:.3e} | {:.2} | {} | {:.2} | {:.4} | {:.3} |",
                 r.label,
                 r.splats,
                 r.percent,
@@ -222,6 +222,7 @@ fn every_number(s: &mut String, models: &[ModelResult]) {
                 r.rms_error_rel,
                 r.max_error_rel,
                 r.surface_p99_error_rel,
+                r.surface_p99_area_rel,
                 r.surface_max_error_rel,
                 r.uncovered_points,
                 r.phi,

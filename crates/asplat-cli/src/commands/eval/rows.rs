@@ -48,6 +48,10 @@ pub struct RepRow {
     /// mesh, relative to the diagonal (absent in older reports).
     #[serde(default)]
     pub surface_p99_error_rel: f64,
+    /// The patches' side, per area (`metrics::sample_area`): 99th
+    /// percentile, relative (absent in older reports).
+    #[serde(default)]
+    pub surface_p99_area_rel: f64,
     /// The patches' side: maximum, relative.
     #[serde(default)]
     pub surface_max_error_rel: f64,

@@ -459,6 +459,26 @@ fn inputs_too_far_apart_for_f32_are_refused() {
     );
 }
 
+/// Issue 11's two-sided targets on the bunny's default fit: no patch
+/// sample and no input point farther than 0.5 % of the diagonal from the
+/// other side, 99 % of the patches' area within 0.05 %, and every point
+/// covered. The maximum sat on a repair disc over the base's holes (0.83 %)
+/// until the repair's discs were trimmed too (`Fit::trim_repair`).
+#[test]
+fn the_bunny_default_fit_meets_the_two_sided_targets() {
+    let Some(bunny) = asplat_core::testing::shared_file("bunny.ply") else {
+        return;
+    };
+    let out = tmp("bunny-two-sided.asz");
+    let v = json_of(&asplat(&["fit", s(&bunny), "-o", s(&out), "--json"]));
+    assert_eq!(v["uncovered_points"], 0, "{v}");
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert!(f("surface_max_error_rel") <= 0.005, "{v}");
+    assert!(f("max_error_rel") <= 0.005, "{v}");
+    assert!(f("surface_p99_area_rel") <= 0.0005, "{v}");
+    assert!(f("surface_p99_area_rel") <= f("surface_max_error_rel"));
+}
+
 #[test]
 fn aerial_lidar_is_read_directly_and_seen_from_above() {
     let Some(las) = asplat_core::testing::shared_file("autzen_trim.las") else {

@@ -966,9 +966,14 @@ impl<'a> Fit<'a> {
             // uncovered, and the rounds did not converge: autzen kept 134
             // points uncovered and the angel lost 3 dB)
             last = 0;
-            if inset && round + 1 < super::REPAIR_ROUNDS {
-                last = self.inset_all(&mut more);
+            if exact && round + 1 < super::REPAIR_ROUNDS {
+                last = self.trim_repair(splats, &mut more);
                 trimmed += last;
+            }
+            if inset && round + 1 < super::REPAIR_ROUNDS {
+                let t = self.inset_all(&mut more);
+                last += t;
+                trimmed += t;
             }
             let from = splats.len();
             splats.extend(more);
@@ -1136,6 +1141,34 @@ impl<'a> Fit<'a> {
             .zip(&before)
             .map(|(s, &b)| s.radius < b)
             .collect()
+    }
+
+    /// The ring trim of the repair's new discs `more` on a mesh (the
+    /// surface test), in every round but the last: a disc the repair adds
+    /// at a rim or over one of the mesh's holes stood past the surface, and
+    /// held the two-sided maximum (the bunny's base, 0.83 % of the
+    /// diagonal). Each trimmed disc then grows back only for a point that
+    /// its trimmed part alone held, no disc of `kept` nor any other new one
+    /// holding it, to reach it and [`super::REPAIR_MARGIN`] local spacings
+    /// more ([`crate::metrics::keep_coverage`]); without that the trimmed
+    /// discs covered few of the points they were added for, the last
+    /// round's whole discs were clamped by their small neighbours, and 7–9
+    /// of the bunny's points stayed uncovered. Returns how many the trim
+    /// shrank.
+    fn trim_repair(&self, kept: &[Splat], more: &mut [Splat]) -> usize {
+        let whole: Vec<Splat> = kept.iter().chain(more.iter()).cloned().collect();
+        let shrunk = self.trim_kept(more, false, true);
+        let floor: Vec<f32> = kept.iter().chain(more.iter()).map(|s| s.radius).collect();
+        let radii = crate::metrics::keep_coverage(
+            &self.cloud.positions,
+            &self.bare_set(whole),
+            &floor,
+            |i| (super::REPAIR_MARGIN * self.local_spacing(i)) as f32,
+        );
+        for (s, r) in more.iter_mut().zip(&radii[kept.len()..]) {
+            s.radius = *r;
+        }
+        shrunk.iter().filter(|m| **m).count()
     }
 
     /// `splats` as a set of the fit's degree (no colours, source box or

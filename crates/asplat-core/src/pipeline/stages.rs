@@ -937,6 +937,8 @@ impl<'a> Fit<'a> {
         let (Some(repair), mut last) = (repair, clamped + trimmed) else {
             return (clamped, trimmed, 0);
         };
+        // the coverage at the last check, and the discs it was taken on
+        let mut checked: Option<(Vec<bool>, Vec<Splat>)> = None;
         for round in 0..super::REPAIR_ROUNDS {
             if last == 0 {
                 break;
@@ -948,15 +950,20 @@ impl<'a> Fit<'a> {
             // off (the angel: one left 0.094, 3.8 % of the diagonal, from
             // every patch, and the repair added nothing)
             let slack = 3.0 * self.noise;
-            let cov =
-                crate::metrics::points_on_patches(&self.cloud.positions, &set, |j| match exact {
-                    true => super::ON_PATCH_SPACINGS * self.local_spacing(j) + slack,
-                    false => f64::INFINITY,
-                });
-            *splats = set.splats;
+            let tol = |j: usize| match exact {
+                true => super::ON_PATCH_SPACINGS * self.local_spacing(j) + slack,
+                false => f64::INFINITY,
+            };
+            let cov = match checked.take() {
+                None => crate::metrics::points_on_patches(&self.cloud.positions, &set, tol),
+                Some((cov, before)) => self.coverage_since(cov, &before, &set, tol),
+            };
             if cov.iter().all(|c| *c) {
+                *splats = set.splats;
                 break;
             }
+            checked = Some((cov.clone(), set.splats.clone()));
+            *splats = set.splats;
             let mut more = repair(cov);
             // the repair's discs are sized to fill the holes: inset at open
             // boundaries (that keeps the data side covered) in every round
@@ -1143,6 +1150,47 @@ impl<'a> Fit<'a> {
             .collect()
     }
 
+    /// The coverage of [`Fit::clamp_and_repair`]'s check (on patches,
+    /// within `tol`) on `set`, from `cov`, the check's on `before` (the
+    /// same discs first, the repair's after): only the points `cov` left
+    /// uncovered and those in the cylinder of a disc of `before` that has
+    /// changed since are measured again. Between checks the repair only
+    /// adds discs and shrinks old ones (the clamp), so a point that an
+    /// unchanged disc held is still held, and one a shrunk disc held lies
+    /// in its former cylinder, within R·√2 of its centre. The same answer
+    /// as measuring every point (a round of the bunny's repair measured
+    /// its 106 k samples again for the few hundred that could change).
+    fn coverage_since(
+        &self,
+        mut cov: Vec<bool>,
+        before: &[Splat],
+        set: &SplatSet,
+        tol: impl Fn(usize) -> f64 + Sync,
+    ) -> Vec<bool> {
+        let mut again: Vec<u32> = (0..cov.len() as u32)
+            .filter(|&i| !cov[i as usize])
+            .collect();
+        let mut buf = Vec::new();
+        for (b, s) in before.iter().zip(&set.splats) {
+            if b != s {
+                let reach = b.radius * std::f32::consts::SQRT_2 * (1.0 + 1e-5);
+                self.index.within_into(b.origin, reach, &mut buf);
+                again.extend(buf.iter().map(|n| n.index));
+            }
+        }
+        again.sort_unstable();
+        again.dedup();
+        let points: Vec<Vec3> = again
+            .iter()
+            .map(|&i| self.cloud.positions[i as usize])
+            .collect();
+        let now = crate::metrics::points_on_patches(&points, set, |k| tol(again[k] as usize));
+        for (&i, c) in again.iter().zip(now) {
+            cov[i as usize] = c;
+        }
+        cov
+    }
+
     /// The ring trim of the repair's new discs `more` on a mesh (the
     /// surface test), in every round but the last: a disc the repair adds
     /// at a rim or over one of the mesh's holes stood past the surface, and
@@ -1156,15 +1204,28 @@ impl<'a> Fit<'a> {
     /// of the bunny's points stayed uncovered. Returns how many the trim
     /// shrank.
     fn trim_repair(&self, kept: &[Splat], more: &mut [Splat]) -> usize {
+        // only a point in a new disc's cylinder (within R·√2 of its centre)
+        // can claim: a point in a kept disc's is covered already (the kept
+        // discs keep their radii), so the regrowth asks only those
+        let mut near: Vec<u32> = Vec::new();
+        let mut buf = Vec::new();
+        for s in more.iter() {
+            let reach = s.radius * std::f32::consts::SQRT_2 * (1.0 + 1e-5);
+            self.index.within_into(s.origin, reach, &mut buf);
+            near.extend(buf.iter().map(|n| n.index));
+        }
+        near.sort_unstable();
+        near.dedup();
+        let points: Vec<Vec3> = near
+            .iter()
+            .map(|&i| self.cloud.positions[i as usize])
+            .collect();
         let whole: Vec<Splat> = kept.iter().chain(more.iter()).cloned().collect();
         let shrunk = self.trim_kept(more, false, true);
         let floor: Vec<f32> = kept.iter().chain(more.iter()).map(|s| s.radius).collect();
-        let radii = crate::metrics::keep_coverage(
-            &self.cloud.positions,
-            &self.bare_set(whole),
-            &floor,
-            |i| (super::REPAIR_MARGIN * self.local_spacing(i)) as f32,
-        );
+        let radii = crate::metrics::keep_coverage(&points, &self.bare_set(whole), &floor, |k| {
+            (super::REPAIR_MARGIN * self.local_spacing(near[k] as usize)) as f32
+        });
         for (s, r) in more.iter_mut().zip(&radii[kept.len()..]) {
             s.radius = *r;
         }

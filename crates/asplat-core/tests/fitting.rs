@@ -328,6 +328,31 @@ fn inside_out_file_normals_are_turned_outward_but_an_open_cap_keeps_its_own() {
         .all(|s| s.normal.dot(s.origin.normalize()) < -0.99));
 }
 
+/// The unit square in z = 0 as two triangles.
+fn unit_square() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let points = vec![
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    ];
+    (points, vec![[0, 1, 2], [0, 2, 3]])
+}
+
+/// A flat disc (degree 1, no coefficients) facing +z.
+fn flat_disc(origin: Vec3, radius: f32) -> asplat_core::Splat {
+    asplat_core::Splat {
+        origin,
+        normal: Vec3::Z,
+        u: Vec3::X,
+        radius,
+        h: radius,
+        coeffs: [0.0; 15],
+        color: [0; 3],
+        clip: asplat_core::Clip::NONE,
+    }
+}
+
 /// The two-sided error's oracle: a flat disc of radius 0.5 centred on the
 /// right edge of the unit square mesh (z = 0) stands 0.5 past it; its
 /// samples inside the square lie on it. So the surface side's maximum is
@@ -337,24 +362,9 @@ fn inside_out_file_normals_are_turned_outward_but_an_open_cap_keeps_its_own() {
 #[test]
 fn surface_error_measures_a_disc_past_a_mesh_edge() {
     use asplat_core::metrics::{surface_error, ErrorReport};
-    use asplat_core::{Splat, SplatSet};
-    let points = vec![
-        Vec3::new(0.0, 0.0, 0.0),
-        Vec3::new(1.0, 0.0, 0.0),
-        Vec3::new(1.0, 1.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-    ];
-    let faces = vec![[0, 1, 2], [0, 2, 3]];
-    let flat = |x: f32, radius: f32| Splat {
-        origin: Vec3::new(x, 0.5, 0.0),
-        normal: Vec3::Z,
-        u: Vec3::X,
-        radius,
-        h: radius,
-        coeffs: [0.0; 15],
-        color: [0; 3],
-        clip: asplat_core::Clip::NONE,
-    };
+    use asplat_core::SplatSet;
+    let (points, faces) = unit_square();
+    let flat = |x: f32, radius: f32| flat_disc(Vec3::new(x, 0.5, 0.0), radius);
     let set = SplatSet {
         degree: 1,
         // a disc inside the square first: the maximum is the second's
@@ -391,24 +401,9 @@ fn surface_error_measures_a_disc_past_a_mesh_edge() {
 #[test]
 fn surface_error_per_area_weighs_a_disc_by_its_area() {
     use asplat_core::metrics::{sample_area, surface_error, ErrorReport};
-    use asplat_core::{Splat, SplatSet};
-    let points = vec![
-        Vec3::new(0.0, 0.0, 0.0),
-        Vec3::new(1.0, 0.0, 0.0),
-        Vec3::new(1.0, 1.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-    ];
-    let faces = vec![[0, 1, 2], [0, 2, 3]];
-    let flat = |at: Vec3, radius: f32| Splat {
-        origin: at,
-        normal: Vec3::Z,
-        u: Vec3::X,
-        radius,
-        h: radius,
-        coeffs: [0.0; 15],
-        color: [0; 3],
-        clip: asplat_core::Clip::NONE,
-    };
+    use asplat_core::SplatSet;
+    let (points, faces) = unit_square();
+    let flat = flat_disc;
     let set = SplatSet {
         degree: 1,
         splats: vec![

@@ -1167,28 +1167,38 @@ impl<'a> Fit<'a> {
         set: &SplatSet,
         tol: impl Fn(usize) -> f64 + Sync,
     ) -> Vec<bool> {
-        let mut again: Vec<u32> = (0..cov.len() as u32)
-            .filter(|&i| !cov[i as usize])
-            .collect();
-        let mut buf = Vec::new();
-        for (b, s) in before.iter().zip(&set.splats) {
-            if b != s {
-                let reach = b.radius * std::f32::consts::SQRT_2 * (1.0 + 1e-5);
-                self.index.within_into(b.origin, reach, &mut buf);
-                again.extend(buf.iter().map(|n| n.index));
-            }
-        }
-        again.sort_unstable();
-        again.dedup();
-        let points: Vec<Vec3> = again
-            .iter()
-            .map(|&i| self.cloud.positions[i as usize])
-            .collect();
+        let uncovered = (0..cov.len() as u32).filter(|&i| !cov[i as usize]);
+        let changed = before.iter().zip(&set.splats).filter(|(b, s)| b != s);
+        let (again, points) = self.points_in_cylinders(uncovered, changed.map(|(b, _)| b));
         let now = crate::metrics::points_on_patches(&points, set, |k| tol(again[k] as usize));
         for (&i, c) in again.iter().zip(now) {
             cov[i as usize] = c;
         }
         cov
+    }
+
+    /// The points `also` and those in the bounding cylinder of one of
+    /// `discs` (a superset: within R·√2 of its centre), as sorted indices
+    /// without repeats and their positions.
+    fn points_in_cylinders<'s>(
+        &self,
+        also: impl Iterator<Item = u32>,
+        discs: impl Iterator<Item = &'s Splat>,
+    ) -> (Vec<u32>, Vec<Vec3>) {
+        let mut ids: Vec<u32> = also.collect();
+        let mut buf = Vec::new();
+        for s in discs {
+            let reach = s.radius * std::f32::consts::SQRT_2 * (1.0 + 1e-5);
+            self.index.within_into(s.origin, reach, &mut buf);
+            ids.extend(buf.iter().map(|n| n.index));
+        }
+        ids.sort_unstable();
+        ids.dedup();
+        let points = ids
+            .iter()
+            .map(|&i| self.cloud.positions[i as usize])
+            .collect();
+        (ids, points)
     }
 
     /// The ring trim of the repair's new discs `more` on a mesh (the
@@ -1207,19 +1217,7 @@ impl<'a> Fit<'a> {
         // only a point in a new disc's cylinder (within R·√2 of its centre)
         // can claim: a point in a kept disc's is covered already (the kept
         // discs keep their radii), so the regrowth asks only those
-        let mut near: Vec<u32> = Vec::new();
-        let mut buf = Vec::new();
-        for s in more.iter() {
-            let reach = s.radius * std::f32::consts::SQRT_2 * (1.0 + 1e-5);
-            self.index.within_into(s.origin, reach, &mut buf);
-            near.extend(buf.iter().map(|n| n.index));
-        }
-        near.sort_unstable();
-        near.dedup();
-        let points: Vec<Vec3> = near
-            .iter()
-            .map(|&i| self.cloud.positions[i as usize])
-            .collect();
+        let (near, points) = self.points_in_cylinders(std::iter::empty(), more.iter());
         let whole: Vec<Splat> = kept.iter().chain(more.iter()).cloned().collect();
         let shrunk = self.trim_kept(more, false, true);
         let floor: Vec<f32> = kept.iter().chain(more.iter()).map(|s| s.radius).collect();

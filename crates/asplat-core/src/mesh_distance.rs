@@ -69,6 +69,12 @@ impl<'a> MeshDistance<'a> {
             && matches!(&self.faces, Cow::Borrowed(f) if std::ptr::eq(*f, faces))
     }
 
+    /// The corners of face `t` (an index among the faces in range, as
+    /// [`MeshDistance::nearest`] gives).
+    pub fn face(&self, t: u32) -> [u32; 3] {
+        self.faces[t as usize]
+    }
+
     /// Whether there are triangles to measure against.
     pub fn is_empty(&self) -> bool {
         self.faces.is_empty()
@@ -118,14 +124,20 @@ impl<'a> MeshDistance<'a> {
     /// The distance from `q` to the nearest triangle (infinite without
     /// triangles); `buf` is scratch for the index queries.
     pub fn distance(&self, q: DVec3, buf: &mut Vec<Neighbor>) -> f64 {
-        let mut best = f64::INFINITY;
+        self.nearest(q, buf).map_or(f64::INFINITY, |(d, _)| d)
+    }
+
+    /// The nearest triangle to `q` (None without triangles): its distance
+    /// and its index among the faces in range.
+    pub fn nearest(&self, q: DVec3, buf: &mut Vec<Neighbor>) -> Option<(f64, u32)> {
+        let mut best = Best::NONE;
         let g = &self.grid;
-        let scan = |best: &mut f64, lo: [usize; 3], hi: [usize; 3]| {
+        let scan = |best: &mut Best, lo: [usize; 3], hi: [usize; 3]| {
             for z in lo[2]..=hi[2] {
                 for y in lo[1]..=hi[1] {
                     for x in lo[0]..=hi[0] {
                         for &t in g.cell(g.flat([x, y, z])) {
-                            *best = best.min(self.dist2(q, t));
+                            best.offer(self.dist2(q, t), t);
                         }
                     }
                 }
@@ -144,20 +156,40 @@ impl<'a> MeshDistance<'a> {
             let mut k = 0;
             let mut seen = around(0);
             scan(&mut best, seen.0, seen.1);
-            while !best.is_finite() && BoxGrid::cells(seen.0, seen.1) < g.len() {
+            while !best.d2.is_finite() && BoxGrid::cells(seen.0, seen.1) < g.len() {
                 k = (2 * k).max(1);
                 seen = around(k);
                 scan(&mut best, seen.0, seen.1);
             }
-            if best.is_finite() {
-                let (lo, hi) = g.range(q, best.sqrt() * (1.0 + 1e-9) + 1e-12 * g.side);
+            if best.d2.is_finite() {
+                let (lo, hi) = g.range(q, best.d2.sqrt() * (1.0 + 1e-9) + 1e-12 * g.side);
                 if !(0..3).all(|a| lo[a] >= seen.0[a] && hi[a] <= seen.1[a]) {
                     scan(&mut best, lo, hi);
                 }
             }
         }
         self.large.closest(self, q, &mut best, buf);
-        best.sqrt()
+        best.d2.is_finite().then(|| (best.d2.sqrt(), best.face))
+    }
+}
+
+/// The nearest triangle so far: its squared distance and index.
+#[derive(Clone, Copy)]
+struct Best {
+    d2: f64,
+    face: u32,
+}
+
+impl Best {
+    const NONE: Best = Best {
+        d2: f64::INFINITY,
+        face: u32::MAX,
+    };
+
+    fn offer(&mut self, d2: f64, face: u32) {
+        if d2 < self.d2 {
+            *self = Best { d2, face };
+        }
     }
 }
 
@@ -209,23 +241,25 @@ impl TriangleClasses {
         })
     }
 
-    /// Lowers `best` (a squared distance) to the nearest of these
+    /// Lowers `best` to the nearest of these
     /// triangles: a first bound, when there is none, from the nearest
     /// centroid of the largest class, then every triangle that can lie
     /// closer (its centroid within the bound plus its class's reach).
-    fn closest(&self, mesh: &MeshDistance, q: DVec3, best: &mut f64, buf: &mut Vec<Neighbor>) {
+    fn closest(&self, mesh: &MeshDistance, q: DVec3, best: &mut Best, buf: &mut Vec<Neighbor>) {
         let qf = q.as_vec3();
-        if !best.is_finite() {
+        if !best.d2.is_finite() {
             if let Some((_, ids, index)) = self.classes.first() {
                 if let Some(nb) = index.nearest(qf) {
-                    *best = mesh.dist2(q, ids[nb.index as usize]);
+                    let t = ids[nb.index as usize];
+                    best.offer(mesh.dist2(q, t), t);
                 }
             }
         }
         for (reach, ids, index) in &self.classes {
-            index.within_into(qf, (best.sqrt() + reach) as f32 * 1.0001, buf);
+            index.within_into(qf, (best.d2.sqrt() + reach) as f32 * 1.0001, buf);
             for nb in buf.iter() {
-                *best = best.min(mesh.dist2(q, ids[nb.index as usize]));
+                let t = ids[nb.index as usize];
+                best.offer(mesh.dist2(q, t), t);
             }
         }
     }

@@ -1009,3 +1009,46 @@ fn a_coarse_mesh_is_fitted_to_its_faces_not_its_vertices() {
     eprintln!("mean distance to the mesh: vertices {vertices:.3e}, with centroids {faces:.3e}");
     assert!(faces * 2.5 < vertices, "{faces} vs {vertices}");
 }
+
+/// A mesh's stray vertex (no face uses it, two spacings above the faces)
+/// is left out of the fit and counted, while an unused vertex on the
+/// faces is kept: a flat 30×30 grid mesh, z = 0. Every patch then lies
+/// on the plane (the stray, fitted, bent the patches about it up towards
+/// it), and the data side is measured without the stray.
+#[test]
+fn a_mesh_vertex_no_face_uses_off_the_faces_is_left_out() {
+    let n = 30u32;
+    let step = 1.0 / (n - 1) as f32;
+    let mut points: Vec<Vec3> = (0..n * n)
+        .map(|k| Vec3::new((k % n) as f32 * step, (k / n) as f32 * step, 0.0))
+        .collect();
+    let mut faces = Vec::new();
+    for y in 0..n - 1 {
+        for x in 0..n - 1 {
+            let a = y * n + x;
+            faces.extend([[a, a + 1, a + n + 1], [a, a + n + 1, a + n]]);
+        }
+    }
+    let (stray, on) = (points.len() as u32, points.len() as u32 + 1);
+    points.push(Vec3::new(0.51, 0.52, 2.0 * step));
+    points.push(Vec3::new(0.31, 0.42, 0.0));
+    let mut cloud = PointCloud::from_positions(points);
+    cloud.faces = faces;
+    let out = fit(&cloud, 2, Selection::HoleFree { quality: 1.0 });
+    assert_eq!(out.stray_vertices, 1);
+    let kept = out.kept.as_ref().expect("the stray is left out");
+    assert_eq!(kept.len(), cloud.len() - 1);
+    assert!(!kept.contains(&stray) && kept.contains(&on));
+    let kept: Vec<Vec3> = kept.iter().map(|&i| cloud.positions[i as usize]).collect();
+    let data = evaluate(&kept, &out.splats);
+    assert_eq!(data.uncovered, 0);
+    assert!(data.max < 1e-4, "data side {}", data.max);
+    for s in &out.splats.splats {
+        let r = s.radius as f64;
+        for k in 0..=8 {
+            let a = k as f64 * std::f64::consts::TAU / 8.0;
+            let q = s.surface_point(2, r * a.cos(), r * a.sin());
+            assert!(q.z.abs() < 1e-4, "a patch at {} bends to {}", s.origin, q.z);
+        }
+    }
+}

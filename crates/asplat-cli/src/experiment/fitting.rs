@@ -68,23 +68,21 @@ pub fn measure_fit(
 ) -> Summary {
     let t = Instant::now();
     // the error is measured on the points the fit kept: the strays the
-    // outlier filter dropped are counted apart (`outlier_points`); the
-    // other side goes to the mesh where the input has faces (a mesh's
-    // vertices are never filtered), else to the kept points
+    // outlier filter dropped, and a mesh's stray vertices, are counted
+    // apart (`outlier_points`, `stray_vertices`); the other side goes to
+    // the mesh where the input has faces, else to the kept points
     let (error, surface) = if measure {
         let kept: std::borrow::Cow<[glam::Vec3]> = match &out.kept {
             Some(k) => k.iter().map(|&i| cloud.positions[i as usize]).collect(),
             None => (&cloud.positions[..]).into(),
         };
-        let faces: &[[u32; 3]] = if out.kept.is_none() {
-            &cloud.faces
-        } else {
-            &[]
-        };
         let e = evaluate(&kept, &out.splats);
         let se = match mesh {
-            Some(m) if out.kept.is_none() => surface_error_on(&kept, m, &out.splats, &e),
-            _ => surface_error(&kept, faces, &out.splats, &e),
+            Some(m) if !cloud.faces.is_empty() => surface_error_on(&kept, m, &out.splats, &e),
+            _ if !cloud.faces.is_empty() => {
+                surface_error(&cloud.positions, &cloud.faces, &out.splats, &e)
+            }
+            _ => surface_error(&kept, &[], &out.splats, &e),
         };
         (Some(e), Some(se))
     } else {
@@ -195,6 +193,7 @@ pub fn summary_json(
     v["surface_max_error_splat"] = json!(max_at.map(|(i, _)| i));
     v["surface_rms_area_rel"] = json!(s.surface.map(|x| x.rms_area_rel));
     v["surface_p99_area_rel"] = json!(s.surface.map(|x| x.p99_area_rel));
+    v["stray_vertices"] = json!(s.out.stray_vertices);
     v["surface_max_error_at"] = json!(max_at.map(|(_, p)| p));
     v["budget_selections"] = json!(s.out.budget_selections);
     // whether a mesh was fitted with its faces' centroids

@@ -14,6 +14,7 @@ mod order;
 pub mod orient_hint;
 pub mod outliers;
 pub mod stages;
+pub mod stray_vertices;
 
 pub use orient_hint::Orientation;
 pub use outliers::OutlierFilter;
@@ -465,6 +466,9 @@ pub struct FitOutput {
     pub lop_seconds: Option<f64>,
     /// Points dropped as strays by the outlier filter.
     pub outliers: usize,
+    /// A mesh's stray vertices, left out of the fit
+    /// ([`stray_vertices`]).
+    pub stray_vertices: usize,
     /// The input points the fit kept (indices; None: all of them).
     pub kept: Option<Vec<u32>>,
     /// Splats whose radius the radius guard reduced.
@@ -593,22 +597,50 @@ pub fn fit_cloud_on<'a>(
     // a mesh: its faces sampled (`densify`), the fit told it is a mesh's
     // (the densified points have no faces)
     let meshed = !cloud.faces.is_empty();
+    // a mesh's stray vertices (`stray_vertices`), with the mesh's index
+    // built here where the caller lent none (then lent to the fit)
+    let own;
+    let mut mesh = mesh.filter(|m| m.is_over(&cloud.positions, &cloud.faces));
+    let unused = stray_vertices::unused_vertices(&cloud.positions, &cloud.faces);
+    let stray = match unused {
+        Some(u) => {
+            if mesh.is_none() {
+                own = crate::mesh_distance::MeshDistance::new(&cloud.positions, &cloud.faces);
+                mesh = Some(&own);
+            }
+            stray_vertices::stray_vertices(&cloud.positions, &u, mesh.unwrap())
+        }
+        None => None,
+    };
     let dense = cfg
         .densify
         .then(|| densify::densify_faces(cloud, cfg.face_centroids))
         .flatten();
     let fitted = dense.as_ref().unwrap_or(cloud);
     let (source_bbox, sensors) = (fitted.bbox(), fitted.sensors.clone());
-    let input = match dense {
-        Some(d) => Cow::Owned(d),
-        None => Cow::Borrowed(cloud),
+    let (input, kept) = match (&stray, dense) {
+        // the strays are vertices, the densified cloud's first points
+        (Some(stray), d) => {
+            let all = d.as_ref().unwrap_or(cloud);
+            let keep: Vec<u32> = (0..all.len() as u32)
+                .filter(|&i| !stray.get(i as usize).copied().unwrap_or(false))
+                .collect();
+            let vertices = keep.iter().copied().filter(|&i| (i as usize) < cloud.len());
+            (Cow::Owned(all.subset(&keep)), Some(vertices.collect()))
+        }
+        (None, Some(d)) => (Cow::Owned(d), None),
+        (None, None) => (Cow::Borrowed(cloud), None),
     };
+    let strays = stray.map_or(0, |s| s.iter().filter(|s| **s).count());
+    if strays > 0 {
+        validate_cloud(&input.positions, cfg.k.min(cfg.k_normal).max(3))?;
+    }
     let mut fit = Fit::neighbors(input, meshed, cfg, progress).with_surface(
         &cloud.positions,
         &cloud.faces,
         mesh,
     );
-    let (mut outliers, mut kept, mut outlier_seconds) = (0, None, 0.0);
+    let (mut outliers, mut kept, mut outlier_seconds) = (0, kept, 0.0);
     // a mesh's vertices are the surface by construction (reconstructed,
     // resampled): only point clouds are filtered; on the clean shared
     // meshes the filter would take the tips of thin parts (the horse's
@@ -640,6 +672,7 @@ pub fn fit_cloud_on<'a>(
     out.splats.source_bbox = Some(source_bbox);
     out.splats.sensors = sensors;
     out.outliers = outliers;
+    out.stray_vertices = strays;
     out.kept = kept;
     out.times.outliers = outlier_seconds;
     Ok(out)

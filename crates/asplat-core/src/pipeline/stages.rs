@@ -867,6 +867,7 @@ impl<'a> Fit<'a> {
             lop_points,
             lop_seconds,
             outliers: 0,
+            stray_vertices: 0,
             kept: None,
             guarded,
             trimmed,

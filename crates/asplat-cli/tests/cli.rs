@@ -1015,3 +1015,31 @@ fn an_error_budget_no_tolerance_meets_falls_back_to_the_quality_search() {
     assert_eq!(v["quality"], q["quality"]);
     assert_eq!(v["splats"], q["splats"]);
 }
+
+/// Without `-o`, `fit` writes the compact file named after the first
+/// input into the current folder: the same splats as `-o NAME.asz`.
+#[test]
+fn fit_without_an_output_writes_the_inputs_compact_file_here() {
+    let dir = tmp("default-out.asz").with_file_name("default-out");
+    std::fs::create_dir_all(&dir).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_asplat"))
+        .args(["fit", "synth:blob:3000", "--json"])
+        .current_dir(&dir)
+        .output()
+        .expect("run asplat");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let written = dir.join("blob.asz");
+    let Ok(asplat_io::Loaded::Splats(set)) = asplat_io::read_any(&written) else {
+        panic!("{} is not a splat file asplat reads", written.display());
+    };
+    assert_eq!(set.len() as u64, v["splats"].as_u64().unwrap());
+    let named = tmp("named.asz");
+    assert!(asplat(&["fit", "synth:blob:3000", "-o", s(&named)])
+        .status
+        .success());
+    assert_eq!(
+        std::fs::read(&written).unwrap(),
+        std::fs::read(&named).unwrap()
+    );
+}

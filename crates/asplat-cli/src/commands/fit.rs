@@ -10,7 +10,7 @@ use asplat_core::pipeline::Orientation;
 use asplat_core::pipeline::{DEFAULT_DEGREE, DEFAULT_K};
 use asplat_core::select::Repulsion;
 use asplat_core::{BudgetLop, FitConfig, Selection};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `asplat fit`.
@@ -21,8 +21,13 @@ pub struct FitArgs {
     /// .e57, a scanalyze .conf, a .zip of one, or synth:NAME[:N].
     #[arg(required = true, num_args = 1..)]
     pub inputs: Vec<String>,
-    /// Output splat file: binary PLY, or the compact file for `.asz`.
-    #[arg(short, long)]
+    /// Output splat file: binary PLY, or the compact file for `.asz`
+    /// (default: the first input's name with `.asz`, in the current
+    /// folder: the compact file is the best per byte).
+    #[arg(short = 'o', long = "output", value_name = "OUTPUT")]
+    pub output_arg: Option<PathBuf>,
+    /// The output path (`-o`, or the default), set by [`run`].
+    #[arg(skip)]
     pub output: PathBuf,
     /// With a `.asz` output: compress its body with zstd.
     #[arg(long)]
@@ -157,9 +162,27 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
     Ok(cfg)
 }
 
+/// The output without `-o`: the first input's file stem (a synthetic
+/// model's name) with `.asz`, in the current folder.
+fn default_output(inputs: &[String]) -> PathBuf {
+    let first = inputs.first().map(String::as_str).unwrap_or("splats");
+    let stem = match first.strip_prefix("synth:") {
+        Some(rest) => rest.split(':').next().unwrap_or("synth").to_string(),
+        None => Path::new(first)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "splats".into()),
+    };
+    PathBuf::from(format!("{stem}.asz"))
+}
+
 /// Runs `asplat fit`.
-pub fn run(a: FitArgs) -> Result<()> {
+pub fn run(mut a: FitArgs) -> Result<()> {
     let t_all = Instant::now();
+    a.output = a
+        .output_arg
+        .clone()
+        .unwrap_or_else(|| default_output(&a.inputs));
     check_writable(&a.output)?;
     let t = Instant::now();
     if !a.force {

@@ -62,6 +62,22 @@ fn quiet_headless_wayland() -> Option<std::path::PathBuf> {
     Some(dir)
 }
 
+/// Output into a pipe that closed (`asplat info FILE | head -3`) ends the
+/// process quietly, as it does `cat` or `grep`: Rust ignores SIGPIPE, so
+/// every `println!` after the reader left panicked with "failed printing
+/// to stdout", a backtrace on the terminal. Restoring the signal's default
+/// action lets the kernel end the process on the first such write (exit
+/// status 141 in a shell). Files are written through their own handles,
+/// to a temporary name renamed into place, so none is left half-written.
+#[cfg(unix)]
+fn die_quietly_on_a_closed_pipe() {
+    // SAFETY: sets this process's disposition of one signal at start-up,
+    // before any thread is spawned; no handler runs Rust code.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 /// glibc's malloc raises its mmap threshold to the size of each large
 /// buffer freed, after which buffers of that size come from the heap and
 /// stay resident when freed: a fit's neighbour tables, made and dropped
@@ -94,6 +110,8 @@ pub fn trim_freed_memory() {
 }
 
 fn main() {
+    #[cfg(unix)]
+    die_quietly_on_a_closed_pipe();
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     return_freed_memory();
     #[cfg(unix)]

@@ -1043,3 +1043,25 @@ fn fit_without_an_output_writes_the_inputs_compact_file_here() {
         std::fs::read(&named).unwrap()
     );
 }
+
+/// Output into a pipe whose reader has gone (`asplat info FILE | head -1`)
+/// ends the process quietly: no panic, no backtrace on stderr.
+#[test]
+fn a_closed_output_pipe_ends_the_process_without_a_panic() {
+    let set = tmp("pipe.splat");
+    assert!(asplat(&["fit", "synth:sphere:2000", "-o", s(&set)])
+        .status
+        .success());
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_asplat"))
+        .args(["info", s(&set)])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run asplat");
+    // the reader leaves before the first line is written
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("asplat ends");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.is_empty(), "{err}");
+}

@@ -16,11 +16,21 @@ pub struct Input {
     pub bytes: u64,
 }
 
+/// The largest N of `synth:NAME:N` (points; for `thin`, 1/spacing).
+const MAX_SYNTH: usize = 100_000_000;
+
 /// Parses `synth:NAME[:N]`.
 pub fn synthetic(spec: &str) -> Option<Result<PointCloud>> {
     let rest = spec.strip_prefix("synth:")?;
     let (name, n) = match rest.split_once(':') {
-        Some((a, b)) => (a, b.parse::<usize>().ok()),
+        Some((a, b)) => match b.parse::<usize>() {
+            Ok(n) if (1..=MAX_SYNTH).contains(&n) => (a, Some(n)),
+            _ => {
+                return Some(Err(anyhow::anyhow!(
+                    "{spec}: the count after the model's name must be a whole number from 1 to {MAX_SYNTH}"
+                )))
+            }
+        },
         None => (rest, None),
     };
     Some(match name {

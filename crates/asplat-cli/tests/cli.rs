@@ -1065,3 +1065,21 @@ fn a_closed_output_pipe_ends_the_process_without_a_panic() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(err.is_empty(), "{err}");
 }
+
+/// A synthetic model's count that is not a whole number from 1 up is
+/// refused, naming the input (it was silently taken for the default).
+#[test]
+fn a_synthetic_models_bad_count_is_refused() {
+    for spec in [
+        "synth:blob:abc",
+        "synth:blob:0",
+        "synth:sphere:-5",
+        "synth:thin:1e3",
+    ] {
+        let o = asplat(&["info", spec]);
+        assert!(!o.status.success(), "{spec} accepted");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(spec) && err.contains("whole number"), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}

@@ -6,12 +6,13 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum IoError {
     /// The operating system refused (missing file, permissions, full disk).
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {}", path.display(), plain(cause))]
     Os {
         /// The file.
         path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
+        /// The OS error (not a `source`: its text is the message itself,
+        /// and a chained source printed it twice).
+        cause: std::io::Error,
     },
     /// The file's content is malformed.
     #[error("{}: {msg}", path.display())]
@@ -21,6 +22,16 @@ pub enum IoError {
         /// What is wrong, with the line or element where known.
         msg: String,
     },
+}
+
+/// An OS error's text without its code ("No such file or directory", not
+/// "... (os error 2)").
+fn plain(e: &std::io::Error) -> String {
+    let t = e.to_string();
+    match t.find(" (os error ") {
+        Some(i) => t[..i].to_string(),
+        None => t,
+    }
 }
 
 impl IoError {
@@ -42,7 +53,7 @@ impl IoError {
         }
         IoError::Os {
             path: path.to_path_buf(),
-            source,
+            cause: source,
         }
     }
 }

@@ -1083,3 +1083,28 @@ fn a_synthetic_models_bad_count_is_refused() {
         assert_eq!(err.lines().count(), 1, "{err}");
     }
 }
+
+/// `render` writes PNG only: an output, depth or normal picture named
+/// otherwise is refused before the work, and nothing is written.
+#[test]
+fn render_refuses_a_picture_name_that_is_not_png() {
+    for (flag, name) in [
+        ("-o", "out.jpg"),
+        ("--depth", "depth.txt"),
+        ("--normals", "n.bmp"),
+    ] {
+        let bad = tmp(name);
+        let good = tmp(&format!("ok-{name}.png"));
+        let mut args = vec!["render", "synth:sphere:2000", "-o", s(&good)];
+        if flag == "-o" {
+            args[3] = s(&bad);
+        } else {
+            args.extend([flag, s(&bad)]);
+        }
+        let o = asplat(&args);
+        assert!(!o.status.success(), "{name} accepted");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(name) && err.contains("PNG"), "{err}");
+        assert!(!bad.exists() && !good.exists());
+    }
+}

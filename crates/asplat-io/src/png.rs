@@ -3,8 +3,25 @@ use crate::atomic::write_atomic;
 use crate::error::{IoError, Result};
 use std::path::Path;
 
+/// Refuses a picture's name with an extension other than `.png` (none is
+/// allowed): a file named .jpg or .txt would hold PNG bytes under that
+/// name. Commands check before their work; [`write_png`] again.
+pub fn check_png_name(path: &Path) -> Result<()> {
+    match path.extension() {
+        Some(ext) if !ext.eq_ignore_ascii_case("png") => Err(IoError::format(
+            path,
+            format!(
+                "pictures are written as PNG: name the file .png, not .{}",
+                ext.to_string_lossy()
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Writes an RGB8 image.
 pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    check_png_name(path)?;
     let img = image::RgbImage::from_raw(width, height, rgb.to_vec())
         .ok_or_else(|| IoError::format(path, "image buffer does not match its size"))?;
     write_atomic(path, |w| {

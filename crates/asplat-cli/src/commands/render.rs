@@ -194,6 +194,10 @@ fn views_of(a: &RenderArgs, view: View) -> Vec<(View, PathBuf)> {
 pub fn run(a: RenderArgs) -> Result<()> {
     let view = view_of(&a)?;
     check_writable(&a.output)?;
+    asplat_io::png::check_png_name(&a.output)?;
+    for p in [&a.depth, &a.normals].into_iter().flatten() {
+        asplat_io::png::check_png_name(p)?;
+    }
     let (mut scene, mut framing) = Scene::load(&a.input, a.reference, a.backend.into())?;
     if let Some(f) = &a.frame_from {
         framing = Framing::of(&input::load(f)?.loaded);

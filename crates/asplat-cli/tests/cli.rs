@@ -1108,3 +1108,33 @@ fn render_refuses_a_picture_name_that_is_not_png() {
         assert!(!bad.exists() && !good.exists());
     }
 }
+
+/// `--orient toward:X,Y,Z` turns every normal to face the point (the
+/// sphere's centre: all inward), and the two-word form is refused before
+/// the inputs are read (its point was taken for an input file).
+#[test]
+fn orient_toward_a_point_faces_every_normal_to_it() {
+    let out = tmp("toward.splat");
+    let o = asplat(&[
+        "fit",
+        "synth:sphere:3000",
+        "-o",
+        s(&out),
+        "--orient",
+        "toward:0,0,0",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let set = asplat_io::read_splats(&out).unwrap();
+    assert!(set.splats.iter().all(|s| s.normal.dot(s.origin) < 0.0));
+    let o = asplat(&[
+        "fit",
+        "synth:sphere:3000",
+        "-o",
+        s(&out),
+        "--orient",
+        "toward",
+        "1,2,3",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("toward:X,Y,Z"), "{err}");
+}

@@ -96,7 +96,7 @@ pub struct FitArgs {
     pub no_densify: bool,
     /// Normal orientation: auto (file normals, else toward the sensor,
     /// else up for aerial LiDAR, else the spanning tree), up, mst, or
-    /// toward X,Y,Z (file coordinates).
+    /// toward:X,Y,Z (one word; file coordinates).
     #[arg(long, default_value = "auto")]
     pub orient: String,
     /// Robust (reweighted, RIMLS-like) polynomial fits.
@@ -188,6 +188,8 @@ pub fn run(mut a: FitArgs) -> Result<()> {
     if !a.force {
         crate::report::refuse_overwriting_inputs(&a.output, &a.inputs)?;
     }
+    // the option's form checked before the inputs are read
+    orientation(&a.orient, glam::DVec3::ZERO)?;
     let (cloud, parts, _bytes) = input::load_clouds(&a.inputs)?;
     let dropped: usize = parts.iter().map(|p| p.dropped).sum();
     let spec = a.inputs.join(" ");
@@ -386,7 +388,7 @@ fn orientation(s: &str, offset: glam::DVec3) -> Result<Orientation> {
                 .collect::<std::result::Result<_, _>>()
                 .unwrap_or_default();
             if p.len() != 3 || !p.iter().all(|x| x.is_finite()) {
-                bail!("--orient {s}: expected auto, up, mst or toward X,Y,Z");
+                bail!("--orient {s}: expected auto, up, mst or toward:X,Y,Z (one word)");
             }
             Orientation::Toward((glam::DVec3::new(p[0], p[1], p[2]) - offset).as_vec3())
         }

@@ -1,6 +1,6 @@
 //! Where the orientation's hints come from (before the spanning tree of
-//! [`crate::orient`] carries them to every point): normals in the file;
-//! else the sensor that saw each point (PCD `VIEWPOINT`, E57 poses, one per
+//! [`crate::orient`] carries them to every point): normals in the file
+//! (unless `--orient up` or `toward` asks for a direction); else the sensor that saw each point (PCD `VIEWPOINT`, E57 poses, one per
 //! scan); else the cloud's up direction (aerial LiDAR: +z); else none.
 use crate::cloud::PointCloud;
 use crate::orient::Hint;
@@ -12,11 +12,12 @@ pub enum Orientation {
     /// The best hint the data has (see the module doc).
     #[default]
     Auto,
-    /// Up: the cloud's up direction, else +z.
+    /// Up: the cloud's up direction, else +z (over the file's normals).
     Up,
     /// The spanning tree alone (file normals still count).
     Mst,
-    /// Toward this point (in the cloud's frame, offset removed).
+    /// Toward this point (in the cloud's frame, offset removed; over the
+    /// file's normals).
     Toward(Vec3),
 }
 
@@ -39,7 +40,10 @@ type Hints<'c> = Box<Hint<'c>>;
 /// none), and whether it is the file's normals (then the inside-out check
 /// applies); None when there is no hint at all.
 pub fn hints<'c>(cloud: &'c PointCloud, how: Orientation) -> Option<(Hints<'c>, bool)> {
-    if let Some(file) = cloud.normals.as_ref() {
+    // an explicit direction (up, toward a point) is what the user asked
+    // for, over the file's normals (which may be the ones gone wrong)
+    let asked = matches!(how, Orientation::Up | Orientation::Toward(_));
+    if let Some(file) = cloud.normals.as_ref().filter(|_| !asked) {
         return Some((Box::new(move |i, _| file[i]), true));
     }
     let pos = &cloud.positions;

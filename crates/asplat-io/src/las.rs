@@ -216,7 +216,14 @@ fn decode_las<R: Read + Seek + Send + Sync + 'static>(
     source: R,
     path: &Path,
 ) -> Result<PointCloud> {
-    let bad = |e: las::Error| IoError::format(path, format!("bad LAS/LAZ file: {e}"));
+    let bad = |e: las::Error| {
+        let m = e.to_string();
+        // std's words for a read past the end
+        match m.contains("failed to fill whole buffer") {
+            true => IoError::format(path, "bad LAS/LAZ file: file is truncated"),
+            false => IoError::format(path, format!("bad LAS/LAZ file: {m}")),
+        }
+    };
     let mut source = source;
     check_sizes(&mut source, path)?;
     let file_len = source

@@ -425,6 +425,24 @@ fn scanner_formats_read_with_their_attributes() {
     assert_eq!(p.sensors, vec![glam::Vec3::ZERO], "VIEWPOINT 0 0 0 1 0 0 0");
 }
 
+/// A LAS or LAZ cut short (in its header, its point data) is an error
+/// that names the file and says it is truncated.
+#[test]
+fn a_truncated_las_or_laz_says_so() {
+    for name in ["autzen_trim.las", "autzen_trim.laz"] {
+        let Some(file) = asplat_core::testing::shared_file(name) else {
+            return;
+        };
+        let bytes = std::fs::read(file).unwrap();
+        for cut in [300, 2_000, 3_000] {
+            let p = write(&format!("cut{cut}_{name}"), &bytes[..cut]);
+            let e = err_of(&p);
+            assert!(e.contains(&format!("cut{cut}_{name}")), "{e}");
+            assert!(e.contains("truncated"), "{e}");
+        }
+    }
+}
+
 /// A LAZ whose compressed points turn to 0xFF bytes asks the GPS time
 /// decoder to switch sequences at every symbol; laz 0.13 recursed on each
 /// switch and overflowed the stack, aborting the process (the vendored

@@ -11,7 +11,8 @@
 //! a disc that bent 1.4 % of the diagonal off the faces (the patch side's
 //! maximum; 0.31 % without the 12). A vertex that no face uses is a
 //! stray when its distance to the nearest face exceeds [`STRAY_EDGES`]
-//! times that face's mean edge length. Strays are left out of the fit and
+//! times that face's mean edge length, in a file whose faces use at least
+//! half its vertices (else it is a point cloud with a few faces). Strays are left out of the fit and
 //! of the data side of the error, and counted (`stray_vertices` in `fit
 //! --json`).
 use crate::mesh_distance::MeshDistance;
@@ -46,6 +47,12 @@ pub fn unused_vertices(points: &[Vec3], faces: &[[u32; 3]]) -> Option<Vec<bool>>
 /// over `points` (None where there is none); `unused` is
 /// [`unused_vertices`]'s mask.
 pub fn stray_vertices(points: &[Vec3], unused: &[bool], mesh: &MeshDistance) -> Option<Vec<bool>> {
+    // a file whose faces use fewer than half its vertices is a point cloud
+    // with a few faces, not a mesh with a few loose vertices: its points
+    // are data, wherever its faces are
+    if 2 * unused.iter().filter(|u| **u).count() > points.len() {
+        return None;
+    }
     let stray: Vec<bool> = points
         .par_iter()
         .zip(unused)
@@ -85,6 +92,12 @@ mod tests {
         let stray = stray_vertices(&points, &unused, &mesh).unwrap();
         assert_eq!(stray, [false, false, false, false, false, false, true]);
         assert!(unused_vertices(&points[..4], &faces).is_none());
+        // one face among many loose points: a cloud, nothing is a stray
+        let mut cloud = points.clone();
+        cloud.extend((0..8).map(|k| Vec3::new(k as f32, 5.0, 3.0)));
+        let unused = unused_vertices(&cloud, &faces[..1]).unwrap();
+        let mesh = MeshDistance::new(&cloud, &faces[..1]);
+        assert!(stray_vertices(&cloud, &unused, &mesh).is_none());
         assert!(unused_vertices(&points, &[]).is_none());
     }
 }

@@ -216,13 +216,13 @@ fn decode_las<R: Read + Seek + Send + Sync + 'static>(
     source: R,
     path: &Path,
 ) -> Result<PointCloud> {
-    let bad = |e: las::Error| {
-        let m = e.to_string();
-        // std's words for a read past the end
-        match m.contains("failed to fill whole buffer") {
-            true => IoError::format(path, "bad LAS/LAZ file: file is truncated"),
-            false => IoError::format(path, format!("bad LAS/LAZ file: {m}")),
+    // a read error (a file cut short) as every reader reports it, from
+    // the LAS reader or the LAZ decoder
+    let bad = |e: las::Error| match e {
+        las::Error::Io(e) | las::Error::LasZipError(laz::LasZipError::IoError(e)) => {
+            IoError::os(path, e)
         }
+        e => IoError::format(path, format!("bad LAS/LAZ file: {e}")),
     };
     let mut source = source;
     check_sizes(&mut source, path)?;

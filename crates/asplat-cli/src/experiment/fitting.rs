@@ -77,12 +77,10 @@ pub fn measure_fit(
             None => (&cloud.positions[..]).into(),
         };
         let e = evaluate(&kept, &out.splats);
-        let se = match mesh {
-            Some(m) if !cloud.faces.is_empty() => surface_error_on(&kept, m, &out.splats, &e),
-            _ if !cloud.faces.is_empty() => {
-                surface_error(&cloud.positions, &cloud.faces, &out.splats, &e)
-            }
-            _ => surface_error(&kept, &[], &out.splats, &e),
+        let se = match (mesh, cloud.faces.is_empty()) {
+            (_, true) => surface_error(&kept, &[], &out.splats, &e),
+            (Some(m), false) => surface_error_on(&kept, m, &out.splats, &e),
+            (None, false) => surface_error(&cloud.positions, &cloud.faces, &out.splats, &e),
         };
         (Some(e), Some(se))
     } else {

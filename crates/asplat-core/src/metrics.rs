@@ -521,18 +521,25 @@ pub fn neighbour_median_radius(splats: &[crate::splat::Splat]) -> Vec<f32> {
     if origins.len() < 2 {
         return splats.iter().map(|s| s.radius).collect();
     }
+    // the bulk grid query: a kd-tree query per splat was a tenth of a
+    // whole `--all` fit of the bunny
     let index = NeighborIndex::new(&origins);
+    let k = 9.min(origins.len());
+    let rows = crate::neighbors::all_knn(&origins, &index, k);
     (0..splats.len())
         .into_par_iter()
-        .map_init(Vec::new, |buf, i| {
-            index.knn_into(origins[i], 9, buf);
-            let mut r: Vec<f32> = buf
-                .iter()
-                .filter(|n| n.index as usize != i)
-                .map(|n| splats[n.index as usize].radius)
-                .collect();
+        .map(|i| {
+            let mut r = [0.0f32; 9];
+            let mut len = 0;
+            for &j in &rows[i * k..(i + 1) * k] {
+                if j != u32::MAX && j as usize != i {
+                    r[len] = splats[j as usize].radius;
+                    len += 1;
+                }
+            }
+            let r = &mut r[..len];
             r.sort_by(f32::total_cmp);
-            r.get(r.len() / 2).copied().unwrap_or(splats[i].radius)
+            r.get(len / 2).copied().unwrap_or(splats[i].radius)
         })
         .collect()
 }

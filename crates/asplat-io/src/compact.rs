@@ -48,6 +48,7 @@ use asplat_core::linalg::cholesky_solve;
 use asplat_core::poly::{self, exponents, num_coeffs, MAX_COEFFS};
 use asplat_core::{Frame, Splat, SplatSet};
 use glam::{Vec2, Vec3};
+use rayon::prelude::*;
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -268,7 +269,7 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     }
     let pre: Vec<Pre> = set
         .splats
-        .iter()
+        .par_iter()
         .map(|s| {
             let q = std::array::from_fn(|i| grid[i].q(s.origin[i], 16));
             let o = Vec3::new(grid[0].at(q[0]), grid[1].at(q[1]), grid[2].at(q[2]));

@@ -2,6 +2,18 @@
 use super::*;
 
 impl Fit<'_> {
+    /// Whether a stage after the planes reads the noise level: every
+    /// selection but `--all`, which reads it only to halve a support (one
+    /// above k_normal), to lower a cubic or quartic, or in the robust fit.
+    /// Without, the per-point MLS (`--all --degree 2 --k 16`) is one
+    /// quadric per point, as PCL's is, not two.
+    fn uses_noise(&self) -> bool {
+        self.cfg.selection != Selection::All
+            || self.cfg.robust
+            || self.cfg.degree > 2
+            || self.k_fit > self.min_support()
+    }
+
     /// Stage 2: the MLS plane and h at every point, their consistent
     /// orientation, and the spacing.
     pub fn planes(&mut self, progress: &dyn Progress) -> Result<(), CoreError> {
@@ -9,6 +21,7 @@ impl Fit<'_> {
         let n = self.cloud.len();
         progress.start("planes", n as u64);
         let pos = &self.cloud.positions;
+        let noise = self.uses_noise();
         // kept in f32 as the frames are (half the transient memory)
         let planes: Vec<(Vec3, f32, f32, f32)> = (0..n)
             .into_par_iter()
@@ -21,25 +34,32 @@ impl Fit<'_> {
                         let (n, o) = (pl.frame.n, pl.frame.origin);
                         // the noise: what a quadric over the neighbourhood
                         // leaves (a plane's residual would count curvature)
-                        let rms = mls::fit_poly_with(&pl.frame, pl.h, p, buf, 2, true).rms as f32;
+                        let rms = match noise {
+                            true => mls::fit_poly_with(&pl.frame, pl.h, p, buf, 2, true).rms as f32,
+                            false => f32::NAN,
+                        };
                         (n.as_vec3(), n.dot(p - o) as f32, pl.h as f32, rms)
                     }
                     None => (Vec3::ZERO, 0.0, 0.0, f32::NAN),
                 }
             })
             .collect();
-        self.local_noise = (0..n)
-            .into_par_iter()
-            .map_init(Vec::new, |row: &mut Vec<f32>, i| {
-                row.clear();
-                row.extend(self.row(i).map(|j| planes[j].3).filter(|r| r.is_finite()));
-                if row.is_empty() {
-                    return 0.0;
-                }
-                let mid = row.len() / 2;
-                *row.select_nth_unstable_by(mid, f32::total_cmp).1
-            })
-            .collect();
+        // empty where nothing reads it
+        self.local_noise = match noise {
+            true => (0..n)
+                .into_par_iter()
+                .map_init(Vec::new, |row: &mut Vec<f32>, i| {
+                    row.clear();
+                    row.extend(self.row(i).map(|j| planes[j].3).filter(|r| r.is_finite()));
+                    if row.is_empty() {
+                        return 0.0;
+                    }
+                    let mid = row.len() / 2;
+                    *row.select_nth_unstable_by(mid, f32::total_cmp).1
+                })
+                .collect(),
+            false => Vec::new(),
+        };
         let mut rms: Vec<f32> = planes
             .iter()
             .map(|p| p.3)

@@ -17,8 +17,12 @@ impl Fit<'_> {
                 .map(|i| self.median_neighbor_h(i))
                 .collect();
         }
-        self.discard_normals();
-        self.knn = Vec::new();
+        // every point of `--all` is fitted over its row: the table is what
+        // its supports read (a kd-tree query each was a fifth of the run)
+        if self.cfg.selection != Selection::All {
+            self.discard_normals();
+            self.knn = Vec::new();
+        }
     }
 
     /// Stage 3: the selection, and the polynomials of the chosen points.

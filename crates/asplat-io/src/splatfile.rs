@@ -28,7 +28,7 @@
 //! not know the element draws the whole discs.
 use crate::atomic::write_atomic;
 use crate::error::{IoError, Result};
-use crate::ply::{self, BodyReader, Header};
+use crate::ply::{self, BodyReader, Element, Header};
 use asplat_core::poly::{exponents, num_coeffs, MAX_COEFFS};
 use asplat_core::{Splat, SplatSet};
 use glam::Vec3;
@@ -199,61 +199,9 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
     .iter()
     .map(|n| idx(n))
     .collect::<Result<_>>()?;
-    let mut k = 0;
-    while el.scalar_index(&format!("c{k}")).is_some() {
-        k += 1;
-    }
-    let degree = asplat_core::poly::degree_of_count(k)
-        .filter(|d| *d >= 1)
-        .ok_or_else(|| {
-            IoError::format(
-                path,
-                format!("{k} coefficients c0..: must be 3, 6, 10 or 15 (degree 1-4)"),
-            )
-        })?;
-    if let Some(d) = hdr.comments.iter().find_map(|c| {
-        c.strip_prefix("asplat degree ")
-            .and_then(|d| d.trim().parse::<usize>().ok())
-    }) {
-        if d != degree {
-            return Err(IoError::format(
-                path,
-                format!(
-                    "header says degree {d} but has {k} coefficients (degree {degree} needs {})",
-                    num_coeffs(d)
-                ),
-            ));
-        }
-    }
-    // the source's box (optional; a malformed one is ignored, not fatal:
-    // it only frames the camera)
-    let source_bbox = hdr.comments.iter().find_map(|c| {
-        let v: Vec<f32> = c
-            .strip_prefix("asplat source bbox ")?
-            .split_whitespace()
-            .map(|x| x.parse::<f32>())
-            .collect::<std::result::Result<_, _>>()
-            .ok()?;
-        if v.len() != 6 {
-            return None;
-        }
-        let (lo, hi) = (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
-        (lo.is_finite() && hi.is_finite() && lo.cmple(hi).all()).then_some((lo, hi))
-    });
-    // the sensors, likewise optional
-    let sensors: Vec<Vec3> = hdr
-        .comments
-        .iter()
-        .filter_map(|c| {
-            let v: Vec<f32> = c
-                .strip_prefix("asplat sensor ")?
-                .split_whitespace()
-                .map(|x| x.parse::<f32>().ok())
-                .collect::<Option<_>>()?;
-            let p = (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))?;
-            p.is_finite().then_some(p)
-        })
-        .collect();
+    let (k, degree) = coefficient_count(el, hdr, path)?;
+    let source_bbox = source_bbox(hdr);
+    let sensors = sensors(hdr);
     let ci: Vec<usize> = (0..k)
         .map(|i| idx(&format!("c{i}")))
         .collect::<Result<_>>()?;
@@ -348,6 +296,74 @@ pub fn read_splats_body<R: BufRead>(r: &mut R, path: &Path, hdr: &Header) -> Res
         source_bbox,
         sensors,
     })
+}
+
+/// The splat element's coefficient count K and the degree it gives, checked
+/// against the header's `asplat degree` comment.
+fn coefficient_count(el: &Element, hdr: &Header, path: &Path) -> Result<(usize, usize)> {
+    let mut k = 0;
+    while el.scalar_index(&format!("c{k}")).is_some() {
+        k += 1;
+    }
+    let degree = asplat_core::poly::degree_of_count(k)
+        .filter(|d| *d >= 1)
+        .ok_or_else(|| {
+            IoError::format(
+                path,
+                format!("{k} coefficients c0..: must be 3, 6, 10 or 15 (degree 1-4)"),
+            )
+        })?;
+    if let Some(d) = hdr.comments.iter().find_map(|c| {
+        c.strip_prefix("asplat degree ")
+            .and_then(|d| d.trim().parse::<usize>().ok())
+    }) {
+        if d != degree {
+            return Err(IoError::format(
+                path,
+                format!(
+                    "header says degree {d} but has {k} coefficients (degree {degree} needs {})",
+                    num_coeffs(d)
+                ),
+            ));
+        }
+    }
+    Ok((k, degree))
+}
+
+/// The source's box from the header's `asplat source bbox` comment.
+fn source_bbox(hdr: &Header) -> Option<(Vec3, Vec3)> {
+    // the source's box (optional; a malformed one is ignored, not fatal:
+    // it only frames the camera)
+    hdr.comments.iter().find_map(|c| {
+        let v: Vec<f32> = c
+            .strip_prefix("asplat source bbox ")?
+            .split_whitespace()
+            .map(|x| x.parse::<f32>())
+            .collect::<std::result::Result<_, _>>()
+            .ok()?;
+        if v.len() != 6 {
+            return None;
+        }
+        let (lo, hi) = (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
+        (lo.is_finite() && hi.is_finite() && lo.cmple(hi).all()).then_some((lo, hi))
+    })
+}
+
+/// The sensor positions from the header's `asplat sensor` comments.
+fn sensors(hdr: &Header) -> Vec<Vec3> {
+    // the sensors, likewise optional
+    hdr.comments
+        .iter()
+        .filter_map(|c| {
+            let v: Vec<f32> = c
+                .strip_prefix("asplat sensor ")?
+                .split_whitespace()
+                .map(|x| x.parse::<f32>().ok())
+                .collect::<Option<_>>()?;
+            let p = (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))?;
+            p.is_finite().then_some(p)
+        })
+        .collect()
 }
 
 /// What is wrong with a splat read from a file (`k` coefficients), if

@@ -6,7 +6,7 @@ use crate::input;
 use crate::progress::Bars;
 use crate::report::check_writable;
 use anyhow::{bail, Context, Result};
-use asplat_core::pipeline::Orientation;
+use asplat_core::pipeline::{Orientation, Without};
 use asplat_core::pipeline::{DEFAULT_DEGREE, DEFAULT_K};
 use asplat_core::select::Repulsion;
 use asplat_core::{BudgetLop, FitConfig, Selection};
@@ -99,6 +99,11 @@ pub struct FitArgs {
     /// toward:X,Y,Z (one word; file coordinates).
     #[arg(long, default_value = "auto")]
     pub orient: String,
+    /// Stages to go without, comma-separated (strays, face-samples,
+    /// outliers, adaptive-support, scatter, trim, inset, repair, prune,
+    /// clip): for measuring each.
+    #[arg(long, default_value = "")]
+    pub without: String,
     /// Robust (reweighted, RIMLS-like) polynomial fits.
     #[arg(long)]
     pub robust: bool,
@@ -156,6 +161,7 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
         cfg.outliers = None;
     }
     cfg.robust = a.robust;
+    let mut cfg = cfg.going_without(Without::parse(&a.without)?);
     if a.lipman {
         cfg.lop.repulsion = Repulsion::Lipman;
     }

@@ -157,7 +157,6 @@ pub fn summary_json(
         "lowered_degree_splats": s.out.lowered_degree,
         "lop_iterations": s.out.lop_iterations,
         "outlier_points": s.out.outliers,
-        "guarded_splats": s.out.guarded,
         "max_radius_ratio": radius_ratio(&s.out.splats),
         "offset": cloud.offset.to_array(),
         "seconds": {
@@ -194,6 +193,7 @@ pub fn summary_json(
     v["stray_vertices"] = json!(s.out.stray_vertices);
     v["surface_max_error_at"] = json!(max_at.map(|(_, p)| p));
     v["budget_selections"] = json!(s.out.budget_selections);
+    v["without"] = json!(cfg.without.names());
     // whether a mesh was fitted with its faces' centroids
     // (`pipeline::densify`; `fit --bytes` may go without)
     v["face_centroids"] = json!(cfg.samples_centroids(cloud));

@@ -1,6 +1,6 @@
 //! What a fit is asked for: the selection and the parameters, checked before any work.
-use super::tuning::{DEFAULT_DEGREE, DEFAULT_K, DEFAULT_K_NORMAL, OVERHANG_SPACINGS, RADIUS_GUARD};
-use super::{Orientation, OutlierFilter};
+use super::tuning::{DEFAULT_DEGREE, DEFAULT_K, DEFAULT_K_NORMAL, OVERHANG_SPACINGS};
+use super::{Orientation, OutlierFilter, Stage, Without};
 use crate::cloud::PointCloud;
 use crate::error::CoreError;
 use crate::select::LopConfig;
@@ -69,9 +69,6 @@ pub struct FitConfig {
     /// dB at s = 1 (it smooths detail as if it were noise) and gains 0.01σ
     /// on the simulated scans (`asplat bench --only synth-truth`).
     pub robust: bool,
-    /// No splat's radius above this multiple of its neighbourhood's scale
-    /// (see [`RADIUS_GUARD`]); None: no guard.
-    pub radius_guard: Option<f64>,
     /// Shrink the discs that stand past the data by more than this many
     /// local spacings (plus 3σ of noise; see [`OVERHANG_SPACINGS`]); None:
     /// no trim.
@@ -93,6 +90,8 @@ pub struct FitConfig {
     pub clip_cost: f64,
     /// Where a budget selection places the count by LOP (paper §2.3.3).
     pub budget_lop: BudgetLop,
+    /// Stages switched off (`fit --without`, for measuring each).
+    pub without: Without,
 }
 
 /// Where a budget selection ([`Selection::HoleFreeAtMost`],
@@ -123,7 +122,6 @@ impl Default for FitConfig {
             lop: LopConfig::default(),
             outliers: Some(OutlierFilter::default()),
             orientation: Orientation::Auto,
-            radius_guard: Some(RADIUS_GUARD),
             overhang: Some(OVERHANG_SPACINGS),
             clip: true,
             densify: true,
@@ -131,6 +129,7 @@ impl Default for FitConfig {
             robust: false,
             clip_cost: 0.0,
             budget_lop: BudgetLop::Fallback,
+            without: Without::NONE,
         }
     }
 }
@@ -141,6 +140,25 @@ impl FitConfig {
     /// [`FitConfig::face_centroids`].
     pub fn samples_centroids(&self, cloud: &PointCloud) -> bool {
         self.densify && self.face_centroids && !cloud.faces.is_empty()
+    }
+
+    /// This config with the stages of `w` switched off: those with a
+    /// setting of their own (face samples, outliers, trim, clip) through it, the rest read from [`FitConfig::without`].
+    pub fn going_without(mut self, w: Without) -> Self {
+        if w.has(Stage::FaceSamples) {
+            self.densify = false;
+        }
+        if w.has(Stage::Outliers) {
+            self.outliers = None;
+        }
+        if w.has(Stage::Trim) {
+            self.overhang = None;
+        }
+        if w.has(Stage::Clip) {
+            self.clip = false;
+        }
+        self.without = w;
+        self
     }
 
     /// Checks every parameter's range (before any work starts).

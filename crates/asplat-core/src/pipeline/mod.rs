@@ -19,6 +19,7 @@ mod output;
 mod progress;
 pub mod stages;
 pub mod stray_vertices;
+pub mod switches;
 pub mod tuning;
 
 pub use orient_hint::Orientation;
@@ -28,6 +29,7 @@ pub use cloud_check::{validate_cloud, MAX_COORD};
 pub use config::{BudgetLop, FitConfig, Selection, BUDGET_TRIALS};
 pub use output::{FitOutput, PointFrames, StageTimes};
 pub use progress::{NoProgress, Progress};
+pub use switches::{Stage, Without};
 pub use tuning::*;
 
 use crate::cloud::PointCloud;
@@ -66,7 +68,8 @@ pub fn fit_cloud_on<'a>(
     // built here where the caller lent none (then lent to the fit)
     let own;
     let mut mesh = mesh.filter(|m| m.is_over(&cloud.positions, &cloud.faces));
-    let unused = stray_vertices::unused_vertices(&cloud.positions, &cloud.faces);
+    let unused = stray_vertices::unused_vertices(&cloud.positions, &cloud.faces)
+        .filter(|_| !cfg.without.has(Stage::StrayVertices));
     let stray = match unused {
         Some(u) => {
             if mesh.is_none() {

@@ -42,8 +42,6 @@ pub struct FitOutput {
     pub stray_vertices: usize,
     /// The input points the fit kept (indices; None: all of them).
     pub kept: Option<Vec<u32>>,
-    /// Splats whose radius the radius guard reduced.
-    pub guarded: usize,
     /// Discs shrunk because they stood past the data ([`OVERHANG_SPACINGS`]).
     pub trimmed: usize,
     /// The quality factor s a [`Selection::HoleFreeAtMost`] search chose

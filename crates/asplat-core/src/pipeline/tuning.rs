@@ -127,21 +127,6 @@ pub const OVERHANG_RINGS: usize = 6;
 /// See [`OVERHANG_RINGS`].
 pub const OVERHANG_SPOKES: usize = 16;
 
-/// The radius guard's multiple: a point whose own feature size h (of its
-/// k_normal neighbours) exceeds 3× the median h of those neighbours is a
-/// stray or sits at the rim of a gap; its splat's h, and so its disc and
-/// discard radius, is scaled down to that bound. On an even surface the
-/// ratio stays near 1 (the shared models: under 2 at 99.9 % of the points),
-/// so the guard only acts where one point would otherwise stand for a far
-/// larger area than its neighbours do. The discard radius shrinks with the
-/// disc, so the selection stays hole free.
-pub const RADIUS_GUARD: f64 = 3.0;
-
-/// After the selection, no disc's radius exceeds this multiple of the
-/// median radius of its 8 nearest splats (a guard on the stored radius,
-/// where [`RADIUS_GUARD`] acts on the feature size before the selection).
-pub const RADIUS_CLAMP: f64 = 4.0;
-
 /// Default neighbourhood size of a splat's fit.
 ///
 /// k fixes h (the mean projected distance of the k neighbours), and h fixes

@@ -152,10 +152,24 @@ fn chart(
 
 /// Writes every chart; returns their file names (in `dir`).
 pub fn all(results: &Results, dir: &Path) -> Result<Vec<String>> {
+    let mut files = Vec::new();
+    for plot in [
+        psnr_vs_splats,
+        psnr_vs_bytes,
+        ms_vs_splats,
+        ms_vs_resolution,
+        splats_vs_s,
+    ] {
+        files.extend(plot(results, dir)?);
+    }
+    Ok(files)
+}
+
+/// Quality against splat count, per degree, one plot per model.
+fn psnr_vs_splats(results: &Results, dir: &Path) -> Result<Vec<String>> {
     let models = &results.models;
     let mut files = Vec::new();
     let names = ["", "linear", "quadric", "cubic", "quartic"];
-    // the central claim: quality against splat count, per degree
     for m in models {
         let name = m.name.as_str();
         let series: Vec<Series> = (1..=4)
@@ -181,7 +195,14 @@ pub fn all(results: &Results, dir: &Path) -> Result<Vec<String>> {
         )?;
         files.push(file);
     }
-    // quality per byte against the mesh decimated to the same bytes
+    Ok(files)
+}
+
+/// Quality per byte against the mesh decimated to the same bytes, one plot per meshed model.
+fn psnr_vs_bytes(results: &Results, dir: &Path) -> Result<Vec<String>> {
+    let models = &results.models;
+    let mut files = Vec::new();
+    let names = ["", "linear", "quadric", "cubic", "quartic"];
     for m in models.iter().filter(|m| m.faces > 0) {
         let name = m.name.as_str();
         let hole_free = |d: usize| {
@@ -234,7 +255,14 @@ pub fn all(results: &Results, dir: &Path) -> Result<Vec<String>> {
         )?;
         files.push(file);
     }
-    // frame time against splat count, every representation of every model
+    Ok(files)
+}
+
+/// Frame time against splat count, every representation of every model.
+fn ms_vs_splats(results: &Results, dir: &Path) -> Result<Vec<String>> {
+    let models = &results.models;
+    let mut files = Vec::new();
+    let names = ["", "linear", "quadric", "cubic", "quartic"];
     let series: Vec<Series> = (1..=4)
         .map(|d| {
             let p: Vec<(f64, f64)> = models
@@ -257,7 +285,13 @@ pub fn all(results: &Results, dir: &Path) -> Result<Vec<String>> {
         &series,
     )?;
     files.push(file);
-    // frame time against resolution
+    Ok(files)
+}
+
+/// Frame time against resolution.
+fn ms_vs_resolution(results: &Results, dir: &Path) -> Result<Vec<String>> {
+    let models = &results.models;
+    let mut files = Vec::new();
     let palette = |i: usize| Palette99::pick(i).to_rgba();
     let mut series: Vec<Series> = Vec::new();
     for (i, m) in models.iter().enumerate() {
@@ -286,7 +320,14 @@ pub fn all(results: &Results, dir: &Path) -> Result<Vec<String>> {
         &series,
     )?;
     files.push(file);
-    // splats against s
+    Ok(files)
+}
+
+/// Splats against the quality factor s.
+fn splats_vs_s(results: &Results, dir: &Path) -> Result<Vec<String>> {
+    let models = &results.models;
+    let mut files = Vec::new();
+    let palette = |i: usize| Palette99::pick(i).to_rgba();
     let series: Vec<Series> = models
         .iter()
         .enumerate()

@@ -3,10 +3,10 @@ use super::*;
 
 impl Fit<'_> {
     /// Every point a splat, R = h (plus the local spacing), in input order.
-    pub(super) fn select_all(&self, progress: &dyn Progress) -> (Vec<Splat>, usize, usize) {
+    pub(super) fn select_all(&self, progress: &dyn Progress) -> (Vec<Splat>, usize) {
         let n = self.cloud.len();
         progress.start("fit", n as u64);
-        let out: Vec<Option<(Splat, bool, bool)>> = (0..n)
+        let out: Vec<Option<(Splat, bool)>> = (0..n)
             .into_par_iter()
             .map_init(FitScratch::default, |scratch, i| {
                 let f = self.splat_at(i, self.k_fit, scratch)?;
@@ -15,16 +15,14 @@ impl Fit<'_> {
                 Some((
                     make_splat(&f.frame, f.h, r, &f.poly, f.color),
                     f.poly.degree < self.cfg.degree,
-                    f.guarded,
                 ))
             })
             .collect();
         let lowered = out.iter().flatten().filter(|s| s.1).count();
-        let guarded = out.iter().flatten().filter(|s| s.2).count();
         let mut orig: Vec<Option<Splat>> = vec![None; n];
         for (s, o) in out.into_iter().zip(&self.perm) {
             orig[*o as usize] = s.map(|s| s.0);
         }
-        (orig.into_iter().flatten().collect(), lowered, guarded)
+        (orig.into_iter().flatten().collect(), lowered)
     }
 }

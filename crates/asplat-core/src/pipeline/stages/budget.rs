@@ -55,7 +55,6 @@ enum Way {
 pub(super) struct Picked {
     pub splats: Vec<Splat>,
     pub lowered: usize,
-    pub guarded: usize,
     pub lop: Option<LopRun>,
     pub cleanup: Cleanup,
     /// the s or E (relative) a budget search chose
@@ -77,14 +76,12 @@ impl Picked {
     pub fn plain(
         splats: Vec<Splat>,
         lowered: usize,
-        guarded: usize,
         lop: Option<LopRun>,
         cleanup: Cleanup,
     ) -> Self {
         Picked {
             splats,
             lowered,
-            guarded,
             lop,
             cleanup,
             chosen: None,
@@ -157,7 +154,7 @@ impl Fit<'_> {
             return None;
         }
         let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-        Some(Picked::plain(s, l, 0, Some(lop), ct))
+        Some(Picked::plain(s, l, Some(lop), ct))
     }
 
     /// The budget `p` takes: its splats, and each clip line as
@@ -273,11 +270,11 @@ impl Fit<'_> {
             let mut set = self.select_hole_free_over(q, vec![false; self.cloud.len()]);
             let detail = set.halved as f64 / set.splats.len().max(1) as f64;
             let repair = |cov| self.select_hole_free_over(q, cov).splats;
-            let ct = self.clamp_and_repair(&mut set.splats, Some(&repair), Trim::hole_free(q));
+            let ct = self.trim_and_repair(&mut set.splats, Some(&repair), Trim::hole_free(q));
             let picked = Picked {
                 chosen: Some(q),
                 fell_back: by_error,
-                ..Picked::plain(set.splats, set.lowered, set.guarded, None, ct)
+                ..Picked::plain(set.splats, set.lowered, None, ct)
             };
             let law = (q > FREE_REACH).then(|| QUALITY_LAW * (1.0 - detail).powi(2));
             (picked.splats.len(), law, picked)
@@ -303,7 +300,7 @@ impl Fit<'_> {
                 chosen: Some(e),
                 pruned: run.pruned,
                 over: Some(run.over),
-                ..Picked::plain(run.splats, run.lowered, run.guarded, None, ct)
+                ..Picked::plain(run.splats, run.lowered, None, ct)
             };
             (picked.splats.len(), None, picked)
         };

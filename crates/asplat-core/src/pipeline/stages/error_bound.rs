@@ -68,8 +68,6 @@ pub(in crate::pipeline) struct ErrorBoundRun {
     pub splats: Vec<Splat>,
     /// Splats whose degree fell below the one asked for.
     pub lowered: usize,
-    /// Splats whose radius the radius guard reduced.
-    pub guarded: usize,
     /// Splats the global pass removed.
     pub pruned: usize,
     /// Splats kept whose two-sided error stayed above the tolerance at the
@@ -105,14 +103,12 @@ impl Fit<'_> {
         let mut out = ErrorBoundRun {
             splats: Vec::with_capacity(chosen.len()),
             lowered: 0,
-            guarded: 0,
             pruned,
             over: 0,
         };
         for (s, (f, met)) in &chosen {
             out.over += !met as usize;
             out.lowered += (s.poly.degree < self.cfg.degree) as usize;
-            out.guarded += f.guarded as usize;
             let r = s.radius + self.local_spacing(s.index);
             out.splats
                 .push(make_splat(&s.frame, s.h, r, &s.poly, f.color));

@@ -22,24 +22,17 @@ impl Fit<'_> {
             batch,
             |scratch: &mut FitScratch, i| {
                 let f = self.splat_at_memo(i, k_wide, scratch)?;
-                Some((
-                    f.frame,
-                    f.h,
-                    f.poly,
-                    quality * f.h,
-                    (f.color, f.guarded, f.halved),
-                ))
+                Some((f.frame, f.h, f.poly, quality * f.h, (f.color, f.halved)))
             },
         );
         let lowered = chosen
             .iter()
             .filter(|(s, _)| s.poly.degree < self.cfg.degree)
             .count();
-        let guarded = chosen.iter().filter(|(_, (_, g, _))| *g).count();
-        let halved = chosen.iter().filter(|(_, (_, _, d))| *d).count();
+        let halved = chosen.iter().filter(|(_, (_, d))| *d).count();
         let splats = chosen
             .iter()
-            .map(|(s, (c, _, _))| {
+            .map(|(s, (c, _))| {
                 let r = s.radius + self.local_spacing(s.index);
                 make_splat(&s.frame, s.h, r, &s.poly, *c)
             })
@@ -47,7 +40,6 @@ impl Fit<'_> {
         HoleFreeSet {
             splats,
             lowered,
-            guarded,
             halved,
         }
     }
@@ -58,8 +50,6 @@ pub(super) struct HoleFreeSet {
     pub(super) splats: Vec<Splat>,
     /// fitted at a lower degree than asked
     pub(super) lowered: usize,
-    /// reduced by the radius guard
-    pub(super) guarded: usize,
     /// fitted over a support that detail halved
     pub(super) halved: usize,
 }

@@ -1,8 +1,8 @@
-//! A fixed count M by LOP (paper §2.3.3), with the radius clamp.
+//! A fixed count M by LOP (paper §2.3.3), with the ring trim.
 use super::*;
 
 impl Fit<'_> {
-    /// [`Fit::select_count`] with the radius clamp (no repair: LOP is not
+    /// [`Fit::select_count`] with the ring trim (no repair: LOP is not
     /// hole free by construction); also the budget search's fallback.
     pub(super) fn select_count_clamped(
         &self,
@@ -10,7 +10,7 @@ impl Fit<'_> {
         progress: &dyn Progress,
     ) -> (Vec<Splat>, usize, LopRun, Cleanup) {
         let (mut s, l, lop) = self.select_count(m, progress);
-        let ct = self.clamp_and_repair(&mut s, None, Trim::Ring);
+        let ct = self.trim_and_repair(&mut s, None, Trim::Ring);
         (s, l, lop, ct)
     }
 

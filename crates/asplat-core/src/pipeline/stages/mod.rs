@@ -3,8 +3,8 @@
 //! on its own.
 use super::order::spatial_sort;
 use super::{
-    FitConfig, FitOutput, PointFrames, Progress, Selection, StageTimes, ADAPT_RESIDUAL,
-    HALVING_GAIN, INTERIOR_CENTROID, NOISE_RESIDUAL,
+    FitConfig, FitOutput, PointFrames, Progress, Selection, Stage, StageTimes, ADAPT_RESIDUAL,
+    HALVING_GAIN, INTERIOR_CENTROID, NOISE_RESIDUAL, REPAIR_ROUNDS,
 };
 use crate::cloud::PointCloud;
 use crate::error::CoreError;
@@ -32,7 +32,6 @@ mod lop;
 mod neighbours;
 mod planes;
 mod prune;
-mod radius_guard;
 mod repair;
 mod scatter;
 mod select;
@@ -44,7 +43,6 @@ mod trim;
 use hole_free::BATCH_PER_THREAD;
 use inset::InsetScratch;
 use lop::LopRun;
-use radius_guard::clamp_to_neighbours;
 use splat_fit::FREE_REACH;
 
 use budget::Picked;
@@ -76,10 +74,6 @@ pub struct Fit<'a> {
     /// row (a scan's noise varies over it: foliage, water, a sensor's far
     /// range)
     local_noise: Vec<f32>,
-    /// each point's median neighbour h, for the radius guard, taken from
-    /// the neighbour table before it goes (empty until then, and without
-    /// the guard)
-    neighbor_h: Vec<f32>,
     degenerate: usize,
     times: StageTimes,
     /// the splats fitted so far, by point, while a budget search runs
@@ -155,11 +149,17 @@ impl<'a> std::ops::Deref for Surface<'a> {
 /// The splats fitted at (point, support) during a budget search.
 type Memo = HashMap<(usize, usize), Option<SplatFit>>;
 
-/// What [`Fit::clamp_and_repair`] did: discs clamped, trimmed (or inset)
+/// What [`Fit::trim_and_repair`] did: discs clamped, trimmed (or inset)
 /// and removed as redundant.
-type Cleanup = (usize, usize, usize);
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+struct Cleanup {
+    /// discs the trim or the inset shrank or moved
+    trimmed: usize,
+    /// discs the global pass removed
+    pruned: usize,
+}
 
-/// What [`Fit::clamp_and_repair`] does about overhang.
+/// What [`Fit::trim_and_repair`] does about overhang.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Trim {
     /// The ring trim only (the error-bound selection, LOP, and the
@@ -187,8 +187,6 @@ struct SplatFit {
     h: f64,
     poly: PolyFit,
     color: [u8; 3],
-    /// the radius guard reduced h
-    guarded: bool,
     /// detail halved the support (below the one asked)
     halved: bool,
 }

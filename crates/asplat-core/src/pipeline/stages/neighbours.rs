@@ -42,7 +42,6 @@ impl<'a> Fit<'a> {
             spacing: 0.0,
             noise: 0.0,
             local_noise: Vec::new(),
-            neighbor_h: Vec::new(),
             degenerate: 0,
             times,
             cloud,

@@ -1,4 +1,4 @@
-//! The hole repair: after the trim, inset and clamp shrank discs, the points no patch covers any more are selected again, round by round.
+//! The hole repair: after the trim and inset shrank discs, the points no patch covers any more are selected again, round by round.
 use super::*;
 
 impl Fit<'_> {
@@ -13,20 +13,19 @@ impl Fit<'_> {
             over.set(over.get() + more.over);
             more.splats
         };
-        let ct = self.clamp_and_repair(&mut run.splats, Some(&repair), Trim::Ring);
+        let ct = self.trim_and_repair(&mut run.splats, Some(&repair), Trim::Ring);
         run.over += over.get();
         (run, ct)
     }
 
-    /// The overhang trim and the inset at open boundaries, the radius clamp
-    /// ([`crate::pipeline::RADIUS_CLAMP`]), then, for the hole-free and error-bound
+    /// The overhang trim and the inset at open boundaries, then, for the hole-free and error-bound
     /// selections, a repair: the points the shrunk discs no longer cover
     /// are selected again (`repair` runs the selection over the points not
     /// yet covered), up to [`crate::pipeline::REPAIR_ROUNDS`] rounds. Where the inset
     /// runs on a point cloud the trim keeps the coverage ([`Fit::trim_kept`]);
     /// there the repair's discs are shrunk to the points they were added
     /// for ([`Fit::fit_to_claims`]), elsewhere not. They are inset at open
-    /// boundaries (in every round but the last) and clamped with the rest.
+    /// boundaries (in every round but the last).
     /// The coverage is checked only after a step that shrank something
     /// (the selection is hole free by construction otherwise); LOP has no
     /// repair. `--all` (R = h at every point) has no selection to guard.
@@ -35,7 +34,7 @@ impl Fit<'_> {
     /// summed over the six models' three budgets), and LOP has no repair
     /// for what an inset uncovers. Returns the discs clamped and trimmed
     /// (inset included).
-    pub(super) fn clamp_and_repair(
+    pub(super) fn trim_and_repair(
         &self,
         splats: &mut Vec<Splat>,
         repair: Option<&dyn Fn(Vec<bool>) -> Vec<Splat>>,
@@ -44,22 +43,25 @@ impl Fit<'_> {
         // the surface test on a mesh only where the repair fills what it
         // cuts back, and for curved patches ([`Fit::trimmed_radius`])
         let exact = self.exact_surface(repair.is_some());
-        let inset = trim == Trim::RingAndInset;
+        let off = |s| self.cfg.without.has(s);
+        let hole_free = trim == Trim::RingAndInset;
+        let inset = hole_free && !off(Stage::Inset);
+        let prune = hole_free && !off(Stage::Prune);
+        let rounds = if off(Stage::Repair) { 0 } else { REPAIR_ROUNDS };
         // the discs as selected: the global pass considers only those the
         // steps below changed or added
-        let selected = if inset { splats.clone() } else { Vec::new() };
+        let selected = if prune { splats.clone() } else { Vec::new() };
         // the trim keeps the coverage of a scan where the inset runs (the
         // repair then fills what the inset and the clamp leave); see
         // `Fit::trim_kept` for where it does not
-        let keep = inset && !self.meshed;
+        let keep = hole_free && !self.meshed;
         let mut trimmed = self.trim_overhang(splats, inset, keep, exact);
-        let mut clamped = clamp_to_neighbours(splats, crate::pipeline::RADIUS_CLAMP);
-        let (Some(repair), mut last) = (repair, clamped + trimmed) else {
-            return (clamped, trimmed, 0);
+        let (Some(repair), mut last) = (repair, trimmed) else {
+            return Cleanup { trimmed, pruned: 0 };
         };
         // the coverage at the last check, and the discs it was taken on
         let mut checked: Option<(Vec<bool>, Vec<Splat>)> = None;
-        for round in 0..crate::pipeline::REPAIR_ROUNDS {
+        for round in 0..rounds {
             if last == 0 {
                 break;
             }
@@ -93,11 +95,11 @@ impl Fit<'_> {
             // uncovered, and the rounds did not converge: autzen kept 134
             // points uncovered and the angel lost 3 dB)
             last = 0;
-            if exact && round + 1 < crate::pipeline::REPAIR_ROUNDS {
+            if exact && round + 1 < rounds {
                 last = self.trim_repair(splats, &mut more);
                 trimmed += last;
             }
-            if inset && round + 1 < crate::pipeline::REPAIR_ROUNDS {
+            if inset && round + 1 < rounds {
                 let t = self.inset_all(&mut more);
                 last += t;
                 trimmed += t;
@@ -107,27 +109,19 @@ impl Fit<'_> {
             if keep {
                 trimmed += self.fit_to_claims(splats, from);
             }
-            let c = clamp_to_neighbours(splats, crate::pipeline::RADIUS_CLAMP);
-            clamped += c;
-            last += c;
         }
-        let pruned = if inset {
+        let pruned = if prune {
             let touched: Vec<bool> = (0..splats.len())
                 .map(|i| selected.get(i) != Some(&splats[i]))
                 .collect();
-            let pruned = self.prune_covered(splats, &touched);
-            if pruned > 0 {
-                // a disc's neighbours gone, its clamp is taken again
-                clamped += clamp_to_neighbours(splats, crate::pipeline::RADIUS_CLAMP);
-            }
-            pruned
+            self.prune_covered(splats, &touched)
         } else {
             0
         };
-        (clamped, trimmed, pruned)
+        Cleanup { trimmed, pruned }
     }
 
-    /// The coverage of [`Fit::clamp_and_repair`]'s check (on patches,
+    /// The coverage of [`Fit::trim_and_repair`]'s check (on patches,
     /// within `tol`) on `set`, from `cov`, the check's on `before` (the
     /// same discs first, the repair's after): only the points `cov` left
     /// uncovered and those in the cylinder of a disc of `before` that has

@@ -6,7 +6,7 @@ impl Fit<'_> {
     /// ([`crate::pipeline::SCATTER_NOISE`]), for the hole-free discard test and the
     /// global pass ([`Fit::prune_covered`]); a mesh's own.
     pub(super) fn discard_normals(&self) -> &[Vec3] {
-        if self.meshed {
+        if self.meshed || self.cfg.without.has(Stage::Scatter) {
             return &self.frames.normals;
         }
         self.discard_normals.get_or_init(|| {

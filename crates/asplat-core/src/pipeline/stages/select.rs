@@ -3,20 +3,13 @@ use super::*;
 
 impl Fit<'_> {
     /// Frees the neighbour table before the selection, which needs of it
-    /// only what is taken here: the radius guard's median neighbour h and
-    /// the discard normals; a support of k_normal asks the kd-tree instead
+    /// only what is taken here: the discard normals; a support of k_normal asks the kd-tree instead
     /// (the same neighbours but at exact distance ties, which it may order
     /// or cut otherwise: the stereo mug's quantised depth kept 11,003
     /// splats, not 11,004).
     /// The table was a quarter of an aerial scan's peak memory, held
     /// through the selection for nothing else.
     pub(super) fn drop_neighbor_table(&mut self) {
-        if self.cfg.radius_guard.is_some() {
-            self.neighbor_h = (0..self.cloud.len())
-                .into_par_iter()
-                .map(|i| self.median_neighbor_h(i))
-                .collect();
-        }
         // every point of `--all` is fitted over its row: the table is what
         // its supports read (a kd-tree query each was a fifth of the run)
         if self.cfg.selection != Selection::All {
@@ -34,8 +27,8 @@ impl Fit<'_> {
                 let mut set = self.select_hole_free(quality, progress);
                 let repair = |cov| self.select_hole_free_over(quality, cov).splats;
                 let ct =
-                    self.clamp_and_repair(&mut set.splats, Some(&repair), Trim::hole_free(quality));
-                Picked::plain(set.splats, set.lowered, set.guarded, None, ct)
+                    self.trim_and_repair(&mut set.splats, Some(&repair), Trim::hole_free(quality));
+                Picked::plain(set.splats, set.lowered, None, ct)
             }
             Selection::ErrorBound { tolerance } => {
                 progress.start("select", 0);
@@ -45,7 +38,7 @@ impl Fit<'_> {
                 Picked {
                     pruned: run.pruned,
                     over: Some(run.over),
-                    ..Picked::plain(run.splats, run.lowered, run.guarded, None, ct)
+                    ..Picked::plain(run.splats, run.lowered, None, ct)
                 }
             }
             Selection::HoleFreeAtMost(m) | Selection::ErrorBoundAtMost(m) => self
@@ -53,12 +46,12 @@ impl Fit<'_> {
                 .and_then(|p| self.keep_within(m, p, progress))
                 .ok_or(CoreError::NoBudgetSet(m))?,
             Selection::All => {
-                let (s, l, g) = self.select_all(progress);
-                Picked::plain(s, l, g, None, (0, 0, 0))
+                let (s, l) = self.select_all(progress);
+                Picked::plain(s, l, None, Cleanup::default())
             }
             Selection::Count(m) => {
                 let (s, l, lop, ct) = self.select_count_clamped(m, progress);
-                Picked::plain(s, l, 0, Some(lop), ct)
+                Picked::plain(s, l, Some(lop), ct)
             }
         };
         // the clip lines change no count: set once on the final discs, not
@@ -74,9 +67,12 @@ impl Fit<'_> {
         let Picked {
             splats,
             lowered,
-            guarded,
             lop,
-            cleanup: (clamped, trimmed, cover_pruned),
+            cleanup:
+                Cleanup {
+                    trimmed,
+                    pruned: cover_pruned,
+                },
             chosen: chosen_quality,
             pruned,
             over,
@@ -84,7 +80,6 @@ impl Fit<'_> {
             spare: _,
             clipped: _,
         } = picked;
-        let guarded = guarded + clamped;
         let pruned = pruned + cover_pruned;
         self.times.select = t2.elapsed().as_secs_f64();
         let n = self.cloud.len();
@@ -113,7 +108,6 @@ impl Fit<'_> {
             outliers: 0,
             stray_vertices: 0,
             kept: None,
-            guarded,
             trimmed,
             chosen_quality,
             pruned,

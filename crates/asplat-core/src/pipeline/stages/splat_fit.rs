@@ -111,20 +111,19 @@ impl Fit<'_> {
             // residual over a curved neighbourhood is large by nature, and
             // its splat size is what s is for
             let detail = fit.rms > ADAPT_RESIDUAL * h && fit.rms > NOISE_RESIDUAL * self.noise;
-            if cfg.degree < 2 || !detail || smaller >= k_try {
+            let fixed = cfg.without.has(Stage::AdaptiveSupport);
+            if cfg.degree < 2 || !detail || smaller >= k_try || fixed {
                 break (frame, h, self.noise_degree(&frame, h, p, buf, fit));
             }
             above = Some((k_try, frame, h, fit, interior(&frame, p, buf)));
             k_try = smaller;
         };
         let color = self.color_at(p, h, nb, buf);
-        let guard = self.radius_guard(i);
         Some(SplatFit {
             frame,
-            h: h * guard / wide,
+            h: h / wide,
             poly,
             color,
-            guarded: guard < 1.0,
             halved: k_try < k_wide,
         })
     }

@@ -62,20 +62,10 @@ pub enum Trim {
     Whole,
 }
 
-/// Every patch of `set` triangulated with `rings` (≥ 1) rings, trimmed as
-/// `trim` says: positions, normals, colours (where the set has them) and
-/// faces; only vertices a triangle uses are kept.
-pub fn tessellate(set: &SplatSet, rings: usize, trim: Trim) -> PointCloud {
-    let rings = rings.max(1);
-    let ns = spokes(rings);
-    let nv = vertices_per_splat(rings);
-    let m = set.degree;
-    let dirs: Vec<(f64, f64)> = (0..ns)
-        .map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / ns as f64;
-            (t.cos(), t.sin())
-        })
-        .collect();
+/// The triangles of one splat's polar grid of `rings` rings and `ns`
+/// spokes, counter-clockwise seen from its normal: a fan about the centre,
+/// then two triangles per cell of each ring.
+fn polar_pattern(rings: usize, ns: usize) -> Vec<[u32; 3]> {
     // the vertices' indices within one splat: centre 0, ring i (1-based)
     // spoke k at 1 + (i − 1)·spokes + k
     let local = |i: usize, k: usize| (1 + (i - 1) * ns + k % ns) as u32;
@@ -91,6 +81,24 @@ pub fn tessellate(set: &SplatSet, rings: usize, trim: Trim) -> PointCloud {
             pattern.push([a, d, b]);
         }
     }
+    pattern
+}
+
+/// Every patch of `set` triangulated with `rings` (≥ 1) rings, trimmed as
+/// `trim` says: positions, normals, colours (where the set has them) and
+/// faces; only vertices a triangle uses are kept.
+pub fn tessellate(set: &SplatSet, rings: usize, trim: Trim) -> PointCloud {
+    let rings = rings.max(1);
+    let ns = spokes(rings);
+    let nv = vertices_per_splat(rings);
+    let m = set.degree;
+    let dirs: Vec<(f64, f64)> = (0..ns)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / ns as f64;
+            (t.cos(), t.sin())
+        })
+        .collect();
+    let pattern = polar_pattern(rings, ns);
     let owners = Owners::new(set);
     let blend = Blend::new(set, &owners);
     // per splat: its vertices, and the triangles it keeps (local indices)

@@ -231,6 +231,77 @@ fn refit(s: &Splat, degree: usize, frame: &Frame, r: f64) -> [f64; MAX_COEFFS] {
     }
 }
 
+/// A splat's codes before its record is written: position, normal and
+/// radius codes, the coefficients refitted in the decoded frame, the clip
+/// line's codes.
+struct Pre {
+    q: [u32; 3],
+    oct: (u32, u32),
+    qr: u32,
+    d: [f64; MAX_COEFFS],
+    clip: Option<(u8, u8)>,
+}
+
+/// A coefficient's code: sign and square-law magnitude against `scale`.
+fn coeff_code(d: f64, scale: f64) -> u32 {
+    let t = if scale > 0.0 {
+        (d.abs() / scale).sqrt()
+    } else {
+        0.0
+    };
+    let mag = (t * COEFF_MAX).round().min(COEFF_MAX) as u32;
+    let sign = (d < 0.0 && mag > 0) as u32;
+    mag | sign << (COEFF_BITS - 1)
+}
+
+/// Coefficient `j` from its code `v` against `scale`, about a disc of
+/// radius `r` (the inverse of [`coeff_code`], relative to the radius).
+fn coeff_value(v: u32, scale: f64, r: f64, j: usize) -> f32 {
+    let t = (v & ((1 << (COEFF_BITS - 1)) - 1)) as f64 / COEFF_MAX;
+    let sign = if v >> (COEFF_BITS - 1) == 1 {
+        -1.0
+    } else {
+        1.0
+    };
+    let d = sign * scale * t * t;
+    let (a, b) = exponents(j);
+    (d / r.powi(a as i32 + b as i32 - 1)) as f32
+}
+
+/// The clip line of angle code `qa` and offset code `qd`.
+fn clip_of(qa: u8, qd: u8) -> asplat_core::Clip {
+    let t = std::f32::consts::TAU * qa as f32 / 256.0;
+    asplat_core::Clip {
+        dir: [t.cos(), t.sin()],
+        offset: qd as f32 / 256.0,
+    }
+}
+
+/// The header's source box (a flag and six floats) and sensors (a count
+/// and three floats each, at most 65,535).
+fn put_frame_and_sensors(out: &mut Vec<u8>, set: &SplatSet) {
+    let f32s = |out: &mut Vec<u8>, v: &[f32]| {
+        for x in v {
+            out.extend(x.to_le_bytes());
+        }
+    };
+    match set.source_bbox {
+        Some((a, b)) => {
+            out.push(1);
+            f32s(out, &[a.x, a.y, a.z, b.x, b.y, b.z]);
+        }
+        None => {
+            out.push(0);
+            f32s(out, &[0.0; 6]);
+        }
+    }
+    let sensors = &set.sensors[..set.sensors.len().min(u16::MAX as usize)];
+    out.extend((sensors.len() as u16).to_le_bytes());
+    for p in sensors {
+        f32s(out, &[p.x, p.y, p.z]);
+    }
+}
+
 /// Encodes a splat set as a compact file's bytes.
 pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String> {
     let m = set.degree;
@@ -260,13 +331,6 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     let hr = Range::over(h_lo, h_hi, 8);
     // first pass: decoded position, normal, radius; coefficients refitted
     // and the clip line re-expressed in the decoded frame
-    struct Pre {
-        q: [u32; 3],
-        oct: (u32, u32),
-        qr: u32,
-        d: [f64; MAX_COEFFS],
-        clip: Option<(u8, u8)>,
-    }
     let pre: Vec<Pre> = set
         .splats
         .par_iter()
@@ -306,15 +370,7 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
         w.put(p.qr, 12);
         w.put(hr.q(ln_h(s), 8), 8);
         for i in 0..k {
-            let sc = scales[i] as f64;
-            let t = if sc > 0.0 {
-                (p.d[i].abs() / sc).sqrt()
-            } else {
-                0.0
-            };
-            let mag = (t * COEFF_MAX).round().min(COEFF_MAX) as u32;
-            let sign = (p.d[i] < 0.0 && mag > 0) as u32;
-            w.put(mag | sign << (COEFF_BITS - 1), COEFF_BITS);
+            w.put(coeff_code(p.d[i], scales[i] as f64), COEFF_BITS);
         }
         if color {
             for c in s.color {
@@ -347,21 +403,7 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     f32s(&mut out, &[grid[0].step, grid[1].step, grid[2].step]);
     f32s(&mut out, &[rad.lo, rad.step, hr.lo, hr.step]);
     f32s(&mut out, &scales[..k]);
-    match set.source_bbox {
-        Some((a, b)) => {
-            out.push(1);
-            f32s(&mut out, &[a.x, a.y, a.z, b.x, b.y, b.z]);
-        }
-        None => {
-            out.push(0);
-            f32s(&mut out, &[0.0; 6]);
-        }
-    }
-    let sensors = &set.sensors[..set.sensors.len().min(u16::MAX as usize)];
-    out.extend((sensors.len() as u16).to_le_bytes());
-    for p in sensors {
-        f32s(&mut out, &[p.x, p.y, p.z]);
-    }
+    put_frame_and_sensors(&mut out, set);
     out.extend((body.len() as u32).to_le_bytes());
     out.extend(body);
     out.extend((clips.len() as u32).to_le_bytes());
@@ -475,37 +517,17 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
         .collect::<std::result::Result<Vec<_>, _>>()?;
     let stored = c.u32()? as usize;
     let body = c.take(stored)?;
-    let mut clips = Vec::new();
-    if version >= 2 {
-        let nc = c.u32()? as usize;
-        if nc > n {
-            return Err(format!("{nc} clip lines for {n} splats"));
-        }
-        for _ in 0..nc {
-            let i = c.u32()?;
-            let q = c.take(2)?;
-            if i as usize >= n || clips.last().is_some_and(|&(j, _, _)| j >= i) {
-                return Err(format!("clip line for splat {i}: out of range or order"));
-            }
-            clips.push((i, q[0], q[1]));
-        }
-    }
+    let clips = if version >= 2 {
+        read_clips(&mut c, n)?
+    } else {
+        Vec::new()
+    };
     if c.at != bytes.len() {
         return Err(format!("{} bytes after the body", bytes.len() - c.at));
     }
     let rb = record_bytes(m, color);
     let want = n.checked_mul(rb).ok_or("splat count too large")?;
-    let body: std::borrow::Cow<[u8]> = if flags & FLAG_ZSTD != 0 {
-        // streamed: memory grows with what the data holds, never past what
-        // the header's count asks for (plus one byte, to see a longer body)
-        let mut raw = Vec::new();
-        zstd::stream::read::Decoder::new(body)
-            .and_then(|d| d.take(want as u64 + 1).read_to_end(&mut raw))
-            .map_err(|e| format!("zstd body: {e}"))?;
-        std::borrow::Cow::Owned(raw)
-    } else {
-        std::borrow::Cow::Borrowed(body)
-    };
+    let body = inflate(body, flags & FLAG_ZSTD != 0, want)?;
     if body.len() != want {
         return Err(format!(
             "body holds {} bytes; {n} splats of {rb} bytes need {want}",
@@ -524,16 +546,7 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
         let h = radius * hr.at(r.get(8)).exp();
         let mut coeffs = [0.0f32; MAX_COEFFS];
         for j in 0..k {
-            let v = r.get(COEFF_BITS);
-            let t = (v & ((1 << (COEFF_BITS - 1)) - 1)) as f64 / COEFF_MAX;
-            let sign = if v >> (COEFF_BITS - 1) == 1 {
-                -1.0
-            } else {
-                1.0
-            };
-            let d = sign * scales[j] * t * t;
-            let (a, b) = exponents(j);
-            coeffs[j] = (d / (radius as f64).powi(a as i32 + b as i32 - 1)) as f32;
+            coeffs[j] = coeff_value(r.get(COEFF_BITS), scales[j], radius as f64, j);
         }
         let col = if color {
             [r.get(8) as u8, r.get(8) as u8, r.get(8) as u8]
@@ -553,12 +566,8 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
         let s = match clips.get(next_clip) {
             Some(&(j, qa, qd)) if j as usize == i => {
                 next_clip += 1;
-                let t = std::f32::consts::TAU * qa as f32 / 256.0;
                 Splat {
-                    clip: asplat_core::Clip {
-                        dir: [t.cos(), t.sin()],
-                        offset: qd as f32 / 256.0,
-                    },
+                    clip: clip_of(qa, qd),
                     ..s
                 }
             }
@@ -576,6 +585,45 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
         source_bbox,
         sensors,
     })
+}
+
+/// The clip lines after the records (layout 2): a count, then per line
+/// the splat's index (increasing, below `n`), angle and offset codes.
+fn read_clips(c: &mut Fields, n: usize) -> std::result::Result<Vec<(u32, u8, u8)>, String> {
+    let nc = c.u32()? as usize;
+    if nc > n {
+        return Err(format!("{nc} clip lines for {n} splats"));
+    }
+    let mut clips: Vec<(u32, u8, u8)> = Vec::with_capacity(nc);
+    for _ in 0..nc {
+        let i = c.u32()?;
+        let q = c.take(2)?;
+        if i as usize >= n || clips.last().is_some_and(|&(j, _, _)| j >= i) {
+            return Err(format!("clip line for splat {i}: out of range or order"));
+        }
+        clips.push((i, q[0], q[1]));
+    }
+    Ok(clips)
+}
+
+/// The records' bytes: the body itself, or inflated from zstd (`want`
+/// bytes expected).
+fn inflate(
+    body: &[u8],
+    zstd: bool,
+    want: usize,
+) -> std::result::Result<std::borrow::Cow<'_, [u8]>, String> {
+    if zstd {
+        // streamed: memory grows with what the data holds, never past what
+        // the header's count asks for (plus one byte, to see a longer body)
+        let mut raw = Vec::new();
+        zstd::stream::read::Decoder::new(body)
+            .and_then(|d| d.take(want as u64 + 1).read_to_end(&mut raw))
+            .map_err(|e| format!("zstd body: {e}"))?;
+        Ok(std::borrow::Cow::Owned(raw))
+    } else {
+        Ok(std::borrow::Cow::Borrowed(body))
+    }
 }
 
 /// Whether `head` starts a compact splat file.

@@ -163,41 +163,7 @@ pub fn lop_project(
                 })
                 .collect()
         });
-        lists
-            .par_iter_mut()
-            .zip(nx.par_iter_mut())
-            .enumerate()
-            .for_each_init(
-                Vec::new,
-                |buf: &mut Vec<Neighbor>, (i, ((at, list), side))| {
-                    if (x[i] - *at).length() > slack {
-                        index.within_into(xf[i], (cut + 2.0 * slack) as f32, buf);
-                        list.clear();
-                        match normals {
-                            Some(nr) => {
-                                // the side follows the surface: the normal
-                                // of the nearest point on it
-                                let was = *side;
-                                if let Some(near) = buf
-                                    .iter()
-                                    .filter(|nb| same_side(nr[nb.index as usize], was))
-                                    .min_by(|a, b| a.dist2.total_cmp(&b.dist2))
-                                {
-                                    *side = nr[near.index as usize];
-                                }
-                                let now = *side;
-                                list.extend(
-                                    buf.iter()
-                                        .filter(|nb| same_side(nr[nb.index as usize], now))
-                                        .map(|nb| nb.index),
-                                );
-                            }
-                            None => list.extend(buf.iter().map(|nb| nb.index)),
-                        }
-                        *at = x[i];
-                    }
-                },
-            );
+        refresh_lists(&mut lists, &mut nx, &x, &xf, index, normals, cut, slack);
         let k = Kernel {
             cut,
             inv,
@@ -238,6 +204,57 @@ pub fn lop_project(
         d_m,
         normals: if normals.is_some() { nx } else { Vec::new() },
     }
+}
+
+/// Each LOP point's cached list of input points within `cut` (plus twice
+/// `slack`, so that a list serves until its point moves `slack`), on its
+/// own side of the surface where there are normals: rebuilt for the points
+/// that moved more than `slack` since their list was made.
+fn refresh_lists(
+    lists: &mut [(DVec3, Vec<u32>)],
+    nx: &mut [Vec3],
+    x: &[DVec3],
+    xf: &[Vec3],
+    index: &NeighborIndex,
+    normals: Option<&[Vec3]>,
+    cut: f64,
+    slack: f64,
+) {
+    lists
+        .par_iter_mut()
+        .zip(nx.par_iter_mut())
+        .enumerate()
+        .for_each_init(
+            Vec::new,
+            |buf: &mut Vec<Neighbor>, (i, ((at, list), side))| {
+                if (x[i] - *at).length() > slack {
+                    index.within_into(xf[i], (cut + 2.0 * slack) as f32, buf);
+                    list.clear();
+                    match normals {
+                        Some(nr) => {
+                            // the side follows the surface: the normal
+                            // of the nearest point on it
+                            let was = *side;
+                            if let Some(near) = buf
+                                .iter()
+                                .filter(|nb| same_side(nr[nb.index as usize], was))
+                                .min_by(|a, b| a.dist2.total_cmp(&b.dist2))
+                            {
+                                *side = nr[near.index as usize];
+                            }
+                            let now = *side;
+                            list.extend(
+                                buf.iter()
+                                    .filter(|nb| same_side(nr[nb.index as usize], now))
+                                    .map(|nb| nb.index),
+                            );
+                        }
+                        None => list.extend(buf.iter().map(|nb| nb.index)),
+                    }
+                    *at = x[i];
+                }
+            },
+        );
 }
 
 /// The LOP operator's weights for one iteration (paper §2.3.3, Lipman et

@@ -6,7 +6,7 @@ shared meshes) and on the validation set (scripts/validation-set.sh).
 Usage: stage-ablation.py ASPLAT [VALIDATION_DIR] [--only tuning|validation] [--stages a,b] [--json OUT]
 
 Per model and setting: splats, the worst of three views' PSNR (dB) against the
-reference mesh drawn by the reference renderer, the two-sided error's patch
+reference mesh drawn by the reference renderer (both two-sided), the two-sided error's patch
 side p99 (% of the diagonal) and the fit's wall time. The table gives, per
 stage, worst-view dB of the plain fit minus that without the stage (positive:
 the stage pays) and the splat ratio (without / plain); "=" where switching the
@@ -20,8 +20,8 @@ import tempfile
 import time
 
 VIEWS = [(0, 15), (120, 15), (240, 30)]
-STAGES = ["strays", "face-samples", "outliers", "adaptive-support", "scatter", "trim", "inset", "repair",
-          "prune", "clip"]
+STAGES = ["strays", "face-samples", "outliers", "adaptive-support", "lowered-degree", "scatter", "trim", "inset",
+          "repair", "prune", "clip"]
 TUNING = ["bunny.ply", "horse.zip", "igea.ply", "dragon_res3.ply", "armadillo.obj", "angel.ifs"]
 
 args = sys.argv[1:]
@@ -64,7 +64,10 @@ def measure(inp, ref, refs, without):
     ps = []
     for (az, el), r in zip(VIEWS, refs):
         p = os.path.join(tmp, "s.png")
-        run("render", out, "--frame-from", ref, "-o", p, "--azimuth", str(az), "--elevation", str(el))
+        # two-sided, as the reference mesh is drawn: through a mesh's holes
+        # the culled splats would show background where the mesh shows its
+        # inside (igea_holes: 4.4 dB between the two ways of drawing)
+        run("render", out, "--frame-from", ref, "-o", p, "--azimuth", str(az), "--elevation", str(el), "--no-cull")
         c = json.loads(run("compare", r, p, "--json"))
         ps.append(c["psnr"] if c["psnr"] is not None else 99.0)
     p99 = v.get("surface_p99_error_rel")

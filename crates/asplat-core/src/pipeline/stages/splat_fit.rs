@@ -157,7 +157,8 @@ impl Fit<'_> {
         buf: &[DVec3],
         fit: PolyFit,
     ) -> PolyFit {
-        if fit.degree <= 2 || self.noise <= 0.0 || !fit.rms.is_finite() {
+        let off = self.cfg.without.has(Stage::LoweredDegree);
+        if fit.degree <= 2 || self.noise <= 0.0 || !fit.rms.is_finite() || off {
             return fit;
         }
         // the quadric is the least-squares fit of a subspace under the same

@@ -142,7 +142,7 @@ impl Fit<'_> {
         halved > HALVING_GAIN * above && above <= NOISE_RESIDUAL * sigma
     }
 
-    /// The degree the noise allows (above 2): where a quadric over the same
+    /// The degree the noise allows on a point cloud (above 2): where a quadric over the same
     /// neighbours leaves no more than [`NOISE_RESIDUAL`] times the cloud's
     /// noise, the higher terms would only follow the noise (a scan's
     /// grain, as bumps between splats), so the quadric is kept, zero-padded
@@ -157,7 +157,10 @@ impl Fit<'_> {
         buf: &[DVec3],
         fit: PolyFit,
     ) -> PolyFit {
-        let off = self.cfg.without.has(Stage::LoweredDegree);
+        // a mesh's vertices are a surface: its "noise" is detail finer than
+        // 16 neighbours, and lowering there cost every decimated mesh of the
+        // validation set 0.1-0.6 dB (`docs/method.md`, *Lowered degree*)
+        let off = self.cfg.without.has(Stage::LoweredDegree) || self.meshed;
         if fit.degree <= 2 || self.noise <= 0.0 || !fit.rms.is_finite() || off {
             return fit;
         }

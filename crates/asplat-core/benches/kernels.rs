@@ -2,6 +2,8 @@
 //! k-nearest-neighbour table, one MLS plane and quadric per point, and the
 //! hole-free selection with everything before it (`cargo bench -p
 //! asplat-core`). Whole-process figures are `asplat bench`'s.
+// criterion_group! defines an undocumented function
+#![allow(missing_docs)]
 use asplat_core::neighbors::{all_knn, NeighborIndex};
 use asplat_core::pipeline::{fit_cloud, FitConfig, NoProgress, Selection};
 use asplat_core::{mls, synth};
@@ -46,7 +48,11 @@ fn selection(c: &mut Criterion) {
     let mut group = c.benchmark_group("fit");
     group.sample_size(10);
     for (name, degree, selection) in [
-        ("hole-free s=1 quadrics", 2, Selection::HoleFree { quality: 1.0 }),
+        (
+            "hole-free s=1 quadrics",
+            2,
+            Selection::HoleFree { quality: 1.0 },
+        ),
         ("all, quadrics, k=16", 2, Selection::All),
     ] {
         let cfg = FitConfig {

@@ -1,6 +1,8 @@
 //! The ray-polynomial root finder (SPEC §5): first roots of cubics and
 //! quartics with three real roots in [−1, 1], as a splat's ray gives them
 //! (`cargo bench -p asplat-render`).
+// criterion_group! defines an undocumented function
+#![allow(missing_docs)]
 use asplat_render::roots::first_root_in;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -27,17 +29,20 @@ fn polys(degree: usize, n: usize) -> Vec<Vec<f64>> {
 fn roots(c: &mut Criterion) {
     for degree in [3, 4] {
         let ps = polys(degree, 1024);
-        c.bench_function(&format!("roots/first root, degree {degree}, 1024 rays"), |b| {
-            b.iter(|| {
-                let mut sum = 0.0;
-                for p in &ps {
-                    if let Some(r) = first_root_in(p, -1.0, 1.0, 1e-9, |_| true) {
-                        sum += r;
+        c.bench_function(
+            &format!("roots/first root, degree {degree}, 1024 rays"),
+            |b| {
+                b.iter(|| {
+                    let mut sum = 0.0;
+                    for p in &ps {
+                        if let Some(r) = first_root_in(p, -1.0, 1.0, 1e-9, |_| true) {
+                            sum += r;
+                        }
                     }
-                }
-                black_box(sum)
-            })
-        });
+                    black_box(sum)
+                })
+            },
+        );
     }
 }
 

@@ -165,14 +165,19 @@ struct BitWriter<'a> {
 }
 
 impl BitWriter<'_> {
+    /// Writes the low `bits` bits of `v` (at most 32), least significant
+    /// first, a byte's worth at a time.
     fn put(&mut self, v: u32, bits: u32) {
-        for i in 0..bits as usize {
-            if (v >> i) & 1 == 1 {
-                let b = self.bit + i;
-                self.out[b / 8] |= 1 << (b % 8);
-            }
+        let mut v = v as u64 & ((1u64 << bits) - 1);
+        let mut left = bits as usize;
+        while left > 0 {
+            let (byte, off) = (self.bit / 8, self.bit % 8);
+            let take = (8 - off).min(left);
+            self.out[byte] |= ((v & ((1 << take) - 1)) << off) as u8;
+            v >>= take;
+            self.bit += take;
+            left -= take;
         }
-        self.bit += bits as usize;
     }
 }
 
@@ -182,14 +187,20 @@ struct BitReader<'a> {
 }
 
 impl BitReader<'_> {
+    /// Reads `bits` bits (at most 32), least significant first, a byte's
+    /// worth at a time.
     fn get(&mut self, bits: u32) -> u32 {
-        let mut v = 0;
-        for i in 0..bits as usize {
-            let b = self.bit + i;
-            v |= (((self.data[b / 8] >> (b % 8)) & 1) as u32) << i;
+        let mut v = 0u64;
+        let mut got = 0;
+        while got < bits as usize {
+            let (byte, off) = (self.bit / 8, self.bit % 8);
+            let take = (8 - off).min(bits as usize - got);
+            let part = (self.data[byte] >> off) as u64 & ((1 << take) - 1);
+            v |= part << got;
+            self.bit += take;
+            got += take;
         }
-        self.bit += bits as usize;
-        v
+        v as u32
     }
 }
 
@@ -204,8 +215,9 @@ fn refit(s: &Splat, degree: usize, frame: &Frame, r: f64) -> [f64; MAX_COEFFS] {
     let mut add = |u: f64, v: f64| {
         let l = frame.to_local(s.surface_point(degree, u, v));
         poly::monomials(degree, l.x / r, l.y / r, &mut mono);
+        // the lower triangle: all that the Cholesky factorisation reads
         for i in 0..k {
-            for j in 0..k {
+            for j in 0..=i {
                 ata[i][j] += mono[i] * mono[j];
             }
             atb[i] += mono[i] * l.z / r;

@@ -1,5 +1,8 @@
 //! Every point a splat (`--all`): the full MLS representation, R = h.
-use super::*;
+use super::{make_splat, Fit, FitScratch};
+use crate::pipeline::Progress;
+use crate::splat::Splat;
+use rayon::prelude::*;
 
 impl Fit<'_> {
     /// Every point a splat, R = h (plus the local spacing), in input order.

@@ -1,5 +1,10 @@
-//! Clip lines: a disc still standing past the data on one side is cut by a line across that side.
-use super::*;
+//! Clip lines: a disc still standing past the data on one side is cut by a line
+//! across that side.
+use super::{Fit, WholeDisc};
+use crate::neighbors::Neighbor;
+use crate::poly;
+use crate::splat::Splat;
+use rayon::prelude::*;
 
 impl Fit<'_> {
     /// Clip lines ([`crate::Clip`]; issue 11's "no overhang", beside the

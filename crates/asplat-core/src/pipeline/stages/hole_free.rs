@@ -1,5 +1,9 @@
-//! The hole-free selection (paper §2.3.2): the greedy discard loop over the points not yet covered.
-use super::*;
+//! The hole-free selection (paper §2.3.2): the greedy discard loop over the
+//! points not yet covered.
+use super::{make_splat, Fit, FitScratch};
+use crate::pipeline::Progress;
+use crate::select::select_grown_batched;
+use crate::splat::Splat;
 
 impl Fit<'_> {
     /// Hole-free selection with quality s (paper §2.3.2).

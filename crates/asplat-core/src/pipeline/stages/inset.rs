@@ -1,5 +1,12 @@
-//! The inset at open boundaries: a disc whose data lies off centre is moved inward and narrowed to end at its data.
-use super::*;
+//! The inset at open boundaries: a disc whose data lies off centre is moved
+//! inward and narrowed to end at its data.
+use super::Fit;
+use crate::neighbors::Neighbor;
+use crate::poly;
+use crate::poly::MAX_COEFFS;
+use crate::splat::Splat;
+use glam::DVec3;
+use rayon::prelude::*;
 
 impl Fit<'_> {
     /// [`Fit::inset`] on every disc; returns how many moved.

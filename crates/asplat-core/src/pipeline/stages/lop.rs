@@ -1,5 +1,9 @@
 //! A fixed count M by LOP (paper §2.3.3), with the ring trim.
-use super::*;
+use super::{Cleanup, Fit, Trim};
+use crate::pipeline::Progress;
+use crate::select::{lop_project, LopConfig};
+use crate::splat::Splat;
+use std::time::Instant;
 
 impl Fit<'_> {
     /// [`Fit::select_count`] with the ring trim (no repair: LOP is not

@@ -1,26 +1,17 @@
 //! The fit's state, built stage by stage (paper §2.3): each stage is one
 //! method, timed into [`StageTimes`], so each can be measured and replaced
 //! on its own.
-use super::order::spatial_sort;
-use super::{
-    FitConfig, FitOutput, PointFrames, Progress, Selection, Stage, StageTimes, ADAPT_RESIDUAL,
-    HALVING_GAIN, INTERIOR_CENTROID, NOISE_RESIDUAL, REPAIR_ROUNDS,
-};
+use super::{FitConfig, PointFrames, StageTimes};
 use crate::cloud::PointCloud;
-use crate::error::CoreError;
 use crate::frame::Frame;
 use crate::mesh_distance::MeshDistance;
-use crate::mls::{self, PolyFit};
+use crate::mls::PolyFit;
 use crate::neighbors::{Neighbor, NeighborIndex};
-use crate::orient::orient_normals_with;
-use crate::poly::{self, MAX_COEFFS};
-use crate::select::{lop_project, select_grown_batched, LopConfig};
-use crate::splat::{Splat, SplatSet};
+use crate::poly::MAX_COEFFS;
+use crate::splat::Splat;
 use glam::{DVec3, Vec3};
-use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Mutex;
-use std::time::Instant;
 
 mod all;
 mod budget;
@@ -45,7 +36,6 @@ use inset::InsetScratch;
 use lop::LopRun;
 use splat_fit::FREE_REACH;
 
-use budget::Picked;
 pub use error_bound::LADDER;
 
 /// One fit in progress.

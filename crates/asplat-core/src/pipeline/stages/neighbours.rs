@@ -1,5 +1,14 @@
-//! Stage 1, the neighbours (paper §2.3.1): the cloud in Morton order and every point's k_normal nearest neighbours, in one table.
-use super::*;
+//! Stage 1, the neighbours (paper §2.3.1): the cloud in Morton order and every
+//! point's k_normal nearest neighbours, in one table.
+use super::{Fit, Surface};
+use crate::cloud::PointCloud;
+use crate::mesh_distance::MeshDistance;
+use crate::neighbors::NeighborIndex;
+use crate::pipeline::order::spatial_sort;
+use crate::pipeline::{FitConfig, PointFrames, Progress, Selection, StageTimes};
+use glam::Vec3;
+use std::sync::Mutex;
+use std::time::Instant;
 
 impl<'a> Fit<'a> {
     /// Stage 1: the cloud in Morton order and every point's neighbours. A

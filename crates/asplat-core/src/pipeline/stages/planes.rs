@@ -1,5 +1,13 @@
-//! Stage 2, the planes (paper §2.3.1): the MLS plane and h at every point, the noise level, their orientation and the local spacing.
-use super::*;
+//! Stage 2, the planes (paper §2.3.1): the MLS plane and h at every point, the
+//! noise level, their orientation and the local spacing.
+use super::Fit;
+use crate::error::CoreError;
+use crate::mls;
+use crate::orient::orient_normals_with;
+use crate::pipeline::{PointFrames, Progress, Selection};
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+use std::time::Instant;
 
 impl Fit<'_> {
     /// Whether a stage after the planes reads the noise level: every

@@ -1,5 +1,11 @@
-//! The global pass over the final hole-free discs (Wu & Kobbelt 2004, §4): discs whose points other discs hold go.
-use super::*;
+//! The global pass over the final hole-free discs (Wu & Kobbelt 2004, §4):
+//! discs whose points other discs hold go.
+use super::Fit;
+use crate::neighbors::Neighbor;
+use crate::poly;
+use crate::splat::Splat;
+use glam::DVec3;
+use rayon::prelude::*;
 
 impl Fit<'_> {
     /// The global pass over the final hole-free discs (Wu & Kobbelt 2004,

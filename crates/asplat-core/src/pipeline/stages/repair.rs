@@ -1,5 +1,9 @@
-//! The hole repair: after the trim and inset shrank discs, the points no patch covers any more are selected again, round by round.
-use super::*;
+//! The hole repair: after the trim and inset shrank discs, the points no patch
+//! covers any more are selected again, round by round.
+use super::{error_bound, Cleanup, Fit, Trim};
+use crate::pipeline::{Stage, REPAIR_ROUNDS};
+use crate::splat::{Splat, SplatSet};
+use glam::Vec3;
 
 impl Fit<'_> {
     /// The error-bound selection with tolerance `tol` (model units), its

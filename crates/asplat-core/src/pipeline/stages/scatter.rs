@@ -1,5 +1,9 @@
-//! Scatter has no normal: the hole-free discard test waives its normal condition at a point cloud's scatter.
-use super::*;
+//! Scatter has no normal: the hole-free discard test waives its normal
+//! condition at a point cloud's scatter.
+use super::Fit;
+use crate::pipeline::Stage;
+use glam::Vec3;
+use rayon::prelude::*;
 
 impl Fit<'_> {
     /// The oriented normals, zero at the scatter points of a point cloud

@@ -1,5 +1,11 @@
-//! Stage 3, the selection (paper §2.3.2–2.3.3): one of the selections, then the clip lines, gathered into the fit's output.
-use super::*;
+//! Stage 3, the selection (paper §2.3.2–2.3.3): one of the selections, then the
+//! clip lines, gathered into the fit's output.
+use super::budget::Picked;
+use super::{Cleanup, Fit, Trim};
+use crate::error::CoreError;
+use crate::pipeline::{FitOutput, Progress, Selection};
+use crate::splat::SplatSet;
+use std::time::Instant;
 
 impl Fit<'_> {
     /// Frees the neighbour table before the selection, which needs of it

@@ -1,5 +1,14 @@
-//! The splat at one point (paper §2.3.1): its support (adaptive where detail needs it, wider for wide discs), plane, polynomial and colour.
-use super::*;
+//! The splat at one point (paper §2.3.1): its support (adaptive where detail
+//! needs it, wider for wide discs), plane, polynomial and colour.
+use super::{Fit, FitScratch, SplatFit};
+use crate::frame::Frame;
+use crate::mls;
+use crate::mls::PolyFit;
+use crate::neighbors::Neighbor;
+use crate::pipeline::{
+    Selection, Stage, ADAPT_RESIDUAL, HALVING_GAIN, INTERIOR_CENTROID, NOISE_RESIDUAL,
+};
+use glam::DVec3;
 
 impl Fit<'_> {
     /// The neighbours of the splat at i with support `k_fit`, into `nb`

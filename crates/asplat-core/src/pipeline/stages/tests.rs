@@ -1,4 +1,5 @@
-//! The overhang tests on small made-up surfaces: the ring trim and the clip line.
+//! The overhang tests on small made-up surfaces: the ring trim and the clip
+//! line.
 use super::MAX_COEFFS;
 
 /// The ring trim on a mesh measures to the surface: a flat disc lifted

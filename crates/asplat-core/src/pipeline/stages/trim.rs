@@ -1,5 +1,10 @@
-//! The ring trim: a disc whose patch stands past the data is shrunk to its last ring of samples on the data.
-use super::*;
+//! The ring trim: a disc whose patch stands past the data is shrunk to its last
+//! ring of samples on the data.
+use super::{split_offset, Fit, InsetScratch, WholeDisc};
+use crate::neighbors::Neighbor;
+use crate::splat::Splat;
+use glam::DVec3;
+use rayon::prelude::*;
 
 impl Fit<'_> {
     /// No overhang (issue 11): the discs whose patch reaches farther than

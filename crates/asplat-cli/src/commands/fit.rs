@@ -1,6 +1,6 @@
 //! `asplat fit`: cloud in, splat file out, with error figures.
 use crate::experiment::fitting::{
-    fit_and_measure, fit_on, input_mesh, measure_fit, print_text, summary_json,
+    fit_and_measure, fit_on, input_mesh, measure_fit, print_text, radius_ratio, summary_json,
 };
 use crate::input;
 use crate::progress::Bars;
@@ -223,6 +223,9 @@ pub fn run(mut a: FitArgs) -> Result<()> {
         .map(|p| serde_json::json!({"file": p.spec, "format": p.format, "points": p.points, "dropped_points": p.dropped}))
         .collect();
     if a.json {
+        // for the JSON only (the text summary does not show it): a kNN
+        // query over the splats, 15 ms of a 36 k-point --all fit
+        v["max_radius_ratio"] = serde_json::json!(radius_ratio(&s.out.splats));
         println!("{}", serde_json::to_string(&v)?);
     } else {
         print_text(&v);

@@ -157,7 +157,6 @@ pub fn summary_json(
         "lowered_degree_splats": s.out.lowered_degree,
         "lop_iterations": s.out.lop_iterations,
         "outlier_points": s.out.outliers,
-        "max_radius_ratio": radius_ratio(&s.out.splats),
         "offset": cloud.offset.to_array(),
         "seconds": {
             "read": read,

@@ -58,6 +58,10 @@ pub struct BenchArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// synth-truth: the fit without these stages (as `fit --without`), to
+    /// measure each against the true surface.
+    #[arg(long, default_value = "")]
+    pub without: String,
 }
 
 /// Coefficient of variation of nearest-neighbour distances (lower = more
@@ -167,7 +171,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         report.insert("export".into(), bench_export(&b)?);
     }
     if want("synth-truth") {
-        report.insert("synth_truth".into(), truth_table(&say)?);
+        report.insert("synth_truth".into(), truth_table(&say, &a.without)?);
     }
     if want("gpu") {
         report.insert("gpu".into(), gpu_table(&dir, a.reps.max(10), &say)?);
@@ -565,7 +569,7 @@ const RIM_SHIFT: f64 = 0.5;
 /// does not) and the splats' excess cover there; and, as the floor of
 /// those PSNR figures, the true mesh against itself with its rims moved
 /// [`RIM_SHIFT`] spacings out.
-fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
+fn truth_table(say: &dyn Fn(String), without: &str) -> Result<Value> {
     use asplat_core::synth::{scanned, ScanSim, Star};
     let sim = ScanSim::default();
     let mut rows = Vec::new();
@@ -573,7 +577,9 @@ fn truth_table(say: &dyn Fn(String)) -> Result<Value> {
     for (name, star) in [("sphere", Star::Sphere), ("blob", Star::Blob)] {
         let (cloud, spacing) = scanned(star, 60_000, &sim, 4);
         let sigma = sim.noise * spacing;
-        let out = fit_cloud(&cloud, &FitConfig::default(), &NoProgress)?;
+        let cfg =
+            FitConfig::default().going_without(asplat_core::pipeline::Without::parse(without)?);
+        let out = fit_cloud(&cloud, &cfg, &NoProgress)?;
         let samples = asplat_core::metrics::surface_samples(&out.splats, 3, 12);
         let d: Vec<f64> = samples.iter().map(|p| star.distance(*p)).collect();
         let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();

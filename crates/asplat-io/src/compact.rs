@@ -224,7 +224,14 @@ fn refit(s: &Splat, degree: usize, frame: &Frame, r: f64) -> [f64; MAX_COEFFS] {
         }
     };
     add(0.0, 0.0);
-    for (ring, n) in [(1.0 / 3.0, 6), (2.0 / 3.0, 12), (1.0, 18)] {
+    // three rings of 6, 12 and 18 samples for cubics and quartics (10 and
+    // 15 coefficients); two of 6 and 12 hold a quadric's 6 as well
+    let rings: &[(f64, usize)] = if degree <= 2 {
+        &[(0.5, 6), (1.0, 12)]
+    } else {
+        &[(1.0 / 3.0, 6), (2.0 / 3.0, 12), (1.0, 18)]
+    };
+    for &(ring, n) in rings {
         for j in 0..n {
             let a = std::f64::consts::TAU * (j as f64 + 0.5 * ring) / n as f64;
             add(r0 * ring * a.cos(), r0 * ring * a.sin());
@@ -233,7 +240,8 @@ fn refit(s: &Splat, degree: usize, frame: &Frame, r: f64) -> [f64; MAX_COEFFS] {
     if cholesky_solve(&mut ata, &mut atb, k, 1e-12) {
         atb
     } else {
-        // cannot happen for 37 samples on three rings; keep the original
+        // cannot happen for 19 or 37 samples on two or three rings; keep
+        // the original
         let mut d = [0.0; MAX_COEFFS];
         for (i, c) in s.coeffs.iter().take(k).enumerate() {
             let (a, b) = exponents(i);

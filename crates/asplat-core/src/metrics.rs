@@ -521,8 +521,7 @@ pub fn neighbour_median_radius(splats: &[crate::splat::Splat]) -> Vec<f32> {
     if origins.len() < 2 {
         return splats.iter().map(|s| s.radius).collect();
     }
-    // the bulk grid query: a kd-tree query per splat was a tenth of a
-    // whole `--all` fit of the bunny
+    // one bulk grid query for every splat's row, not a tree query each
     let index = NeighborIndex::new(&origins);
     let k = 9.min(origins.len());
     let rows = crate::neighbors::all_knn(&origins, &index, k);

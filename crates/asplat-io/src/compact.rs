@@ -297,28 +297,30 @@ fn clip_of(qa: u8, qd: u8) -> asplat_core::Clip {
     }
 }
 
+/// Little-endian f32s onto the header.
+fn put_f32s(out: &mut Vec<u8>, v: &[f32]) {
+    for x in v {
+        out.extend(x.to_le_bytes());
+    }
+}
+
 /// The header's source box (a flag and six floats) and sensors (a count
 /// and three floats each, at most 65,535).
 fn put_frame_and_sensors(out: &mut Vec<u8>, set: &SplatSet) {
-    let f32s = |out: &mut Vec<u8>, v: &[f32]| {
-        for x in v {
-            out.extend(x.to_le_bytes());
-        }
-    };
     match set.source_bbox {
         Some((a, b)) => {
             out.push(1);
-            f32s(out, &[a.x, a.y, a.z, b.x, b.y, b.z]);
+            put_f32s(out, &[a.x, a.y, a.z, b.x, b.y, b.z]);
         }
         None => {
             out.push(0);
-            f32s(out, &[0.0; 6]);
+            put_f32s(out, &[0.0; 6]);
         }
     }
     let sensors = &set.sensors[..set.sensors.len().min(u16::MAX as usize)];
     out.extend((sensors.len() as u16).to_le_bytes());
     for p in sensors {
-        f32s(out, &[p.x, p.y, p.z]);
+        put_f32s(out, &[p.x, p.y, p.z]);
     }
 }
 
@@ -414,15 +416,10 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     out.push(m as u8);
     out.push(if color { FLAG_COLOR } else { 0 } | if zstd { FLAG_ZSTD } else { 0 });
     out.extend((n as u32).to_le_bytes());
-    let f32s = |out: &mut Vec<u8>, v: &[f32]| {
-        for x in v {
-            out.extend(x.to_le_bytes());
-        }
-    };
-    f32s(&mut out, &[lo.x, lo.y, lo.z]);
-    f32s(&mut out, &[grid[0].step, grid[1].step, grid[2].step]);
-    f32s(&mut out, &[rad.lo, rad.step, hr.lo, hr.step]);
-    f32s(&mut out, &scales[..k]);
+    put_f32s(&mut out, &[lo.x, lo.y, lo.z]);
+    put_f32s(&mut out, &[grid[0].step, grid[1].step, grid[2].step]);
+    put_f32s(&mut out, &[rad.lo, rad.step, hr.lo, hr.step]);
+    put_f32s(&mut out, &scales[..k]);
     put_frame_and_sensors(&mut out, set);
     out.extend((body.len() as u32).to_le_bytes());
     out.extend(body);

@@ -6,7 +6,7 @@ use crate::input;
 use crate::progress::Bars;
 use crate::report::check_writable;
 use anyhow::{bail, Context, Result};
-use asplat_core::pipeline::{Orientation, Without};
+use asplat_core::pipeline::{Orientation, Stage, Without};
 use asplat_core::pipeline::{DEFAULT_DEGREE, DEFAULT_K};
 use asplat_core::select::Repulsion;
 use asplat_core::{BudgetLop, FitConfig, Selection};
@@ -99,9 +99,8 @@ pub struct FitArgs {
     /// toward:X,Y,Z (one word; file coordinates).
     #[arg(long, default_value = "auto")]
     pub orient: String,
-    /// Stages to go without, comma-separated (strays, face-samples,
-    /// outliers, adaptive-support, scatter, trim, inset, repair, prune,
-    /// clip): for measuring each.
+    /// Stages to go without, comma-separated, for measuring each (the
+    /// names: `docs/method.md`; an unknown name lists them).
     #[arg(long, default_value = "")]
     pub without: String,
     /// Robust (reweighted, RIMLS-like) polynomial fits.
@@ -152,16 +151,20 @@ pub fn config(a: &FitArgs, n_points: usize) -> Result<FitConfig> {
         ..FitConfig::default()
     };
     cfg.lop.density_weights = a.wlop;
-    cfg.clip = !a.no_clip;
-    if a.no_trim {
-        cfg.overhang = None;
-    }
-    cfg.densify = !a.no_densify;
-    if a.keep_outliers {
-        cfg.outliers = None;
-    }
     cfg.robust = a.robust;
-    let mut cfg = cfg.going_without(Without::parse(&a.without)?);
+    // the older flags name one stage each to go without
+    let mut without = Without::parse(&a.without)?;
+    for (flag, stage) in [
+        (a.no_trim, Stage::Trim),
+        (a.no_clip, Stage::Clip),
+        (a.no_densify, Stage::FaceSamples),
+        (a.keep_outliers, Stage::Outliers),
+    ] {
+        if flag {
+            without = without.and(stage);
+        }
+    }
+    let mut cfg = cfg.going_without(without);
     if a.lipman {
         cfg.lop.repulsion = Repulsion::Lipman;
     }
@@ -223,8 +226,7 @@ pub fn run(mut a: FitArgs) -> Result<()> {
         .map(|p| serde_json::json!({"file": p.spec, "format": p.format, "points": p.points, "dropped_points": p.dropped}))
         .collect();
     if a.json {
-        // for the JSON only (the text summary does not show it): a kNN
-        // query over the splats, 15 ms of a 36 k-point --all fit
+        // for the JSON only: the text summary does not show it
         v["max_radius_ratio"] = serde_json::json!(radius_ratio(&s.out.splats));
         println!("{}", serde_json::to_string(&v)?);
     } else {

@@ -64,10 +64,9 @@ pub struct FitConfig {
     pub outliers: Option<OutlierFilter>,
     /// Where the normals' orientation comes from.
     pub orientation: Orientation,
-    /// Robust (reweighted) polynomial fits ([`crate::mls::fit_poly_robust`]).
-    /// Off by default: measured on the clean shared meshes it costs 0.3–1.6
-    /// dB at s = 1 (it smooths detail as if it were noise) and gains 0.01σ
-    /// on the simulated scans (`asplat bench --only synth-truth`).
+    /// Robust (reweighted) polynomial fits ([`crate::mls::fit_poly_robust`]);
+    /// off by default: it smooths detail as if it were noise
+    /// (`docs/method.md`, *Robust fits*).
     pub robust: bool,
     /// Shrink the discs that stand past the data by more than this many
     /// local spacings (plus 3σ of noise; see [`OVERHANG_SPACINGS`]); None:

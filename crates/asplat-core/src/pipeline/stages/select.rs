@@ -16,8 +16,8 @@ impl Fit<'_> {
     /// The table was a quarter of an aerial scan's peak memory, held
     /// through the selection for nothing else.
     pub(super) fn drop_neighbor_table(&mut self) {
-        // every point of `--all` is fitted over its row: the table is what
-        // its supports read (a kd-tree query each was a fifth of the run)
+        // every point of `--all` is fitted over its own row: the table is
+        // what its supports read
         if self.cfg.selection != Selection::All {
             self.discard_normals();
             self.knn = Vec::new();

@@ -166,9 +166,9 @@ impl Fit<'_> {
         buf: &[DVec3],
         fit: PolyFit,
     ) -> PolyFit {
-        // a mesh's vertices are a surface: its "noise" is detail finer than
-        // 16 neighbours, and lowering there cost every decimated mesh of the
-        // validation set 0.1-0.6 dB (`docs/method.md`, *Lowered degree*)
+        // a mesh's vertices are a surface: what the noise estimate sees
+        // there is detail finer than 16 neighbours, not noise
+        // (`docs/method.md`, *Lowered degree*)
         let off = self.cfg.without.has(Stage::LoweredDegree) || self.meshed;
         if fit.degree <= 2 || self.noise <= 0.0 || !fit.rms.is_finite() || off {
             return fit;

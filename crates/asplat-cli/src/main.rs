@@ -4,6 +4,7 @@
 //! validate it into the libraries' config structs, dispatch, and turn any
 //! error into one line on stderr with a non-zero exit.
 mod commands;
+mod compact_args;
 mod data;
 mod experiment;
 mod input;

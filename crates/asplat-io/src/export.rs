@@ -48,8 +48,8 @@ pub struct ExportOptions {
     /// Points: the samples' spacing in model units (None: a third of the
     /// mean splat radius).
     pub spacing: Option<f64>,
-    /// Compact: compress the body with zstd.
-    pub zstd: bool,
+    /// Compact: the layout (3, entropy coded, unless asked otherwise).
+    pub layout: crate::compact::Layout,
 }
 
 impl Default for ExportOptions {
@@ -58,7 +58,7 @@ impl Default for ExportOptions {
             resolution: DEFAULT_RINGS,
             whole_discs: false,
             spacing: None,
-            zstd: false,
+            layout: crate::compact::Layout::default(),
         }
     }
 }
@@ -146,7 +146,7 @@ pub fn export(
             done(cloud.len(), "points")
         }
         ExportFormat::Compact => {
-            crate::compact::write_compact(path, set, opts.zstd)?;
+            crate::compact::write_compact(path, set, &opts.layout)?;
             done(set.len(), "splats")
         }
     })

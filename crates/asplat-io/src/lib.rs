@@ -260,10 +260,10 @@ pub fn read_bytes(name: &str, bytes: &[u8]) -> Result<Loaded> {
 }
 
 /// Writes a splat set in the format its name asks for: the compact file
-/// for `.asz` (zstd-compressed when `zstd`), else the full splat file.
-pub fn write_splats_as(path: &Path, set: &SplatSet, zstd: bool) -> Result<()> {
+/// for `.asz` (in `layout`), else the full splat file.
+pub fn write_splats_as(path: &Path, set: &SplatSet, layout: &compact::Layout) -> Result<()> {
     if is_compact_path(path) {
-        compact::write_compact(path, set, zstd)
+        compact::write_compact(path, set, layout)
     } else {
         write_splats(path, set)
     }
@@ -272,35 +272,46 @@ pub fn write_splats_as(path: &Path, set: &SplatSet, zstd: bool) -> Result<()> {
 /// Bytes `set` takes in the splat file `write_splats_as` would write to
 /// `path` (the compact file for `.asz`, encoded to count; else the PLY
 /// splat file, counted).
-pub fn encoded_len(path: &Path, set: &SplatSet, zstd: bool) -> std::result::Result<usize, String> {
+pub fn encoded_len(
+    path: &Path,
+    set: &SplatSet,
+    layout: &compact::Layout,
+) -> std::result::Result<usize, String> {
     if is_compact_path(path) {
-        Ok(compact::encode(set, zstd)?.len())
+        Ok(compact::encode_as(set, layout)?.len())
     } else {
         Ok(splatfile::encoded_len(set))
     }
 }
 
 /// Bytes of one splat record in the file `write_splats_as` writes to
-/// `path` (before any zstd).
-pub fn record_len(path: &Path, degree: usize, color: bool) -> usize {
-    if is_compact_path(path) {
-        compact::record_bytes(degree, color)
-    } else {
-        splatfile::record_bytes(degree, color)
+/// `path` (before any zstd). Layout 3's records vary: a third of layout
+/// 2's, its design aim, as a first guess that the caller measures.
+pub fn record_len(path: &Path, degree: usize, color: bool, layout: &compact::Layout) -> usize {
+    match (is_compact_path(path), layout) {
+        (true, compact::Layout::Fixed { .. }) => compact::record_bytes(degree, color),
+        (true, compact::Layout::Entropy(_)) => compact::record_bytes(degree, color).div_ceil(3),
+        (false, _) => splatfile::record_bytes(degree, color),
     }
+}
+
+/// Whether the file `write_splats_as` writes to `path` has records of one
+/// size (a budget computed from [`record_len`] is then exact).
+pub fn fixed_records(path: &Path, layout: &compact::Layout) -> bool {
+    !is_compact_path(path) || matches!(layout, compact::Layout::Fixed { zstd: false })
 }
 
 /// The most bytes the file `write_splats_as` writes to `path` for a set of
 /// `set`'s kind (its splats aside) takes besides its splat and clip
 /// records, for up to `max` splats: what a byte budget holds before its
 /// first splat. For a compact file the empty file's bytes (its clip table
-/// is a count and its records; with zstd the records compress too, so
-/// this is a guide, not a bound).
+/// is a count and its records; with zstd or layout 3 the records are
+/// coded too, so this is a guide, not a bound).
 pub fn fixed_len(
     path: &Path,
     set: &SplatSet,
     max: usize,
-    zstd: bool,
+    layout: &compact::Layout,
 ) -> std::result::Result<usize, String> {
     if is_compact_path(path) {
         let empty = SplatSet {
@@ -310,19 +321,19 @@ pub fn fixed_len(
             source_bbox: set.source_bbox,
             sensors: set.sensors.clone(),
         };
-        Ok(compact::encode(&empty, zstd)?.len())
+        Ok(compact::encode_as(&empty, layout)?.len())
     } else {
         Ok(splatfile::fixed_len(set, max))
     }
 }
 
 /// Bytes of one clip line's record in the file `write_splats_as` writes
-/// to `path` (before any zstd).
-pub fn clip_record_len(path: &Path) -> usize {
-    if is_compact_path(path) {
-        compact::CLIP_RECORD_BYTES
-    } else {
-        splatfile::CLIP_RECORD_BYTES
+/// to `path` (before any zstd; layout 3: about two).
+pub fn clip_record_len(path: &Path, layout: &compact::Layout) -> usize {
+    match (is_compact_path(path), layout) {
+        (true, compact::Layout::Fixed { .. }) => compact::CLIP_RECORD_BYTES,
+        (true, compact::Layout::Entropy(_)) => 2,
+        (false, _) => splatfile::CLIP_RECORD_BYTES,
     }
 }
 

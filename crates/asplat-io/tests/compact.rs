@@ -142,7 +142,7 @@ fn asz_files_round_trip_and_damage_is_refused() {
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("s.asz");
     let set = fitted(2);
-    write_splats_as(&p, &set, true).unwrap();
+    write_splats_as(&p, &set, &asplat_io::compact::Layout::Fixed { zstd: true }).unwrap();
     let Loaded::Splats(back) = read_any(&p).unwrap() else {
         panic!("an .asz file reads as splats");
     };

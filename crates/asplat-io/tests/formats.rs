@@ -239,22 +239,25 @@ fn sample_set(degree: usize, color: bool) -> SplatSet {
 /// A byte budget's fixed part (`fixed_len`): with it and the records, a
 /// file of up to `max` splats, clipped or not, is never larger than
 /// counted, and for the splat file the count is tight to the digits its
-/// counts can take; for the compact file it is the file with no splat.
+/// counts can take; for the compact file (layout 2, whose records are of
+/// one size) it is the file with no splat.
 #[test]
 fn fixed_part_and_records_bound_the_file() {
+    let layout = asplat_io::compact::Layout::Fixed { zstd: false };
     for path in ["budget.ply", "budget.asz"] {
         let p = std::path::Path::new(path);
+        assert!(asplat_io::fixed_records(p, &layout));
         for degree in [2, 4] {
             let set = sample_set(degree, true);
-            let per = asplat_io::record_len(p, degree, true);
-            let per_clip = asplat_io::clip_record_len(p);
-            let fixed = asplat_io::fixed_len(p, &set, set.len(), false).unwrap();
+            let per = asplat_io::record_len(p, degree, true, &layout);
+            let per_clip = asplat_io::clip_record_len(p, &layout);
+            let fixed = asplat_io::fixed_len(p, &set, set.len(), &layout).unwrap();
             for n in [1, 9, 10, 50] {
                 let part = SplatSet {
                     splats: set.splats[..n].to_vec(),
                     ..set.clone()
                 };
-                let bytes = asplat_io::encoded_len(p, &part, false).unwrap();
+                let bytes = asplat_io::encoded_len(p, &part, &layout).unwrap();
                 let counted = fixed + n * per + part.clipped() * per_clip;
                 assert!(
                     bytes <= counted,

@@ -118,10 +118,27 @@ impl SplatSet {
     }
 
     /// Writes the splat file: binary PLY, or the compact file for a `.asz`
-    /// path (`zstd` compresses its body), atomically.
-    #[pyo3(signature = (path, zstd = false))]
-    fn save(&self, py: Python<'_>, path: PathBuf, zstd: bool) -> PyResult<()> {
-        py.detach(|| asplat_io::write_splats_as(&path, &self.inner, zstd))
+    /// path (layout 3, entropy coded, with `tolerance` its coefficient step
+    /// in model units; `zstd`: layout 2 with its body through zstd),
+    /// atomically.
+    #[pyo3(signature = (path, zstd = false, tolerance = None))]
+    fn save(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        zstd: bool,
+        tolerance: Option<f32>,
+    ) -> PyResult<()> {
+        let layout = match (zstd, asplat_io::compact::Layout::from_zstd(zstd)) {
+            (false, asplat_io::compact::Layout::Entropy(p)) => {
+                asplat_io::compact::Layout::Entropy(asplat_io::compact::Precision {
+                    tolerance,
+                    ..p
+                })
+            }
+            (_, l) => l,
+        };
+        py.detach(|| asplat_io::write_splats_as(&path, &self.inner, &layout))
             .map_err(error)
     }
 
@@ -152,7 +169,7 @@ impl SplatSet {
             resolution,
             whole_discs,
             spacing,
-            zstd,
+            layout: asplat_io::compact::Layout::from_zstd(zstd),
         };
         let w = py
             .detach(|| export(&path, &self.inner, f, &opts))

@@ -41,9 +41,9 @@ pub struct ExportArgs {
     /// a third of the mean splat radius).
     #[arg(long)]
     pub spacing: Option<f64>,
-    /// With --format compact: compress the body with zstd.
-    #[arg(long)]
-    pub zstd: bool,
+    /// With --format compact: how the file is written.
+    #[command(flatten)]
+    pub compact: crate::compact_args::CompactArgs,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -85,7 +85,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
         resolution: a.resolution,
         whole_discs: a.whole_discs,
         spacing: a.spacing,
-        zstd: a.zstd,
+        layout: a.compact.layout()?,
     };
     let format = ExportFormat::from(a.format);
     asplat_io::export::check(&a.output, format, &opts)?;

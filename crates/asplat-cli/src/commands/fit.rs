@@ -29,9 +29,9 @@ pub struct FitArgs {
     /// The output path (`-o`, or the default), set by [`run`].
     #[arg(skip)]
     pub output: PathBuf,
-    /// With a `.asz` output: compress its body with zstd.
-    #[arg(long)]
-    pub zstd: bool,
+    /// How a `.asz` output is written.
+    #[command(flatten)]
+    pub compact: crate::compact_args::CompactArgs,
     /// Polynomial degree of the splats (1 = flat, 2 = quadric, 3, 4;
     /// default 4: the best per byte; 2 renders fastest).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=4))]
@@ -217,7 +217,7 @@ pub fn run(mut a: FitArgs) -> Result<()> {
         Some(b) => fit_to_bytes(&cloud, &mut cfg, &a, b, &bars).with_context(|| spec.clone())?,
     };
     let t = Instant::now();
-    asplat_io::write_splats_as(&a.output, &s.out.splats, a.zstd)?;
+    asplat_io::write_splats_as(&a.output, &s.out.splats, &a.compact.layout()?)?;
     let write = t.elapsed().as_secs_f64();
     let total = t_all.elapsed().as_secs_f64();
     let mut v = summary_json(&spec, &cloud, &cfg, &s, read, write, total, dropped);
@@ -316,12 +316,12 @@ fn fit_to_bytes(
 /// [`fit_to_bytes`] at the configured degree. The splat budget comes from
 /// the output's layout: its fixed part (`asplat_io::fixed_len`: the
 /// header at the most digits its counts can take, the clip table's
-/// included) and each record's (the compact file's record, or the splat
-/// file's); a clip line counts as its record's share
-/// of a splat's (`FitConfig::clip_cost`), so the fit keeps the clipped set
-/// within the budget itself. Should the written file still come out over
-/// (a zstd body is measured, not computed), the budget shrinks by the
-/// excess and the fit runs again.
+/// included) and each record's (the splat file's, layout 2's, or a first
+/// guess at layout 3's); a clip line counts as its record's share of a
+/// splat's (`FitConfig::clip_cost`), so the fit keeps the clipped set
+/// within the budget itself. A coded file (layout 3, zstd) is measured,
+/// not computed: the budget is aimed again at the bytes a splat took,
+/// and the largest file within the budget is kept.
 fn fit_to_bytes_at<'a>(
     cloud: &'a asplat_core::PointCloud,
     cfg: &mut asplat_core::FitConfig,
@@ -337,33 +337,49 @@ fn fit_to_bytes_at<'a>(
         source_bbox: Some(cloud.bbox()),
         sensors: cloud.sensors.clone(),
     };
+    let layout = a.compact.layout()?;
     let size = |set: &asplat_core::SplatSet| -> Result<u64> {
-        Ok(asplat_io::encoded_len(&a.output, set, a.zstd).map_err(anyhow::Error::msg)? as u64)
+        Ok(asplat_io::encoded_len(&a.output, set, &layout).map_err(anyhow::Error::msg)? as u64)
     };
-    let per = asplat_io::record_len(&a.output, cfg.degree, probe.has_color) as u64;
-    let per_clip = asplat_io::clip_record_len(&a.output) as u64;
+    let per = asplat_io::record_len(&a.output, cfg.degree, probe.has_color, &layout) as u64;
+    let per_clip = asplat_io::clip_record_len(&a.output, &layout) as u64;
     let most = (budget / per) as usize;
     let fixed =
-        asplat_io::fixed_len(&a.output, &probe, most, a.zstd).map_err(anyhow::Error::msg)? as u64;
+        asplat_io::fixed_len(&a.output, &probe, most, &layout).map_err(anyhow::Error::msg)? as u64;
     if budget < fixed + per {
         bail!(
             "--bytes {budget}: the file takes {fixed} bytes with no splat and {per} more per splat"
         );
     }
     cfg.clip_cost = per_clip as f64 / per as f64;
+    let exact = asplat_io::fixed_records(&a.output, &layout);
     let mut m = ((budget - fixed) / per) as usize;
-    for _ in 0..3 {
+    let mut best: Option<(u64, asplat_core::FitOutput)> = None;
+    for _ in 0..4 {
         cfg.selection = budget_selection(a, m);
         let out = fit_on(cloud, cfg, bars, mesh)?;
         let got = size(&out.splats)?;
-        if got <= budget {
-            return Ok(out);
+        let len = out.splats.splats.len().max(1) as f64;
+        // the bytes a splat took in this file, its clip lines' included
+        let took = (got.saturating_sub(fixed) as f64 / len).max(1.0);
+        let fits = got <= budget;
+        if fits && best.as_ref().is_none_or(|b| got > b.0) {
+            best = Some((got, out));
         }
-        m = m
-            .saturating_sub(((got - budget).div_ceil(per)) as usize)
-            .max(1);
+        // within 2 % of the budget is as close as a coded file's aim gets
+        if fits && (exact || budget - got <= budget / 50) {
+            break;
+        }
+        let aim = ((budget - fixed) as f64 / took * if fits { 1.0 } else { 0.99 }) as usize;
+        if aim == m {
+            break;
+        }
+        m = aim.max(1);
     }
-    bail!("--bytes {budget}: no hole-free set was found to fit")
+    match best {
+        Some((_, out)) => Ok(out),
+        None => bail!("--bytes {budget}: no hole-free set was found to fit"),
+    }
 }
 
 /// Whether `e` says a budget fit without LOP found no set that small.

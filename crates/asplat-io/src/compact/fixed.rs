@@ -1,5 +1,5 @@
-//! The compact splat file (`.asz`): every splat quantised into a fixed bit
-//! record, 24 bytes for a coloured quadric (the full file takes 71).
+//! Layouts 1 and 2 of the compact file: every splat quantised into a fixed
+//! bit record, 24 bytes for a coloured quadric (the full file takes 71).
 //!
 //! # Layout, version 2 (all numbers little endian)
 //!
@@ -43,23 +43,24 @@
 //! of the original patch) in that frame about the decoded origin, so the
 //! quantised position, normal and tangent move the frame, not the surface.
 //! Quadrics: 48 + 24 + 12 + 8 + 72 + 24 = 188 bits, 24 bytes.
-use crate::error::{IoError, Result};
-use asplat_core::linalg::cholesky_solve;
+use super::header::{put_f32s, put_frame_and_sensors, read_frame_and_sensors, Fields};
+use super::quantise::{
+    clip_of, frame_of, oct_decode, oct_quantise, oct_unq, quantise_clip, refit, Range,
+};
+use super::MAGIC;
 use asplat_core::poly::{self, exponents, num_coeffs, MAX_COEFFS};
-use asplat_core::{Frame, Splat, SplatSet};
+use asplat_core::{Splat, SplatSet};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use std::io::{Read, Write};
-use std::path::Path;
+use std::io::Read;
 
-/// The magic bytes.
-pub const MAGIC: &[u8; 8] = b"ASPLATZ\n";
-/// The layout version this module writes and reads.
+/// The newest fixed-record layout.
 pub const VERSION: u16 = 2;
 const FLAG_COLOR: u8 = 1;
 const FLAG_ZSTD: u8 = 2;
 const COEFF_BITS: u32 = 12;
 const COEFF_MAX: f64 = ((1 << (COEFF_BITS - 1)) - 1) as f64;
+const OCT_BITS: u32 = 12;
 
 /// Bits of one record.
 pub fn record_bits(degree: usize, color: bool) -> usize {
@@ -73,90 +74,6 @@ pub fn record_bytes(degree: usize, color: bool) -> usize {
 
 /// Bytes of one clip line's record: the splat's index, angle and offset.
 pub const CLIP_RECORD_BYTES: usize = 6;
-
-/// The frame of a decoded splat: the tangent is [`Frame::from_normal`]'s
-/// (deterministic), the same on both sides of the file.
-fn frame_of(origin: Vec3, normal: Vec3) -> Frame {
-    let f = Frame::from_normal(origin.as_dvec3(), normal.as_dvec3());
-    // the tangent as the decoder stores it (f32), so the refit's frame is
-    // the decoded splat's to the last bit of its axes
-    let u = f.u.as_vec3().as_dvec3();
-    Frame {
-        u,
-        v: f.n.cross(u),
-        ..f
-    }
-}
-
-/// Octahedral map of a unit vector to [−1, 1]².
-fn oct_encode(n: Vec3) -> Vec2 {
-    let p = Vec2::new(n.x, n.y) / (n.x.abs() + n.y.abs() + n.z.abs());
-    if n.z >= 0.0 {
-        p
-    } else {
-        let s = Vec2::new(p.x.signum(), p.y.signum());
-        (Vec2::ONE - Vec2::new(p.y.abs(), p.x.abs())) * s
-    }
-}
-
-fn oct_decode(p: Vec2) -> Vec3 {
-    let z = 1.0 - p.x.abs() - p.y.abs();
-    let t = (-z).max(0.0);
-    let x = p.x - t * p.x.signum();
-    let y = p.y - t * p.y.signum();
-    Vec3::new(x, y, z).normalize()
-}
-
-fn oct_unq(q: u32) -> f32 {
-    q as f32 / 4095.0 * 2.0 - 1.0
-}
-
-/// The 12-bit octahedral code of n nearest in angle (of the four around it).
-fn oct_quantise(n: Vec3) -> (u32, u32) {
-    let p = (oct_encode(n) + 1.0) * 0.5 * 4095.0;
-    let mut best = (0, 0, f32::NEG_INFINITY);
-    for dx in [0.0, 1.0] {
-        for dy in [0.0, 1.0] {
-            let q = (
-                (p.x.floor() + dx).clamp(0.0, 4095.0) as u32,
-                (p.y.floor() + dy).clamp(0.0, 4095.0) as u32,
-            );
-            let d = oct_decode(Vec2::new(oct_unq(q.0), oct_unq(q.1))).dot(n);
-            if d > best.2 {
-                best = (q.0, q.1, d);
-            }
-        }
-    }
-    (best.0, best.1)
-}
-
-/// A uniform quantiser of `bits` bits over [lo, lo + step · (2^bits − 1)].
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Range {
-    lo: f32,
-    step: f32,
-}
-
-impl Range {
-    fn over(lo: f32, hi: f32, bits: u32) -> Self {
-        let levels = ((1u32 << bits) - 1) as f32;
-        Range {
-            lo,
-            step: ((hi - lo) / levels).max(0.0),
-        }
-    }
-    fn q(&self, x: f32, bits: u32) -> u32 {
-        let max = ((1u32 << bits) - 1) as f32;
-        if self.step > 0.0 {
-            ((x - self.lo) / self.step).round().clamp(0.0, max) as u32
-        } else {
-            0
-        }
-    }
-    fn at(&self, q: u32) -> f32 {
-        self.lo + q as f32 * self.step
-    }
-}
 
 /// Packs fields from the lowest bit up.
 struct BitWriter<'a> {
@@ -204,53 +121,6 @@ impl BitReader<'_> {
     }
 }
 
-/// The coefficients relative to the radius, d_ab = c_ab R^(a+b−1), of the
-/// patch of `s` refitted about `frame` (see the module notes).
-fn refit(s: &Splat, degree: usize, frame: &Frame, r: f64) -> [f64; MAX_COEFFS] {
-    let k = num_coeffs(degree);
-    let mut ata = [[0.0; MAX_COEFFS]; MAX_COEFFS];
-    let mut atb = [0.0; MAX_COEFFS];
-    let mut mono = [0.0; MAX_COEFFS];
-    let r0 = s.radius as f64;
-    let mut add = |u: f64, v: f64| {
-        let l = frame.to_local(s.surface_point(degree, u, v));
-        poly::monomials(degree, l.x / r, l.y / r, &mut mono);
-        // the lower triangle: all that the Cholesky factorisation reads
-        for i in 0..k {
-            for j in 0..=i {
-                ata[i][j] += mono[i] * mono[j];
-            }
-            atb[i] += mono[i] * l.z / r;
-        }
-    };
-    add(0.0, 0.0);
-    // three rings of 6, 12 and 18 samples for cubics and quartics (10 and
-    // 15 coefficients); two of 6 and 12 hold a quadric's 6 as well
-    let rings: &[(f64, usize)] = if degree <= 2 {
-        &[(0.5, 6), (1.0, 12)]
-    } else {
-        &[(1.0 / 3.0, 6), (2.0 / 3.0, 12), (1.0, 18)]
-    };
-    for &(ring, n) in rings {
-        for j in 0..n {
-            let a = std::f64::consts::TAU * (j as f64 + 0.5 * ring) / n as f64;
-            add(r0 * ring * a.cos(), r0 * ring * a.sin());
-        }
-    }
-    if cholesky_solve(&mut ata, &mut atb, k, 1e-12) {
-        atb
-    } else {
-        // cannot happen for 19 or 37 samples on two or three rings; keep
-        // the original
-        let mut d = [0.0; MAX_COEFFS];
-        for (i, c) in s.coeffs.iter().take(k).enumerate() {
-            let (a, b) = exponents(i);
-            d[i] = *c as f64 * r.powi(a as i32 + b as i32 - 1);
-        }
-        d
-    }
-}
-
 /// A splat's codes before its record is written: position, normal and
 /// radius codes, the coefficients refitted in the decoded frame, the clip
 /// line's codes.
@@ -288,43 +158,7 @@ fn coeff_value(v: u32, scale: f64, r: f64, j: usize) -> f32 {
     (d / r.powi(a as i32 + b as i32 - 1)) as f32
 }
 
-/// The clip line of angle code `qa` and offset code `qd`.
-fn clip_of(qa: u8, qd: u8) -> asplat_core::Clip {
-    let t = std::f32::consts::TAU * qa as f32 / 256.0;
-    asplat_core::Clip {
-        dir: [t.cos(), t.sin()],
-        offset: qd as f32 / 256.0,
-    }
-}
-
-/// Little-endian f32s onto the header.
-fn put_f32s(out: &mut Vec<u8>, v: &[f32]) {
-    for x in v {
-        out.extend(x.to_le_bytes());
-    }
-}
-
-/// The header's source box (a flag and six floats) and sensors (a count
-/// and three floats each, at most 65,535).
-fn put_frame_and_sensors(out: &mut Vec<u8>, set: &SplatSet) {
-    match set.source_bbox {
-        Some((a, b)) => {
-            out.push(1);
-            put_f32s(out, &[a.x, a.y, a.z, b.x, b.y, b.z]);
-        }
-        None => {
-            out.push(0);
-            put_f32s(out, &[0.0; 6]);
-        }
-    }
-    let sensors = &set.sensors[..set.sensors.len().min(u16::MAX as usize)];
-    out.extend((sensors.len() as u16).to_le_bytes());
-    for p in sensors {
-        put_f32s(out, &[p.x, p.y, p.z]);
-    }
-}
-
-/// Encodes a splat set as a compact file's bytes.
+/// Encodes a splat set as a layout 2 compact file's bytes.
 pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String> {
     let m = set.degree;
     if !(1..=poly::MAX_DEGREE).contains(&m) {
@@ -359,8 +193,11 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
         .map(|s| {
             let q = std::array::from_fn(|i| grid[i].q(s.origin[i], 16));
             let o = Vec3::new(grid[0].at(q[0]), grid[1].at(q[1]), grid[2].at(q[2]));
-            let oct = oct_quantise(s.normal);
-            let nq = oct_decode(Vec2::new(oct_unq(oct.0), oct_unq(oct.1)));
+            let oct = oct_quantise(s.normal, OCT_BITS);
+            let nq = oct_decode(Vec2::new(
+                oct_unq(oct.0, OCT_BITS),
+                oct_unq(oct.1, OCT_BITS),
+            ));
             let qr = rad.q(ln_r(s), 12);
             let r = rad.at(qr).exp() as f64;
             let frame = frame_of(o, nq);
@@ -431,61 +268,7 @@ pub fn encode(set: &SplatSet, zstd: bool) -> std::result::Result<Vec<u8>, String
     Ok(out)
 }
 
-/// The clip line of `s` in the decoded `frame` (origin and radius `r` as
-/// decoded): its angle and offset codes, d rounded up; None for no clip
-/// (or one the rounding takes to the rim).
-fn quantise_clip(s: &Splat, frame: &Frame, r: f64) -> Option<(u8, u8)> {
-    if !s.clip.cuts() {
-        return None;
-    }
-    let f = s.frame();
-    let dir = f.u * s.clip.dir[0] as f64 + f.v * s.clip.dir[1] as f64;
-    let (a, b) = (dir.dot(frame.u), dir.dot(frame.v));
-    let theta = b.atan2(a).rem_euclid(std::f64::consts::TAU);
-    let qa = (theta / std::f64::consts::TAU * 256.0).round() as u32 % 256;
-    // the line through the same points, about the decoded origin
-    let d = (s.clip.offset as f64 * s.radius as f64 + (f.origin - frame.origin).dot(dir)) / r;
-    let qd = (d.max(0.0) * 256.0).ceil();
-    (qd < 256.0).then_some((qa as u8, qd as u8))
-}
-
-/// Reads fields of the header in order, bounds-checked.
-struct Fields<'a> {
-    b: &'a [u8],
-    at: usize,
-}
-
-impl<'a> Fields<'a> {
-    fn take(&mut self, n: usize) -> std::result::Result<&'a [u8], String> {
-        let end = self.at.checked_add(n).filter(|e| *e <= self.b.len());
-        let end = end.ok_or("file is truncated (ends inside its header or body)")?;
-        let s = &self.b[self.at..end];
-        self.at = end;
-        Ok(s)
-    }
-    fn u8(&mut self) -> std::result::Result<u8, String> {
-        Ok(self.take(1)?[0])
-    }
-    fn u16(&mut self) -> std::result::Result<u16, String> {
-        Ok(u16::from_le_bytes(self.take(2)?.try_into().unwrap()))
-    }
-    fn u32(&mut self) -> std::result::Result<u32, String> {
-        Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap()))
-    }
-    fn f32(&mut self) -> std::result::Result<f32, String> {
-        let x = f32::from_le_bytes(self.take(4)?.try_into().unwrap());
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err("a header number is not finite".into())
-        }
-    }
-    fn vec3(&mut self) -> std::result::Result<Vec3, String> {
-        Ok(Vec3::new(self.f32()?, self.f32()?, self.f32()?))
-    }
-}
-
-/// Decodes a compact file's bytes.
+/// Decodes a layout 1 or 2 compact file's bytes.
 pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
     let mut c = Fields { b: bytes, at: 0 };
     if c.take(8)? != MAGIC {
@@ -525,13 +308,7 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
     for s in scales.iter_mut().take(k) {
         *s = c.f32()? as f64;
     }
-    let has_box = c.u8()?;
-    let (a, b) = (c.vec3()?, c.vec3()?);
-    let source_bbox = (has_box == 1 && a.cmple(b).all()).then_some((a, b));
-    let ns = c.u16()? as usize;
-    let sensors = (0..ns)
-        .map(|_| c.vec3())
-        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let (source_bbox, sensors) = read_frame_and_sensors(&mut c)?;
     let stored = c.u32()? as usize;
     let body = c.take(stored)?;
     let clips = if version >= 2 {
@@ -558,7 +335,7 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
         let q = [r.get(16), r.get(16), r.get(16)];
         let origin = lo + Vec3::new(q[0] as f32, q[1] as f32, q[2] as f32) * step;
         let (ox, oy) = (r.get(12), r.get(12));
-        let normal = oct_decode(Vec2::new(oct_unq(ox), oct_unq(oy)));
+        let normal = oct_decode(Vec2::new(oct_unq(ox, OCT_BITS), oct_unq(oy, OCT_BITS)));
         let radius = rad.at(r.get(12)).exp();
         let h = radius * hr.at(r.get(8)).exp();
         let mut coeffs = [0.0f32; MAX_COEFFS];
@@ -641,17 +418,4 @@ fn inflate(
     } else {
         Ok(std::borrow::Cow::Borrowed(body))
     }
-}
-
-/// Whether `head` starts a compact splat file.
-pub fn is_compact(head: &[u8]) -> bool {
-    head.starts_with(MAGIC)
-}
-
-/// Writes the compact file (atomically: no partial file on error).
-pub fn write_compact(path: &Path, set: &SplatSet, zstd: bool) -> Result<()> {
-    let bytes = encode(set, zstd).map_err(|m| IoError::format(path, m))?;
-    // every file asplat writes is one it reads: decode before writing
-    decode(&bytes).map_err(|m| IoError::format(path, format!("would not read back: {m}")))?;
-    crate::atomic::write_atomic(path, |w| w.write_all(&bytes))
 }

@@ -356,5 +356,14 @@ fn main() -> std::io::Result<()> {
         let b = asplat_io::compact::encode(&set, zstd).map_err(std::io::Error::other)?;
         put(&dir, "compact", name, &b)?;
     }
+    // layout 3, entropy coded
+    for (name, set) in [
+        ("quadrics-v3.asz", splat_set()),
+        ("clipped-v3.asz", clipped_set()),
+    ] {
+        let layout = asplat_io::compact::Layout::default();
+        let b = asplat_io::compact::encode_as(&set, &layout).map_err(std::io::Error::other)?;
+        put(&dir, "compact", name, &b)?;
+    }
     Ok(())
 }

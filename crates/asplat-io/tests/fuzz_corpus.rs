@@ -41,6 +41,8 @@ fn seed_count(target: &str, file: &str) -> Option<usize> {
         ("compact", "quadrics.asz", 5),
         ("compact", "quadrics-zstd.asz", 5),
         ("compact", "clipped.asz", 5),
+        ("compact", "quadrics-v3.asz", 5),
+        ("compact", "clipped-v3.asz", 5),
         // written by the example at layout version 1, before the clip
         // lines, and kept: the reader's version-1 path stays replayed
         ("compact", "quadrics-v1.asz", 5),
@@ -105,7 +107,7 @@ fn every_corpus_file_reads_or_fails_cleanly() {
             }
         }
     }
-    assert_eq!(seeds, 24, "every seed is in the corpus");
+    assert_eq!(seeds, 26, "every seed is in the corpus");
     eprintln!("replayed {files} corpus files ({seeds} seeds)");
 }
 

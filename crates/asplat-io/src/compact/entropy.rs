@@ -22,9 +22,13 @@
 //! | 4 + B | raw bits: count B of bytes (u32), then B bytes |
 //!
 //! Per splat, in Morton order of its grid cell, residuals against the
-//! splat before (the first against zeros), one channel each:
-//! * the grid cell, 3 channels: `o = lo + q δ`;
-//! * the octahedral code, 2 channels (b bits per axis);
+//! splat before (the first against a flat patch through `lo`, facing +z;
+//! [`super::predict`]), one channel each:
+//! * the grid cell, 3 channels: `o = lo + q δ`; the two coordinates across
+//!   the normal of the splat before against its cell, the third against
+//!   the cell where its patch lies over them;
+//! * the octahedral code, 2 channels (b bits per axis), against the code
+//!   of the normal of the patch before at the decoded origin;
 //! * `round(ln R / step)`, then `round(ln (h / R) / step)` (R decoded);
 //! * each of the K coefficients as `q = round(d R / ε_j)`, d relative to
 //!   the radius as in layout 2 (`c_ab = q ε_j / R^(a+b)`): the height it
@@ -43,6 +47,7 @@
 //! the frame, not the surface, and ε alone bounds how far the patch moves
 //! ([`patch_bound`]: half of the steps' sum, anywhere on the disc).
 use super::header::{put_f32s, put_frame_and_sensors, read_frame_and_sensors, Fields};
+use super::predict::Before;
 use super::quantise::{clip_of, frame_of, oct_decode, oct_quantise, oct_unq, quantise_clip, refit};
 use super::symbols::{SymbolReader, SymbolWriter};
 use super::MAGIC;
@@ -224,13 +229,22 @@ pub fn encode(set: &SplatSet, p: &Precision) -> Result<Vec<u8>, String> {
         clip: None,
     };
     let mut prev_color = [0u8; 3];
+    let mut before = Before::first(lo);
     for &i in &order {
         let c = &codes[i as usize].1;
-        for a in 0..3 {
-            w.put(a, c.q[a].wrapping_sub(prev.q[a]) as i32);
-        }
-        w.put(3, c.oct.0 as i32 - prev.oct.0 as i32);
-        w.put(4, c.oct.1 as i32 - prev.oct.1 as i32);
+        let axis = before.axis();
+        let [a0, a1] = others(axis);
+        w.put(0, c.q[a0].wrapping_sub(prev.q[a0]) as i32);
+        w.put(1, c.q[a1].wrapping_sub(prev.q[a1]) as i32);
+        let origin = cell(lo, delta, c.q);
+        w.put(
+            2,
+            c.q[axis].wrapping_sub(predicted_cell(&before, axis, lo, delta, c.q)) as i32,
+        );
+        let normal = oct_decode(Vec2::new(oct_unq(c.oct.0, nb), oct_unq(c.oct.1, nb)));
+        let guess = oct_quantise(before.normal_at(origin.as_dvec3()), nb);
+        w.put(3, c.oct.0 as i32 - guess.0 as i32);
+        w.put(4, c.oct.1 as i32 - guess.1 as i32);
         w.put(5, c.kr.wrapping_sub(prev.kr));
         w.put(6, c.kh.wrapping_sub(prev.kh));
         for j in 0..k {
@@ -250,6 +264,8 @@ pub fn encode(set: &SplatSet, p: &Precision) -> Result<Vec<u8>, String> {
             w.put(ch + 1, qa as i32);
             w.put(ch + 2, qd as i32);
         }
+        let r = (c.kr as f32 * LN_R_STEP).exp();
+        before = Before::of(origin, normal, r, m, &c.c, &steps);
         prev = Codes { clip: None, ..*c };
     }
     let (tables, words, raw) = w.finish()?;
@@ -271,6 +287,26 @@ pub fn encode(set: &SplatSet, p: &Precision) -> Result<Vec<u8>, String> {
     out.extend((raw.len() as u32).to_le_bytes());
     out.extend(raw);
     Ok(out)
+}
+
+/// The two axes besides `axis`.
+fn others(axis: usize) -> [usize; 2] {
+    [(axis + 1) % 3, (axis + 2) % 3]
+}
+
+/// The origin of grid cell `q`.
+fn cell(lo: Vec3, delta: f32, q: [u32; 3]) -> Vec3 {
+    lo + Vec3::new(q[0] as f32, q[1] as f32, q[2] as f32) * delta
+}
+
+/// The cell coordinate along `axis` that the patch before predicts for
+/// the cell `q` (whose other two coordinates are known).
+fn predicted_cell(before: &Before, axis: usize, lo: Vec3, delta: f32, q: [u32; 3]) -> u32 {
+    let mut at = q;
+    at[axis] = 0;
+    let x = cell(lo, delta, at).as_dvec3();
+    let t = (before.along(axis, x) - lo[axis] as f64) / delta as f64;
+    t.round().clamp(0.0, u32::MAX as f64) as u32
 }
 
 /// A header step: finite and positive.
@@ -341,19 +377,23 @@ pub fn decode(bytes: &[u8]) -> Result<SplatSet, String> {
     let steps = coeff_steps(k, eps as f64);
     let mut col = [0u8; 3];
     let top = (1u32 << nb) - 1;
+    let mut before = Before::first(lo);
     for i in 0..n {
-        for (a, x) in q.iter_mut().enumerate() {
-            *x = x.wrapping_add(r.get(a)? as u32);
-        }
-        for (a, x) in oct.iter_mut().enumerate() {
-            *x = x.wrapping_add(r.get(3 + a)? as u32);
+        let axis = before.axis();
+        let [a0, a1] = others(axis);
+        q[a0] = q[a0].wrapping_add(r.get(0)? as u32);
+        q[a1] = q[a1].wrapping_add(r.get(1)? as u32);
+        q[axis] = predicted_cell(&before, axis, lo, delta, q).wrapping_add(r.get(2)? as u32);
+        let origin = cell(lo, delta, q);
+        let guess = oct_quantise(before.normal_at(origin.as_dvec3()), nb);
+        for (a, (x, g)) in oct.iter_mut().zip([guess.0, guess.1]).enumerate() {
+            *x = g.wrapping_add(r.get(3 + a)? as u32);
             if *x > top {
                 return Err(format!("splat {i}: a normal code past {nb} bits"));
             }
         }
         kr = kr.wrapping_add(r.get(5)?);
         kh = kh.wrapping_add(r.get(6)?);
-        let origin = lo + Vec3::new(q[0] as f32, q[1] as f32, q[2] as f32) * delta;
         let normal = oct_decode(Vec2::new(oct_unq(oct[0], nb), oct_unq(oct[1], nb)));
         let radius = (kr as f32 * ln_r).exp();
         let h = radius * (kh as f32 * ln_h).exp();
@@ -395,6 +435,7 @@ pub fn decode(bytes: &[u8]) -> Result<SplatSet, String> {
         if let Some(msg) = crate::splatfile::validate(&s, k) {
             return Err(format!("splat {i} decodes to a bad splat: {msg}"));
         }
+        before = Before::of(origin, normal, radius, m, &cq, &steps);
         splats.push(s);
     }
     if !r.done() {

@@ -10,6 +10,7 @@ pub mod entropy;
 pub mod fixed;
 mod header;
 mod morton;
+mod predict;
 mod quantise;
 mod symbols;
 

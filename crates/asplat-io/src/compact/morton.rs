@@ -34,6 +34,6 @@ mod tests {
         assert_eq!(key([3, 3, 3], 21), 63);
         assert_eq!(key([1 << 20, 0, 0], 21), 1 << 60);
         // coordinates wider than 21 bits keep their top 21
-        assert_eq!(key([1 << 22, 0, 0], 23), 1);
+        assert_eq!(key([1 << 22, 0, 0], 23), 1 << 60);
     }
 }

@@ -388,6 +388,11 @@ fn read_clips(c: &mut Fields, n: usize) -> std::result::Result<Vec<(u32, u8, u8)
     if nc > n {
         return Err(format!("{nc} clip lines for {n} splats"));
     }
+    // each line takes 6 bytes: a count the file cannot hold is refused
+    // before anything is allocated for it
+    if nc > (c.b.len() - c.at) / 6 {
+        return Err(format!("{nc} clip lines, but the file ends before them"));
+    }
     let mut clips: Vec<(u32, u8, u8)> = Vec::with_capacity(nc);
     for _ in 0..nc {
         let i = c.u32()?;

@@ -76,8 +76,29 @@ pub fn decimate_to_bytes(mesh: &PointCloud, budget: u64) -> Decimated {
     best.unwrap_or_else(|| compact(mesh, &[]))
 }
 
+/// `mesh` decimated by meshoptimizer to at most `target` triangles (the
+/// whole mesh at or above its count).
+pub fn decimate_to_triangles(mesh: &PointCloud, target: usize) -> Decimated {
+    let indices: Vec<u32> = mesh.faces.iter().flatten().copied().collect();
+    if target >= mesh.faces.len() || indices.is_empty() {
+        return compact(mesh, &indices);
+    }
+    let pos: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
+    let bytes: &[u8] = bytemuck::cast_slice(&pos);
+    let adapter = meshopt::VertexDataAdapter::new(bytes, 12, 0).expect("12-byte vertices");
+    let out = meshopt::simplify(
+        &indices,
+        &adapter,
+        (3 * target).max(3),
+        1.0,
+        meshopt::SimplifyOptions::None,
+        None,
+    );
+    compact(mesh, &out)
+}
+
 /// The triangles `indices` of `mesh` with only the vertices they use.
-fn compact(mesh: &PointCloud, indices: &[u32]) -> Decimated {
+pub fn compact(mesh: &PointCloud, indices: &[u32]) -> Decimated {
     let mut remap = vec![u32::MAX; mesh.positions.len()];
     let mut positions = Vec::new();
     let faces: Vec<[u32; 3]> = indices

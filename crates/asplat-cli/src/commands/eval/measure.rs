@@ -1,5 +1,6 @@
 //! Fitting, rendering and comparing one model for `asplat eval`.
 use super::baseline::decimate_to_bytes;
+use super::draco::draco_at_bytes;
 use super::grids::{self, Tile};
 use super::rows::{MeshRow, ModelResult, RepRow, ResolutionRow};
 use super::Plan;
@@ -15,6 +16,12 @@ use glam::Vec3;
 use indicatif::ProgressBar;
 use serde_json::{json, Value};
 use std::path::Path;
+
+/// Whether Draco's coders run here (asked once).
+fn draco_installed() -> bool {
+    static ONCE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ONCE.get_or_init(super::draco::available)
+}
 
 /// The device the GPU timings use, when one is.
 pub struct Gpu {
@@ -64,7 +71,8 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
     let se = asplat_core::metrics::surface_error(&c.cloud.positions, &c.cloud.faces, &set, &e);
     // the file sizes counted and the compact file decoded in memory
     let bytes = asplat_io::splatfile::encoded_len(&set) as u64;
-    let asz = asplat_io::compact::encode(&set, false).map_err(anyhow::Error::msg)?;
+    let layout = asplat_io::compact::Layout::default();
+    let asz = asplat_io::compact::encode_as(&set, &layout).map_err(anyhow::Error::msg)?;
     let compact_bytes = asz.len() as u64;
     let decoded = asplat_io::compact::decode(&asz).map_err(anyhow::Error::msg)?;
     let compact_psnr_views = psnr_views(c, |cam| {
@@ -86,6 +94,18 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
     };
     let mesh_at_file = mesh_at(bytes)?;
     let mesh_at_compact = mesh_at(compact_bytes)?;
+    // what a user would ship instead of the compact file
+    let draco_at_compact = match !c.cloud.faces.is_empty() && draco_installed() {
+        true => match draco_at_bytes(c.cloud, compact_bytes)? {
+            Some(d) => Some(MeshRow {
+                bytes: d.bytes,
+                triangles: d.faces.len(),
+                psnr_views: psnr_views(c, |cam| d.render(cam))?,
+            }),
+            None => None,
+        },
+        false => None,
+    };
     let cfg = RenderConfig::default();
     let mut r = SplatRenderer::new(&set);
     let mut gpu = match c.gpu {
@@ -148,6 +168,7 @@ fn measure(c: &Ctx, degree: usize, pick: Pick) -> Result<Rep> {
         compact_psnr_views,
         mesh_at_file,
         mesh_at_compact,
+        draco_at_compact,
     };
     Ok(Rep {
         pick,

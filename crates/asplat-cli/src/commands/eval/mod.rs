@@ -15,10 +15,12 @@
 //! * [`measure`]: fitting, rendering and comparing one model;
 //! * [`baseline`]: the input mesh decimated to each representation's
 //!   bytes (meshoptimizer), the quality-per-byte baseline;
+//! * [`draco`]: the same through Google's Draco, what a user would ship;
 //! * [`plots`]: the PNG charts;
 //! * [`grids`]: the picture grids;
 //! * [`report`]: the Markdown report.
 mod baseline;
+mod draco;
 mod grids;
 mod measure;
 mod plots;

@@ -244,6 +244,15 @@ fn psnr_vs_bytes(results: &Results, dir: &Path) -> Result<Vec<String>> {
             DEGREE_COLORS[0],
             mesh,
         ));
+        let draco: Vec<(f64, f64)> = m
+            .representations
+            .iter()
+            .filter_map(|r| r.draco_at_compact.as_ref())
+            .map(|x| (x.bytes as f64, worst(&x.psnr_views)))
+            .collect();
+        if !draco.is_empty() {
+            series.push(("mesh through Draco".into(), RGBColor(200, 0, 160), draco));
+        }
         let file = format!("{name}_psnr_vs_bytes.png");
         chart(
             &dir.join(&file),

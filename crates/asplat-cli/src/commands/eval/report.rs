@@ -151,12 +151,14 @@ fn per_byte(s: &mut String, models: &[ModelResult]) {
         s,
         "\n## Quality per byte: splats against the mesh at equal bytes\n\n\
          Worst of the three views' PSNR (dB). \"mesh\": the input mesh decimated with meshoptimizer to the same bytes \
-         (12 B a vertex + 13 B a triangle), drawn by the reference renderer. **Bold**: the splats win.\n"
+         (12 B a vertex + 13 B a triangle), drawn by the reference renderer; \"Draco\": decimated and coded by Google's \
+         Draco (11-bit positions) within the compact file's bytes, \"–\" where Draco is not installed. **Bold**: the \
+         splats win; the last column names the winner at the compact file's bytes.\n"
     );
     for m in meshed {
         let _ = writeln!(s, "### {}\n", m.name);
-        let _ = writeln!(s, "| representation | file KiB | PSNR | mesh PSNR | compact KiB | compact PSNR | mesh PSNR |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "| representation | file KiB | PSNR | mesh PSNR | compact KiB | compact PSNR | mesh PSNR | Draco PSNR (triangles) | best at compact bytes |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         let cell = |ours: f64, mesh: Option<f64>| match mesh {
             Some(x) if ours > x => format!("**{ours:.2}** | {x:.2}"),
             Some(x) => format!("{ours:.2} | {x:.2}"),
@@ -165,14 +167,31 @@ fn per_byte(s: &mut String, models: &[ModelResult]) {
         for r in &m.representations {
             let mesh =
                 |row: &Option<super::rows::MeshRow>| row.as_ref().map(|x| worst(&x.psnr_views));
+            let ours = worst(&r.compact_psnr_views);
+            let draco = r.draco_at_compact.as_ref();
+            let dcell = match draco {
+                Some(d) => format!("{:.2} ({})", worst(&d.psnr_views), d.triangles),
+                None => "–".into(),
+            };
+            let best = [
+                ("splats", Some(ours)),
+                ("mesh", mesh(&r.mesh_at_compact)),
+                ("Draco", draco.map(|d| worst(&d.psnr_views))),
+            ]
+            .into_iter()
+            .filter_map(|(n, x)| x.map(|x| (n, x)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or("–", |b| b.0);
             let _ = writeln!(
                 s,
-                "| {} | {:.0} | {} | {:.0} | {} |",
+                "| {} | {:.0} | {} | {:.0} | {} | {} | {} |",
                 r.label,
                 r.file_bytes as f64 / 1024.0,
                 cell(worst(&r.psnr_views), mesh(&r.mesh_at_file)),
                 r.compact_bytes as f64 / 1024.0,
-                cell(worst(&r.compact_psnr_views), mesh(&r.mesh_at_compact)),
+                cell(ours, mesh(&r.mesh_at_compact)),
+                dcell,
+                best,
             );
         }
         let _ = writeln!(s);

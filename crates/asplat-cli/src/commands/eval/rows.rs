@@ -94,6 +94,10 @@ pub struct RepRow {
     /// The input mesh decimated to `compact_bytes`.
     #[serde(default)]
     pub mesh_at_compact: Option<MeshRow>,
+    /// The input mesh decimated and coded by Draco within `compact_bytes`
+    /// (where Draco is installed).
+    #[serde(default)]
+    pub draco_at_compact: Option<MeshRow>,
 }
 
 /// The input mesh decimated to a representation's bytes.

@@ -47,7 +47,7 @@
 //! the frame, not the surface, and ε alone bounds how far the patch moves
 //! ([`patch_bound`]: half of the steps' sum, anywhere on the disc).
 use super::header::{put_f32s, put_frame_and_sensors, read_frame_and_sensors, Fields};
-use super::predict::Before;
+use super::predict::{coefficients, oct_round, Before};
 use super::quantise::{clip_of, frame_of, oct_decode, oct_quantise, oct_unq, quantise_clip, refit};
 use super::symbols::{SymbolReader, SymbolWriter};
 use super::MAGIC;
@@ -242,7 +242,7 @@ pub fn encode(set: &SplatSet, p: &Precision) -> Result<Vec<u8>, String> {
             c.q[axis].wrapping_sub(predicted_cell(&before, axis, lo, delta, c.q)) as i32,
         );
         let normal = oct_decode(Vec2::new(oct_unq(c.oct.0, nb), oct_unq(c.oct.1, nb)));
-        let guess = oct_quantise(before.normal_at(origin.as_dvec3()), nb);
+        let guess = oct_round(before.normal_at(origin.as_dvec3()), nb);
         w.put(3, c.oct.0 as i32 - guess.0 as i32);
         w.put(4, c.oct.1 as i32 - guess.1 as i32);
         w.put(5, c.kr.wrapping_sub(prev.kr));
@@ -265,7 +265,8 @@ pub fn encode(set: &SplatSet, p: &Precision) -> Result<Vec<u8>, String> {
             w.put(ch + 2, qd as i32);
         }
         let r = (c.kr as f32 * LN_R_STEP).exp();
-        before = Before::of(origin, normal, r, m, &c.c, &steps);
+        let coeffs = coefficients(&c.c, &steps, r, m);
+        before = Before::of(frame_of(origin, normal), r, m, coeffs);
         prev = Codes { clip: None, ..*c };
     }
     let (tables, words, raw) = w.finish()?;
@@ -385,7 +386,7 @@ pub fn decode(bytes: &[u8]) -> Result<SplatSet, String> {
         q[a1] = q[a1].wrapping_add(r.get(1)? as u32);
         q[axis] = predicted_cell(&before, axis, lo, delta, q).wrapping_add(r.get(2)? as u32);
         let origin = cell(lo, delta, q);
-        let guess = oct_quantise(before.normal_at(origin.as_dvec3()), nb);
+        let guess = oct_round(before.normal_at(origin.as_dvec3()), nb);
         for (a, (x, g)) in oct.iter_mut().zip([guess.0, guess.1]).enumerate() {
             *x = g.wrapping_add(r.get(3 + a)? as u32);
             if *x > top {
@@ -397,13 +398,11 @@ pub fn decode(bytes: &[u8]) -> Result<SplatSet, String> {
         let normal = oct_decode(Vec2::new(oct_unq(oct[0], nb), oct_unq(oct[1], nb)));
         let radius = (kr as f32 * ln_r).exp();
         let h = radius * (kh as f32 * ln_h).exp();
-        let mut coeffs = [0.0f32; MAX_COEFFS];
-        for j in 0..k {
-            cq[j] = r.get(7 + j)?;
-            let (a, b) = exponents(j);
-            coeffs[j] =
-                (cq[j] as f64 * steps[j] / (radius as f64).powi(a as i32 + b as i32)) as f32;
+        for (j, x) in cq.iter_mut().enumerate().take(k) {
+            *x = r.get(7 + j)?;
         }
+        let c64 = coefficients(&cq, &steps, radius, m);
+        let coeffs = c64.map(|x| x as f32);
         let mut ch = 7 + k;
         if color {
             for (a, x) in col.iter_mut().enumerate() {
@@ -422,10 +421,11 @@ pub fn decode(bytes: &[u8]) -> Result<SplatSet, String> {
             }
             f => return Err(format!("splat {i}: clip flag {f}")),
         };
+        let frame = frame_of(origin, normal);
         let s = Splat {
             origin,
             normal,
-            u: frame_of(origin, normal).u.as_vec3(),
+            u: frame.u.as_vec3(),
             radius,
             h,
             coeffs,
@@ -435,7 +435,7 @@ pub fn decode(bytes: &[u8]) -> Result<SplatSet, String> {
         if let Some(msg) = crate::splatfile::validate(&s, k) {
             return Err(format!("splat {i} decodes to a bad splat: {msg}"));
         }
-        before = Before::of(origin, normal, radius, m, &cq, &steps);
+        before = Before::of(frame, radius, m, c64);
         splats.push(s);
     }
     if !r.done() {

@@ -3,10 +3,42 @@
 //! axis nearest its normal follows from the other two; and the next normal
 //! is its patch's normal there. Both sides compute this from the decoded
 //! codes alone, in the same order, so the predictions agree to the bit.
-use super::quantise::frame_of;
+use super::quantise::{frame_of, oct_encode};
 use asplat_core::poly::{self, exponents, num_coeffs, MAX_COEFFS};
 use asplat_core::Frame;
 use glam::{DVec3, Vec3};
+
+/// The unscaled coefficients c_ab = q ε_j / R^(a+b) of codes `cq` at
+/// `steps` about a disc of radius `r`: what the decoder stores (as f32)
+/// and the prediction reads (as f64), the same on both sides.
+pub(super) fn coefficients(
+    cq: &[i32; MAX_COEFFS],
+    steps: &[f64; MAX_COEFFS],
+    r: f32,
+    degree: usize,
+) -> [f64; MAX_COEFFS] {
+    let inv = 1.0 / r as f64;
+    let pow = [1.0, inv, inv * inv, inv * inv * inv, inv * inv * inv * inv];
+    std::array::from_fn(|j| match j < num_coeffs(degree) {
+        true => {
+            let (a, b) = exponents(j);
+            cq[j] as f64 * steps[j] * pow[a + b]
+        }
+        false => 0.0,
+    })
+}
+
+/// The octahedral code nearest `n` in the plane of the map (cheaper than
+/// [`super::quantise::oct_quantise`]'s nearest in angle: a prediction
+/// needs only to be the same on both sides).
+pub(super) fn oct_round(n: Vec3, bits: u32) -> (u32, u32) {
+    let top = ((1u32 << bits) - 1) as f32;
+    let p = (oct_encode(n) + 1.0) * 0.5 * top;
+    (
+        p.x.round().clamp(0.0, top) as u32,
+        p.y.round().clamp(0.0, top) as u32,
+    )
+}
 
 /// How far from its origin, in radii, the patch before is trusted: past
 /// that its plane alone predicts (a polynomial grows fast off its disc).
@@ -31,29 +63,14 @@ impl Before {
         }
     }
 
-    /// The decoded splat of `origin`, `normal`, radius `r` and coefficient
-    /// codes `cq` at `steps` (as the decoder's `c_ab = q ε_j / R^(a+b)`).
-    pub(super) fn of(
-        origin: Vec3,
-        normal: Vec3,
-        r: f32,
-        degree: usize,
-        cq: &[i32; MAX_COEFFS],
-        steps: &[f64; MAX_COEFFS],
-    ) -> Self {
-        let r = r as f64;
-        let c = std::array::from_fn(|j| match j < num_coeffs(degree) {
-            true => {
-                let (a, b) = exponents(j);
-                cq[j] as f64 * steps[j] / r.powi(a as i32 + b as i32)
-            }
-            false => 0.0,
-        });
+    /// The decoded splat of `frame` (its origin and normal's), radius `r`
+    /// and coefficients `c` (unscaled, from [`coefficients`]).
+    pub(super) fn of(frame: Frame, r: f32, degree: usize, c: [f64; MAX_COEFFS]) -> Self {
         Before {
-            frame: frame_of(origin, normal),
+            frame,
             c,
             degree,
-            r,
+            r: r as f64,
         }
     }
 

@@ -49,6 +49,7 @@ impl CompactArgs {
                 tolerance: self.tolerance,
                 position: self.grid,
                 normal_bits: self.normal_bits,
+                ..Precision::default()
             }),
         })
     }

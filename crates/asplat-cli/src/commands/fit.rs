@@ -2,6 +2,7 @@
 use crate::experiment::fitting::{
     fit_and_measure, fit_on, input_mesh, measure_fit, print_text, radius_ratio, summary_json,
 };
+use crate::experiment::{SIZE, VIEWS};
 use crate::input;
 use crate::progress::Bars;
 use crate::report::check_writable;
@@ -10,6 +11,7 @@ use asplat_core::pipeline::{Orientation, Stage, Without};
 use asplat_core::pipeline::{DEFAULT_DEGREE, DEFAULT_K};
 use asplat_core::select::Repulsion;
 use asplat_core::{BudgetLop, FitConfig, Selection};
+use asplat_io::compact::{Layout, Precision};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -212,12 +214,15 @@ pub fn run(mut a: FitArgs) -> Result<()> {
     let mut cfg = config(&a, cloud.len())?;
     cfg.orientation = orientation(&a.orient, cloud.offset)?;
     let bars = Bars::new(cloud.len(), a.json);
-    let s = match a.bytes {
-        None => fit_and_measure(&cloud, &cfg, &bars, !a.no_error).with_context(|| spec.clone())?,
+    let (s, layout) = match a.bytes {
+        None => (
+            fit_and_measure(&cloud, &cfg, &bars, !a.no_error).with_context(|| spec.clone())?,
+            a.compact.layout()?,
+        ),
         Some(b) => fit_to_bytes(&cloud, &mut cfg, &a, b, &bars).with_context(|| spec.clone())?,
     };
     let t = Instant::now();
-    asplat_io::write_splats_as(&a.output, &s.out.splats, &a.compact.layout()?)?;
+    asplat_io::write_splats_as(&a.output, &s.out.splats, &layout)?;
     let write = t.elapsed().as_secs_f64();
     let total = t_all.elapsed().as_secs_f64();
     let mut v = summary_json(&spec, &cloud, &cfg, &s, read, write, total, dropped);
@@ -268,10 +273,101 @@ fn fit_to_bytes(
     a: &FitArgs,
     budget: u64,
     bars: &Bars,
-) -> Result<crate::experiment::fitting::Summary> {
+) -> Result<(crate::experiment::fitting::Summary, Layout)> {
     let t = Instant::now();
     let mesh = (!a.no_error).then(|| input_mesh(cloud)).flatten();
     let mesh_seconds = t.elapsed().as_secs_f64();
+    let layout = a.compact.layout()?;
+    // the rate–distortion choice (layout 3 with no tolerance given): each
+    // tolerance's best set in the budget, decoded and drawn against the
+    // input's reference; the best worst view is kept
+    let ratios: &[f32] = match layout {
+        Layout::Entropy(p)
+            if p.tolerance.is_none()
+                && a.output
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("asz")) =>
+        {
+            &RD_RATIOS
+        }
+        _ => &[0.0],
+    };
+    let refs = match ratios.len() > 1 {
+        true => Some(
+            crate::experiment::reference::references(cloud, "the input", cloud.bbox(), &VIEWS)?.0,
+        ),
+        false => None,
+    };
+    let mut best: Option<(f64, asplat_core::FitOutput, Layout)> = None;
+    for &ratio in ratios {
+        let layout = match layout {
+            Layout::Entropy(p) if ratio > 0.0 => Layout::Entropy(Precision {
+                tolerance_ratio: ratio,
+                ..p
+            }),
+            l => l,
+        };
+        let out = budget_fit(cloud, cfg, a, budget, bars, mesh.as_ref(), &layout)?;
+        let score = match &refs {
+            Some(refs) => decoded_worst_view(&out.splats, &layout, refs, cloud.bbox())?,
+            None => 0.0,
+        };
+        if best.as_ref().is_none_or(|b| score > b.0) {
+            best = Some((score, out, layout));
+        }
+    }
+    let (_, out, layout) = best.expect("at least one tolerance");
+    let mut s = measure_fit(cloud, out, mesh.as_ref(), !a.no_error);
+    s.error_seconds += mesh_seconds;
+    Ok((s, layout))
+}
+
+/// The tolerances (over the median radius) that `--bytes` chooses from in
+/// layout 3: the plain fit's, and 4× coarser (a finer set at coarser
+/// steps: the bunny at a quarter of its plain fit's bytes, worst view
+/// 36.6 → 37.8 dB; `docs/measurements/compact-layout3.md`).
+const RD_RATIOS: [f32; 2] = [
+    asplat_io::compact::DEFAULT_TOLERANCE,
+    4.0 * asplat_io::compact::DEFAULT_TOLERANCE,
+];
+
+/// The worst of the three views of `set` written in `layout` and decoded,
+/// against `refs` (PSNR, dB).
+fn decoded_worst_view(
+    set: &asplat_core::SplatSet,
+    layout: &Layout,
+    refs: &[asplat_render::Image],
+    bb: (glam::Vec3, glam::Vec3),
+) -> Result<f64> {
+    let bytes = asplat_io::compact::encode_as(set, layout).map_err(anyhow::Error::msg)?;
+    let decoded = asplat_io::compact::decode(&bytes).map_err(anyhow::Error::msg)?;
+    let mut r = asplat_render::SplatRenderer::new(&decoded);
+    let mut worst = f64::INFINITY;
+    for (&v, reference) in VIEWS.iter().zip(refs) {
+        let mut img = asplat_render::Image::default();
+        let cam = crate::experiment::camera(bb, v, SIZE, SIZE);
+        r.render(&cam, &asplat_render::RenderConfig::default(), &mut img);
+        let c = asplat_render::compare::compare(
+            &reference.rgb,
+            &img.rgb,
+            SIZE as usize,
+            SIZE as usize,
+        )?;
+        worst = worst.min(c.psnr);
+    }
+    Ok(worst)
+}
+
+/// The budget fit's tries (see [`fit_to_bytes`]) in `layout`.
+fn budget_fit<'a>(
+    cloud: &'a asplat_core::PointCloud,
+    cfg: &mut asplat_core::FitConfig,
+    a: &FitArgs,
+    budget: u64,
+    bars: &Bars,
+    mesh: Option<&'a asplat_core::mesh_distance::MeshDistance<'a>>,
+    layout: &Layout,
+) -> Result<asplat_core::FitOutput> {
     let asked = cfg.degree;
     let lowest = if a.degree.is_some() {
         asked
@@ -291,7 +387,7 @@ fn fit_to_bytes(
         cfg.degree = degree;
         for &with in samplings {
             cfg.face_centroids = with;
-            match fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref()) {
+            match fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh, layout) {
                 Err(e) if no_budget_set(&e) => continue,
                 r => {
                     kept = Some(r?);
@@ -304,13 +400,13 @@ fn fit_to_bytes(
         Some(out) => out,
         None => {
             (cfg.degree, cfg.face_centroids, cfg.budget_lop) = (lowest, centroids, BudgetLop::Only);
-            fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh.as_ref())?
+            fit_to_bytes_at(cloud, cfg, a, budget, bars, mesh, layout)?
         }
     };
     cfg.budget_lop = caller_lop;
-    let mut s = measure_fit(cloud, out, mesh.as_ref(), !a.no_error);
-    s.error_seconds += mesh_seconds;
-    Ok(s)
+    cfg.degree = asked;
+    cfg.face_centroids = centroids;
+    Ok(out)
 }
 
 /// [`fit_to_bytes`] at the configured degree. The splat budget comes from
@@ -329,6 +425,7 @@ fn fit_to_bytes_at<'a>(
     budget: u64,
     bars: &Bars,
     mesh: Option<&'a asplat_core::mesh_distance::MeshDistance<'a>>,
+    layout: &Layout,
 ) -> Result<asplat_core::FitOutput> {
     let probe = asplat_core::SplatSet {
         degree: cfg.degree,
@@ -337,22 +434,21 @@ fn fit_to_bytes_at<'a>(
         source_bbox: Some(cloud.bbox()),
         sensors: cloud.sensors.clone(),
     };
-    let layout = a.compact.layout()?;
     let size = |set: &asplat_core::SplatSet| -> Result<u64> {
-        Ok(asplat_io::encoded_len(&a.output, set, &layout).map_err(anyhow::Error::msg)? as u64)
+        Ok(asplat_io::encoded_len(&a.output, set, layout).map_err(anyhow::Error::msg)? as u64)
     };
-    let per = asplat_io::record_len(&a.output, cfg.degree, probe.has_color, &layout) as u64;
-    let per_clip = asplat_io::clip_record_len(&a.output, &layout) as u64;
+    let per = asplat_io::record_len(&a.output, cfg.degree, probe.has_color, layout) as u64;
+    let per_clip = asplat_io::clip_record_len(&a.output, layout) as u64;
     let most = (budget / per) as usize;
     let fixed =
-        asplat_io::fixed_len(&a.output, &probe, most, &layout).map_err(anyhow::Error::msg)? as u64;
+        asplat_io::fixed_len(&a.output, &probe, most, layout).map_err(anyhow::Error::msg)? as u64;
     if budget < fixed + per {
         bail!(
             "--bytes {budget}: the file takes {fixed} bytes with no splat and {per} more per splat"
         );
     }
     cfg.clip_cost = per_clip as f64 / per as f64;
-    let exact = asplat_io::fixed_records(&a.output, &layout);
+    let exact = asplat_io::fixed_records(&a.output, layout);
     let mut m = ((budget - fixed) / per) as usize;
     let mut best: Option<(u64, asplat_core::FitOutput)> = None;
     for _ in 0..4 {

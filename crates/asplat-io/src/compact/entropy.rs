@@ -66,8 +66,10 @@ const FLAG_COLOR: u8 = 1;
 pub struct Precision {
     /// The tolerance ε in model units (each coefficient moves the patch by
     /// ε/√12 RMS; [`patch_bound`] at most); `None`: [`DEFAULT_TOLERANCE`]
-    /// of the median radius.
+    /// of the median radius (`tolerance_ratio`).
     pub tolerance: Option<f32>,
+    /// ε over the median radius where `tolerance` is `None`.
+    pub tolerance_ratio: f32,
     /// The position grid's step over the median radius.
     pub position: f32,
     /// Octahedral bits per axis of the normal.
@@ -81,6 +83,7 @@ impl Default for Precision {
     fn default() -> Self {
         Precision {
             tolerance: None,
+            tolerance_ratio: DEFAULT_TOLERANCE,
             position: 1.0 / 64.0,
             normal_bits: 8,
         }
@@ -170,7 +173,7 @@ pub fn encode(set: &SplatSet, p: &Precision) -> Result<Vec<u8>, String> {
     let k = num_coeffs(m);
     let color = set.has_color;
     let r_med = median_radius(set);
-    let eps = p.tolerance.unwrap_or(DEFAULT_TOLERANCE * r_med);
+    let eps = p.tolerance.unwrap_or(p.tolerance_ratio * r_med);
     if !(eps.is_finite() && eps > 0.0) {
         return Err(format!("tolerance {eps}: not a positive number"));
     }

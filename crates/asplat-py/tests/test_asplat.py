@@ -145,6 +145,15 @@ def test_exports_open_in_trimesh_with_the_counts_written(tmp_path):
     assert w["unit"] == "points" and w["records"] > 0
     w = s.export(tmp_path / "c.asz", "compact")
     assert len(asplat.load(tmp_path / "c.asz")) == len(s)
+    # layout 3 (entropy coded) against layout 2 through zstd, and a coarser
+    # tolerance takes fewer bytes
+    s.save(tmp_path / "z.asz", zstd=True)
+    s.save(tmp_path / "e.asz")
+    s.save(tmp_path / "coarse.asz", tolerance=1.0)
+    size = lambda n: (tmp_path / n).stat().st_size
+    assert len(asplat.load(tmp_path / "e.asz")) == len(s)
+    assert size("e.asz") < size("z.asz")
+    assert size("coarse.asz") < size("e.asz")
 
 
 def test_bad_input_raises_with_the_files_name(tmp_path):

@@ -70,8 +70,10 @@ class SplatSet:
     def bbox(self) -> npt.NDArray[np.float32]:
         """(2, 3) the box of the input the splats were fitted to."""
     def __len__(self) -> int: ...
-    def save(self, path: _Path, zstd: bool = False) -> None:
-        """Writes the splat file: PLY, or the compact file for a .asz path."""
+    def save(self, path: _Path, zstd: bool = False, tolerance: float | None = None) -> None:
+        """Writes the splat file: PLY, or the compact file for a .asz path
+        (layout 3, entropy coded; tolerance: its coefficient step in model
+        units; zstd: layout 2 with its body through zstd)."""
     def export(
         self,
         path: _Path,

@@ -68,6 +68,48 @@ fn encode(mesh: &PointCloud, target: usize, dir: &Path, drc: &Path) -> Result<u6
     Ok(std::fs::metadata(drc)?.len())
 }
 
+/// Bytes of Draco's coding of `cloud`'s points (positions at its default
+/// 11 bits, and colours where the cloud has them): the compressed points
+/// a user would ship instead of a scan's surface.
+pub fn draco_points_bytes(cloud: &PointCloud) -> Result<u64> {
+    let dir = std::env::temp_dir().join(format!("asplat-draco-points-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let (ply, drc) = (dir.join("p.ply"), dir.join("p.drc"));
+    {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&ply)?);
+        let rgb = cloud.colors.as_ref();
+        write!(
+            f,
+            "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\nproperty float y\n\
+             property float z\n{}end_header\n",
+            cloud.len(),
+            if rgb.is_some() {
+                "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+            } else {
+                ""
+            }
+        )?;
+        for (i, p) in cloud.positions.iter().enumerate() {
+            for x in p.to_array() {
+                f.write_all(&x.to_le_bytes())?;
+            }
+            if let Some(c) = rgb {
+                f.write_all(&c[i])?;
+            }
+        }
+        f.flush()?;
+    }
+    run(Command::new("draco_encoder")
+        .arg("-point_cloud")
+        .arg("-i")
+        .arg(&ply)
+        .arg("-o")
+        .arg(&drc))?;
+    let bytes = std::fs::metadata(&drc)?.len();
+    std::fs::remove_dir_all(&dir).ok();
+    Ok(bytes)
+}
+
 /// `mesh` at most `budget` bytes as Draco codes it (bisection on the
 /// triangle count), decoded; its `bytes` the `.drc` file's. None where no
 /// decimation fits.
@@ -141,5 +183,8 @@ mod tests {
             assert_eq!(d.normals.len(), d.positions.len());
         }
         assert!(draco_at_bytes(&mesh, 10).unwrap().is_none());
+        // the points alone: fewer bytes than their 12 B each
+        let b = draco_points_bytes(&mesh).unwrap();
+        assert!(b > 0 && b < 12 * mesh.len() as u64, "{b}");
     }
 }

@@ -275,6 +275,10 @@ pub fn model(
         representations: reps.into_iter().map(|r| r.row).collect(),
         resolution,
         grids,
+        draco_points_bytes: match cloud.faces.is_empty() && draco_installed() {
+            true => Some(super::draco::draco_points_bytes(&cloud)?),
+            false => None,
+        },
         fingerprint: Value::Null,
     })
 }

@@ -46,6 +46,7 @@ pub fn write(results: &Results, plots: &[String], grids: &[String], path: &Path)
     table2(&mut s, &results.models);
     findings(&mut s, &results.models);
     per_byte(&mut s, &results.models);
+    against_points(&mut s, &results.models);
     media(&mut s, plots, grids);
     every_number(&mut s, &results.models);
     asplat_io::atomic::write_atomic(path, |w| std::io::Write::write_all(w, s.as_bytes()))?;
@@ -133,6 +134,42 @@ fn findings(s: &mut String, models: &[ModelResult]) {
         }
         if !lines.is_empty() {
             let _ = writeln!(s, "- **{}**: {}.", m.name, lines.join("; "));
+        }
+    }
+}
+
+/// The scans' compact files against Draco's coding of their points.
+fn against_points(s: &mut String, models: &[ModelResult]) {
+    let scans: Vec<&ModelResult> = models
+        .iter()
+        .filter(|m| m.draco_points_bytes.is_some())
+        .collect();
+    if scans.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "\n## Scans: the compact file against the compressed points\n\n\
+         Draco's coding of the input points (11-bit positions, colours where the scan has them), against each \
+         representation's compact file (layout 3); ratio = points over compact.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| model | Draco points B | representation | compact B | ratio | compact PSNR |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for m in scans {
+        let d = m.draco_points_bytes.unwrap_or(0);
+        for r in m.representations.iter().filter(|r| r.compact_bytes > 0) {
+            let _ = writeln!(
+                s,
+                "| {} | {d} | {} | {} | {:.2}× | {:.2} |",
+                m.name,
+                r.label,
+                r.compact_bytes,
+                d as f64 / r.compact_bytes as f64,
+                worst(&r.compact_psnr_views)
+            );
         }
     }
 }

@@ -152,6 +152,10 @@ pub struct ModelResult {
     pub resolution: Vec<ResolutionRow>,
     /// The picture grids written (kind, file, and what each shows).
     pub grids: Vec<Value>,
+    /// Bytes of Draco's coding of the input's points (clouds without
+    /// faces, where Draco is installed).
+    #[serde(default)]
+    pub draco_points_bytes: Option<u64>,
     /// Plan, file and program this was measured with (results are kept
     /// while it matches).
     #[serde(default)]

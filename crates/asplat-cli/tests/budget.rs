@@ -229,9 +229,11 @@ fn fit_to_an_error_tolerance() {
 }
 
 /// `--bytes --search error` below what any tolerance reaches (the angel's
-/// thin folds keep its discs small, and the ladder's top bounds them)
-/// falls back to the quality factor's search: a hole-free set within the
-/// budget, every point covered, its s in `quality`.
+/// thin folds keep its discs small, and the ladder's top bounds them; in
+/// layout 2, whose records are of one size: layout 3 holds twice the
+/// splats in these bytes) falls back to the quality factor's search: a
+/// hole-free set within the budget, every point covered, its s in
+/// `quality`.
 #[test]
 fn an_error_budget_no_tolerance_meets_falls_back_to_the_quality_search() {
     let Some(angel) = asplat_core::testing::shared_file("angel.ifs") else {
@@ -246,6 +248,8 @@ fn an_error_budget_no_tolerance_meets_falls_back_to_the_quality_search() {
             s(&out),
             "--bytes",
             "18828",
+            "--layout",
+            "2",
             "--search",
             search,
             "--json",

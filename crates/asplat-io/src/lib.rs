@@ -5,8 +5,9 @@
 //!   LAS/LAZ ([`las`]), PCD ([`pcd`]), E57 ([`mod@e57`]) and registered range
 //!   scans (a scanalyze `.conf`, [`conf`]);
 //! * [`splatfile`]: the algebraic splat file (binary PLY), read and written;
-//! * [`compact`]: the compact splat file (`.asz`, quantised, 24 bytes a
-//!   coloured quadric), read and written; [`write_splats_as`] picks by name;
+//! * [`compact`]: the compact splat file (`.asz`: layout 3 entropy coded,
+//!   layouts 1 and 2 fixed records), read and written; [`write_splats_as`]
+//!   picks by name;
 //! * [`gaussians`]: export to the 3D Gaussian Splatting PLY;
 //! * [`mesh`]: triangle meshes out (binary PLY, OBJ, glTF binary), for
 //!   the mesh export;

@@ -298,8 +298,12 @@ fn fit_to_bytes(
         ),
         false => None,
     };
-    let mut best: Option<(f64, asplat_core::FitOutput, Layout)> = None;
+    // each tolerance's tries start from the configured degree and sampling;
+    // the kept fit's are left in `cfg` for the summary
+    let start = (cfg.degree, cfg.face_centroids);
+    let mut best: Option<(f64, asplat_core::FitOutput, Layout, (usize, bool))> = None;
     for &ratio in ratios {
+        (cfg.degree, cfg.face_centroids) = start;
         let layout = match layout {
             Layout::Entropy(p) if ratio > 0.0 => Layout::Entropy(Precision {
                 tolerance_ratio: ratio,
@@ -313,10 +317,11 @@ fn fit_to_bytes(
             None => 0.0,
         };
         if best.as_ref().is_none_or(|b| score > b.0) {
-            best = Some((score, out, layout));
+            best = Some((score, out, layout, (cfg.degree, cfg.face_centroids)));
         }
     }
-    let (_, out, layout) = best.expect("at least one tolerance");
+    let (_, out, layout, kept) = best.expect("at least one tolerance");
+    (cfg.degree, cfg.face_centroids) = kept;
     let mut s = measure_fit(cloud, out, mesh.as_ref(), !a.no_error);
     s.error_seconds += mesh_seconds;
     Ok((s, layout))
@@ -404,8 +409,6 @@ fn budget_fit<'a>(
         }
     };
     cfg.budget_lop = caller_lop;
-    cfg.degree = asked;
-    cfg.face_centroids = centroids;
     Ok(out)
 }
 

@@ -61,6 +61,37 @@ fn fit_json_has_the_documented_keys_and_a_consistent_file() {
     assert!(lo.iter().all(|x| x.as_f64().unwrap() > -1.01));
 }
 
+/// `fit -o x.asz` writes layout 3 (entropy coded), `--layout 2` the fixed
+/// records; `info` says which, and both hold the same splats.
+#[test]
+fn compact_outputs_say_their_layout() {
+    let (l3, l2) = (tmp("layout3.asz"), tmp("layout2.asz"));
+    let v = json_of(&asplat(&[
+        "fit",
+        "synth:sphere:3000",
+        "-o",
+        s(&l3),
+        "--json",
+    ]));
+    asplat(&[
+        "export",
+        s(&l3),
+        "--format",
+        "compact",
+        "--layout",
+        "2",
+        "-o",
+        s(&l2),
+    ]);
+    let i3 = json_of(&asplat(&["info", s(&l3), "--json"]));
+    let i2 = json_of(&asplat(&["info", s(&l2), "--json"]));
+    assert_eq!(i3["layout"], 3);
+    assert_eq!(i2["layout"], 2);
+    assert_eq!(i3["count"], v["splats"]);
+    assert_eq!(i2["count"], v["splats"]);
+    assert!(i3["bytes"].as_u64() < i2["bytes"].as_u64(), "{i3} {i2}");
+}
+
 #[test]
 fn count_and_percent_give_exactly_m() {
     let out = tmp("lop.ply");

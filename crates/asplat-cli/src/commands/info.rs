@@ -14,6 +14,15 @@ pub struct InfoArgs {
     pub json: bool,
 }
 
+/// The layout of the compact file at `path`, from its first ten bytes.
+fn compact_layout(path: &str) -> Option<u16> {
+    use std::io::Read;
+    let mut head = [0u8; 10];
+    let mut f = std::fs::File::open(path).ok()?;
+    f.read_exact(&mut head).ok()?;
+    asplat_io::compact::layout_of(&head)
+}
+
 /// Runs `asplat info`.
 pub fn run(a: InfoArgs) -> Result<()> {
     let i = input::load(&a.file)?;
@@ -64,6 +73,11 @@ pub fn run(a: InfoArgs) -> Result<()> {
             })
         }
     };
+    let mut v = v;
+    // a compact file's layout (3: entropy coded; 1 and 2: fixed records)
+    if let Some(l) = compact_layout(&a.file) {
+        v["layout"] = json!(l);
+    }
     if a.json {
         println!("{}", serde_json::to_string(&v)?);
     } else {

@@ -82,6 +82,15 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<SplatSet, String> {
     }
 }
 
+/// The layout of a compact file from its first bytes (None for another
+/// file).
+pub fn layout_of(head: &[u8]) -> Option<u16> {
+    match head.starts_with(MAGIC) {
+        true => head.get(8..10).map(|b| u16::from_le_bytes([b[0], b[1]])),
+        false => None,
+    }
+}
+
 /// Whether `head` starts a compact splat file.
 pub fn is_compact(head: &[u8]) -> bool {
     head.starts_with(MAGIC)

@@ -230,8 +230,8 @@ fn fit_to_an_error_tolerance() {
 
 /// `--bytes --search error` below what any tolerance reaches (the angel's
 /// thin folds keep its discs small, and the ladder's top bounds them; in
-/// layout 2, whose records are of one size: layout 3 holds twice the
-/// splats in these bytes) falls back to the quality factor's search: a
+/// layout 2, whose records are of one size: layout 3 holds more splats in
+/// these bytes) falls back to the quality factor's search: a
 /// hole-free set within the budget, every point covered, its s in
 /// `quality`.
 #[test]

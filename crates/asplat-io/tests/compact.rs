@@ -1,28 +1,11 @@
 //! The compact splat file (`.asz`): its size, and how close what it
 //! decodes to is to the full splats (positions, normals, the surface).
-use asplat_core::testing::fit_hole_free;
-use asplat_core::{synth, SplatSet};
+mod common;
+
 use asplat_io::compact::{decode, encode, record_bytes};
 use asplat_io::{read_any, write_splats_as, Loaded};
+use common::fitted;
 use glam::DVec3;
-
-fn fitted(degree: usize) -> SplatSet {
-    let mut cloud = synth::blob(4000, 7);
-    if cloud.colors.is_none() {
-        cloud.colors = Some(
-            cloud
-                .positions
-                .iter()
-                .map(|p| [(p.x * 100.0) as u8, (p.y * 100.0) as u8, 200])
-                .collect(),
-        );
-    }
-    let mut set = fit_hole_free(&cloud, degree);
-    set.has_color = true;
-    set.source_bbox = Some(cloud.bbox());
-    set.sensors = vec![glam::Vec3::new(0.0, 0.0, 3.0)];
-    set
-}
 
 /// A coloured quadric is 24 bytes; the header is small next to it.
 #[test]

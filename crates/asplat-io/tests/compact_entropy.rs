@@ -1,23 +1,16 @@
 //! Layout 3 of the compact file (entropy coded): what it decodes to stays
 //! within its quantisation of the full splats, it is smaller than layout
 //! 2, and a damaged file is an error, never a panic.
-use asplat_core::testing::fit_hole_free;
-use asplat_core::{synth, SplatSet};
+mod common;
+
+use asplat_core::SplatSet;
 use asplat_io::compact::{decode, encode, encode_as, patch_bound, Layout, Precision};
+use common::fitted;
 use glam::DVec3;
 
-fn fitted(degree: usize, clipped: bool) -> SplatSet {
-    let mut cloud = synth::blob(4000, 7);
-    cloud.colors = Some(
-        cloud
-            .positions
-            .iter()
-            .map(|p| [(p.x * 100.0) as u8, (p.y * 100.0) as u8, 200])
-            .collect(),
-    );
-    let mut set = fit_hole_free(&cloud, degree);
-    set.source_bbox = Some(cloud.bbox());
-    set.sensors = vec![glam::Vec3::new(0.0, 0.0, 3.0)];
+/// [`fitted`], every third splat clipped where `clipped`.
+fn fitted_clipped(degree: usize, clipped: bool) -> SplatSet {
+    let mut set = fitted(degree);
     if clipped {
         for (i, s) in set
             .splats
@@ -50,7 +43,7 @@ fn median_radius(set: &SplatSet) -> f32 {
 #[test]
 fn layout3_stays_within_its_quantisation() {
     for degree in 1..=4 {
-        let set = fitted(degree, true);
+        let set = fitted_clipped(degree, true);
         let r_med = median_radius(&set);
         let p = Precision {
             tolerance: Some(r_med / 1024.0),
@@ -105,7 +98,7 @@ fn layout3_stays_within_its_quantisation() {
 #[test]
 fn layout3_is_smaller_than_layout2() {
     for degree in 1..=4 {
-        let set = fitted(degree, false);
+        let set = fitted_clipped(degree, false);
         let l2 = encode(&set, false).unwrap().len();
         let l3 = encode_as(&set, &Layout::default()).unwrap().len();
         assert!(l3 * 3 < l2 * 2, "degree {degree}: {l3} bytes against {l2}");
@@ -123,7 +116,7 @@ fn layout3_is_smaller_than_layout2() {
 /// trailing byte, errors.
 #[test]
 fn damaged_layout3_is_refused() {
-    let set = fitted(2, true);
+    let set = fitted_clipped(2, true);
     let bytes = encode_as(&set, &Layout::default()).unwrap();
     for cut in 0..bytes.len() {
         assert!(decode(&bytes[..cut]).is_err(), "truncated at {cut}");

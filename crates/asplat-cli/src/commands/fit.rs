@@ -328,9 +328,9 @@ fn fit_to_bytes(
 }
 
 /// The tolerances (over the median radius) that `--bytes` chooses from in
-/// layout 3: the plain fit's, and 4× coarser (a finer set at coarser
-/// steps: the bunny at a quarter of its plain fit's bytes, worst view
-/// 36.6 → 37.8 dB; `docs/measurements/compact-layout3.md`).
+/// layout 3: the plain fit's, and 4× coarser, since a finer set at coarser
+/// steps can look better in the same bytes (the sweep that chose them:
+/// `docs/measurements/compact-layout3.md`).
 const RD_RATIOS: [f32; 2] = [
     asplat_io::compact::DEFAULT_TOLERANCE,
     4.0 * asplat_io::compact::DEFAULT_TOLERANCE,

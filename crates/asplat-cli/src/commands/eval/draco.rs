@@ -46,6 +46,16 @@ fn write_ply(path: &Path, d: &Decimated) -> Result<()> {
     Ok(())
 }
 
+/// A fresh folder for one call's files: the process id and a counter, so
+/// that calls on other threads never share one.
+fn scratch_dir() -> Result<std::path::PathBuf> {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("asplat-draco-{}-{n}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    Ok(dir)
+}
+
 fn run(cmd: &mut Command) -> Result<()> {
     let o = cmd.output().with_context(|| format!("{cmd:?}"))?;
     if !o.status.success() {
@@ -72,8 +82,7 @@ fn encode(mesh: &PointCloud, target: usize, dir: &Path, drc: &Path) -> Result<u6
 /// 11 bits, and colours where the cloud has them): the compressed points
 /// a user would ship instead of a scan's surface.
 pub fn draco_points_bytes(cloud: &PointCloud) -> Result<u64> {
-    let dir = std::env::temp_dir().join(format!("asplat-draco-points-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
+    let dir = scratch_dir()?;
     let (ply, drc) = (dir.join("p.ply"), dir.join("p.drc"));
     {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&ply)?);
@@ -114,8 +123,7 @@ pub fn draco_points_bytes(cloud: &PointCloud) -> Result<u64> {
 /// triangle count), decoded; its `bytes` the `.drc` file's. None where no
 /// decimation fits.
 pub fn draco_at_bytes(mesh: &PointCloud, budget: u64) -> Result<Option<Decimated>> {
-    let dir = std::env::temp_dir().join(format!("asplat-draco-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
+    let dir = scratch_dir()?;
     let (drc, best) = (dir.join("d.drc"), dir.join("best.drc"));
     let (mut lo, mut hi) = (8usize, mesh.faces.len());
     let mut fit: Option<u64> = None;
